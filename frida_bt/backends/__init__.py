@@ -1,0 +1,1 @@
+"""Backends: the Protocols in ``base`` and their implementations (sim, fake, later ros2)."""

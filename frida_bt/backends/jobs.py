@@ -1,0 +1,126 @@
+"""Ready-made Jobs for backends.
+
+* :class:`ComputeJob` runs a function on its first poll: the sim finishes
+  compute work (perception, grasps, planning) that way, deterministically.
+* :class:`StepJob` is polled once per tick and asks a ``step()`` function
+  whether it is done: the shape of execution on the sim clock.
+* :func:`done` and :func:`failed` wrap a known outcome.
+
+Exceptions never leave ``poll()``: a :class:`BackendError` becomes its
+failure, anything else becomes ``BACKEND_ERROR`` with the exception text, so
+a bug in a backend fails the node instead of crashing the tree.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any, Generic, TypeVar
+
+from frida_bt.backends.base import JobStatus
+from frida_bt.errors import BackendError
+from frida_bt.types import Code, Failure, FailureKind
+
+T = TypeVar("T")
+
+_UNSET: Any = object()
+
+
+class JobBase(Generic[T]):
+    """State machine shared by the Jobs here; subclasses implement ``_advance``."""
+
+    def __init__(self, name: str, on_cancel: Callable[[], None] | None = None) -> None:
+        self.name = name
+        self._status = JobStatus.RUNNING
+        self._value: T = _UNSET
+        self._failure: Failure | None = None
+        self._on_cancel = on_cancel
+
+    def poll(self) -> JobStatus:
+        """Advance once if still running, then return the status."""
+        if self._status is JobStatus.RUNNING:
+            try:
+                self._advance()
+            except BackendError as e:
+                self._fail(e.failure)
+            except Exception as e:  # noqa: BLE001 - a backend bug must fail the node, not the tree
+                self._fail(Failure(FailureKind.EXECUTION, Code.BACKEND_ERROR, f"{type(e).__name__}: {e}"))
+        return self._status
+
+    def result(self) -> T:
+        """Return the value of a SUCCEEDED job."""
+        if self._status is not JobStatus.SUCCEEDED:
+            raise RuntimeError(f"job '{self.name}' has no result: {self._status.value}")
+        return self._value
+
+    @property
+    def failure(self) -> Failure | None:
+        """The failure of a FAILED or CANCELED job."""
+        return self._failure
+
+    def cancel(self) -> None:
+        """Cancel a running job; the backend's cancel hook runs once."""
+        if self._status is not JobStatus.RUNNING:
+            return
+        self._status = JobStatus.CANCELED
+        self._failure = Failure(FailureKind.CANCELED, Code.CANCELED, f"{self.name} canceled")
+        if self._on_cancel is not None:
+            self._on_cancel()
+
+    def _succeed(self, value: T) -> None:
+        self._value = value
+        self._status = JobStatus.SUCCEEDED
+
+    def _fail(self, failure: Failure) -> None:
+        self._failure = failure
+        self._status = JobStatus.FAILED
+
+    def _advance(self) -> None:
+        raise NotImplementedError
+
+
+class ComputeJob(JobBase[T]):
+    """Runs ``fn()`` on the first poll and succeeds with its value."""
+
+    def __init__(self, name: str, fn: Callable[[], T]) -> None:
+        super().__init__(name)
+        self._fn = fn
+
+    def _advance(self) -> None:
+        self._succeed(self._fn())
+
+
+class StepJob(JobBase[T]):
+    """Calls ``step()`` on every poll until it returns something other than ``StepJob.PENDING``."""
+
+    PENDING: Any = object()
+
+    def __init__(self, name: str, step: Callable[[], Any], on_cancel: Callable[[], None] | None = None) -> None:
+        super().__init__(name, on_cancel)
+        self._step = step
+
+    def _advance(self) -> None:
+        value = self._step()
+        if value is not StepJob.PENDING:
+            self._succeed(value)
+
+
+class _Known(JobBase[T]):
+    def __init__(self, name: str, value: T = _UNSET, failure: Failure | None = None) -> None:
+        super().__init__(name)
+        if failure is not None:
+            self._fail(failure)
+        else:
+            self._succeed(value)
+
+    def _advance(self) -> None:  # pragma: no cover - never running
+        pass
+
+
+def done(name: str, value: T) -> JobBase[T]:
+    """Return a job that has already succeeded with ``value``."""
+    return _Known(name, value)
+
+
+def failed(name: str, kind: FailureKind, code: str, message: str) -> JobBase[Any]:
+    """Return a job that has already failed."""
+    return _Known(name, failure=Failure(kind, code, message))

@@ -1,0 +1,1 @@
+"""Typed, namespaced blackboard keys and the access behaviours get from their ports."""

@@ -1,0 +1,56 @@
+"""The blackboard keys trees wire between behaviours, with their types.
+
+Keys are relative names (``grasps``); each run puts them under its own
+namespace (``/frida/pick_1/grasps``) so two trees in one process never share
+state.  A port's default key is one of these; a tree may remap a port to any
+other name, and the validator then checks that every use of that name agrees
+on the type.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from frida_bt.types import Cluster, DescentResult, Detection, Failure, Grasp, PickResult, PlaneCloud, Point, Pose
+
+
+@dataclass(frozen=True)
+class Key:
+    """A blackboard key: relative name, value type, and whether it holds a tuple of that type."""
+
+    name: str
+    type: type
+    many: bool = False
+    doc: str = ""
+
+    @property
+    def type_name(self) -> str:
+        """Human name of the value type, e.g. 'Grasp' or 'tuple[Grasp, ...]'."""
+        return f"tuple[{self.type.__name__}, ...]" if self.many else self.type.__name__
+
+    def accepts(self, value: object) -> bool:
+        """Return whether ``value`` may be stored under this key."""
+        if self.many:
+            return isinstance(value, tuple) and all(isinstance(v, self.type) for v in value)
+        return isinstance(value, self.type)
+
+
+TARGET = Key("target", Detection, doc="the detected object: label, 3-D point, score, bbox")
+CLUSTER = Key("cluster", Cluster, doc="the target's cluster, plane and collision primitives")
+GRASPS = Key("grasps", Grasp, many=True, doc="ranked grasp candidates, best first")
+GRASP = Key("grasp", Grasp, doc="the grasp being tried")
+PICK_RESULT = Key("pick_result", PickResult, doc="what pick hands to place and pour")
+PLANE = Key("plane", PlaneCloud, doc="the support plane for placing")
+PLACE_POINTS = Key("place_points", Point, many=True, doc="ranked place points, best first")
+PLACE_POINT = Key("place_point", Point, doc="the place point being tried")
+FLAT_POSE = Key("flat_pose", Pose, doc="averaged flat-object (cutlery) grasp pose")
+BOWL = Key("bowl", Detection, doc="the pour target")
+BOWL_CLUSTER = Key("bowl_cluster", Cluster, doc="the pour target's cluster")
+HAND_POINT = Key("hand_point", Point, doc="where a person's hand is, for go_to_hand")
+DESCENT = Key("descent", DescentResult, doc="result of the last force-guarded descent")
+LAST_FAILURE = Key("last_failure", Failure, doc="the most recent failure recorded in this run")
+
+ALL_KEYS: dict[str, Key] = {
+    k.name: k for k in globals().values() if isinstance(k, Key)
+}
+"""Every well-known key by name."""
