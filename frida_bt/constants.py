@@ -108,3 +108,14 @@ deg too, which keeps these poses meaningful unchanged.
 def public_constants() -> dict[str, object]:
     """Return every UPPER_CASE constant, as trees see them by ``$NAME``."""
     return {k: v for k, v in globals().items() if k.isupper() and not k.startswith("_")}
+
+# ------------------------------------------------------------------ the simulated gripper
+LINK_EEF = "xarm_gripper_base_link"
+"""The sim arm's flange link (FRIDA's link_eef): where the gripper is mounted."""
+GRASP_FRAME_OFFSET = 0.15
+"""gripper_grasp_frame sits this far along link_eef's +z (between the finger pads), metres.
+
+FRIDA's real gripper uses ee_link_offset 0.09; the sim's xArm gripper is longer.
+Same orientation as link_eef: +z approach, +y closing axis."""
+GRIPPER_MAX_OPENING = 0.085
+"""Sim gripper pad-to-pad opening when fully open, metres (measured 84-87 mm)."""
