@@ -1,0 +1,31 @@
+# make run   - run the pick tree once (bootstraps .venv on first use)
+# make test  - the default test selection (everything not marked slow)
+# Both are idempotent; tools/bootstrap.sh skips pip while pyproject.toml is unchanged.
+
+VENV       ?= .venv
+BIN        := $(VENV)/bin
+# Extra flags: make run RUN_ARGS="--backend fake --json -"; make test PYTEST_ARGS="-m slow"
+RUN_ARGS   ?=
+PYTEST_ARGS ?=
+# xdist halves the wall time of the sim-heavy default run on 2 cores.
+XDIST      ?= -n 2
+
+.PHONY: bootstrap run test test-serial clean-venv
+
+bootstrap:
+	@VENV=$(VENV) bash tools/bootstrap.sh
+
+run: bootstrap
+	$(BIN)/frida-bt run trees/pick.yaml object=bottle $(RUN_ARGS)
+
+# pytest's own exit code is kept in $(VENV)/.pytest-rc so that .ci/run can tell
+# "no tests ran" (5) from an ordinary failure; make itself only says "error".
+test: bootstrap
+	@$(BIN)/python -m pytest $(XDIST) $(PYTEST_ARGS); rc=$$?; echo $$rc > $(VENV)/.pytest-rc; \
+	  if [ $$rc -eq 5 ]; then echo "make test: pytest collected no tests" >&2; fi; exit $$rc
+
+test-serial:
+	$(MAKE) test XDIST=
+
+clean-venv:
+	rm -rf $(VENV)
