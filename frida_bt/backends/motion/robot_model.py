@@ -1,0 +1,228 @@
+"""The xArm6 + gripper as pinocchio and coal models: kinematics, limits, TCP frames.
+
+This is the bottom of the motion backend: IK, collision checking, planning and
+guarded descent all read the arm from one :class:`RobotModel`.  It is built from
+the sim's URDF (pybullet_data's ``xarm/xarm6_with_gripper.urdf``) so that what
+we plan with is what pybullet simulates.
+
+Choices and why:
+
+* The gripper's six joints (one drive, five mimics) are **locked** at a chosen
+  opening with ``buildReducedModel``, leaving the 6 arm joints (nq = 6).  The
+  planner never moves the fingers; the gripper backend does.  The default
+  opening is fully open, the widest finger envelope, so planning is
+  conservative.
+* Every collision mesh is replaced by its coal convex hull
+  (``buildConvexHull``; never ``buildConvexRepresentation``, which misses
+  contacts -- see the project's stack notes).
+* Two OP frames are added: ``link_eef`` (FRIDA's flange name, on the sim's
+  ``xarm_gripper_base_link``) and ``gripper_grasp_frame``, ``GRASP_FRAME_OFFSET``
+  along its +z, same orientation (+z approach, +y closing axis).
+* Joints 1, 4 and 6 are limited to +-pi for planning and IK: the URDF's +-2 pi
+  makes two copies of every pose and invites base wraps.  Joint 3's lower limit
+  (-3.93 rad) is kept as is: it is never wrapped.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import coal
+import numpy as np
+import pinocchio as pin
+
+from frida_bt.constants import GRASP_FRAME_OFFSET, JOINT_NAMES, LINK_EEF
+
+GRASP_FRAME = "gripper_grasp_frame"
+EEF_FRAME = "link_eef"
+TARGET_LINKS = (GRASP_FRAME, EEF_FRAME)
+GRIPPER_DRIVE = "drive_joint"
+GRIPPER_JOINTS = (
+    "drive_joint",
+    "left_finger_joint",
+    "left_inner_knuckle_joint",
+    "right_outer_knuckle_joint",
+    "right_finger_joint",
+    "right_inner_knuckle_joint",
+)
+"""The gripper joints: all five others mimic ``drive_joint`` with multiplier 1."""
+
+_WRAPPED_JOINTS = (0, 3, 5)
+"""joint1, joint4, joint6 (0-based): limited to +-pi for planning."""
+
+
+def default_urdf() -> tuple[str, list[str]]:
+    """Return the sim's URDF path and the package dirs its meshes need.
+
+    Returns:
+        ``(urdf_path, package_dirs)`` inside pybullet_data.
+    """
+    import pybullet_data
+
+    root = os.path.join(pybullet_data.getDataPath(), "xarm")
+    return os.path.join(root, "xarm6_with_gripper.urdf"), [root]
+
+
+@dataclass(frozen=True)
+class JointLimits:
+    """Arm joint limits used for planning, joint1..joint6.
+
+    Attributes:
+        lower: lower position limits, rad.
+        upper: upper position limits, rad.
+        velocity: velocity limits, rad/s.
+        effort: effort limits, N*m.
+    """
+
+    lower: np.ndarray
+    upper: np.ndarray
+    velocity: np.ndarray
+    effort: np.ndarray
+
+    def contains(self, q: np.ndarray, tol: float = 1e-9) -> bool:
+        """Return True when ``q`` is within the limits (``tol`` rad slack)."""
+        return bool(np.all(q >= self.lower - tol) and np.all(q <= self.upper + tol))
+
+    def clip(self, q: np.ndarray) -> np.ndarray:
+        """Return ``q`` clipped into the limits."""
+        return np.clip(q, self.lower, self.upper)
+
+
+class RobotModel:
+    """Pinocchio kinematics and coal convex-hull geometry of the 6-DOF arm.
+
+    Build with :meth:`load`.  ``model``/``data`` are the reduced pinocchio
+    model; ``geometry`` holds one convex hull per collision link.  Not
+    thread-safe: one ``data`` is shared by every call.
+    """
+
+    def __init__(self, model: pin.Model, geometry: pin.GeometryModel, gripper_opening: float) -> None:
+        self.model = model
+        self.data = model.createData()
+        self.geometry = geometry
+        self.gripper_opening = gripper_opening
+        self.joint_names = tuple(JOINT_NAMES)
+        self.limits = _planning_limits(model)
+        self._frame_ids = {name: model.getFrameId(name) for name in TARGET_LINKS}
+        # Fixed parent-joint placements, for batched numpy FK (see fk_batch).
+        self._joint_placements = np.stack([model.jointPlacements[i].homogeneous for i in range(1, 7)])
+
+    # ------------------------------------------------------------------ construction
+
+    @staticmethod
+    def load(urdf: str | None = None, package_dirs: Sequence[str] | None = None,
+             gripper_opening: float = 0.0) -> RobotModel:
+        """Build the arm model from a URDF (default: the sim's xArm6 with gripper).
+
+        Args:
+            urdf: URDF path; None for pybullet_data's ``xarm6_with_gripper.urdf``.
+            package_dirs: where ``package://`` meshes resolve; defaults with ``urdf``.
+            gripper_opening: drive-joint value the fingers are locked at, rad
+                (0 = fully open, 0.85 = closed).
+
+        Returns:
+            The model with convex-hull geometry and the two TCP frames.
+        """
+        if urdf is None:
+            urdf, dirs = default_urdf()
+            package_dirs = dirs if package_dirs is None else package_dirs
+        full, collision, _visual = pin.buildModelsFromUrdf(urdf, package_dirs=list(package_dirs or []))
+        q_ref = pin.neutral(full)
+        locked = []
+        for name in GRIPPER_JOINTS:
+            jid = full.getJointId(name)
+            q_ref[full.joints[jid].idx_q] = gripper_opening
+            locked.append(jid)
+        model, geometry = pin.buildReducedModel(full, collision, locked, q_ref)
+        _add_tcp_frames(model)
+        _to_convex_hulls(geometry)
+        return RobotModel(model, geometry, gripper_opening)
+
+    # ------------------------------------------------------------------ kinematics
+
+    def frame_id(self, target_link: str) -> int:
+        """Return the frame id of ``target_link`` ('gripper_grasp_frame' or 'link_eef')."""
+        try:
+            return self._frame_ids[target_link]
+        except KeyError:
+            raise ValueError(f"unknown target link '{target_link}'; known: {', '.join(TARGET_LINKS)}") from None
+
+    def fk(self, q: Sequence[float], target_link: str = GRASP_FRAME) -> np.ndarray:
+        """Return the 4x4 pose link_base <- ``target_link`` at ``q`` (rad), metres."""
+        fid = self.frame_id(target_link)
+        pin.framesForwardKinematics(self.model, self.data, np.asarray(q, dtype=float))
+        return self.data.oMf[fid].homogeneous.copy()
+
+    def fk_se3(self, q: np.ndarray, fid: int) -> pin.SE3:
+        """Return the SE3 of frame ``fid`` at ``q`` (fast path for IK; no copy)."""
+        pin.forwardKinematics(self.model, self.data, q)
+        return pin.updateFramePlacement(self.model, self.data, fid)
+
+    def jacobian(self, q: np.ndarray, fid: int, frame: pin.ReferenceFrame = pin.LOCAL) -> np.ndarray:
+        """Return the 6x6 frame Jacobian of ``fid`` at ``q`` (after FK), in ``frame``."""
+        return pin.computeFrameJacobian(self.model, self.data, q, fid, frame)
+
+    def fk_batch(self, qs: np.ndarray) -> np.ndarray:
+        """Return joint placements for many configurations at once.
+
+        All six arm joints revolve about their local z (checked in :meth:`load`'s
+        tests), so ``T_i = T_{i-1} @ M_i @ Rz(q_i)``, vectorised over configs.
+
+        Args:
+            qs: (N, 6) configurations, rad.
+
+        Returns:
+            (N, 6, 4, 4) transforms link_base <- joint i frame, metres.
+        """
+        qs = np.atleast_2d(qs)
+        n = qs.shape[0]
+        out = np.empty((n, 6, 4, 4))
+        c, s = np.cos(qs), np.sin(qs)
+        rz = np.zeros((n, 6, 4, 4))
+        rz[:, :, 0, 0] = c
+        rz[:, :, 0, 1] = -s
+        rz[:, :, 1, 0] = s
+        rz[:, :, 1, 1] = c
+        rz[:, :, 2, 2] = 1.0
+        rz[:, :, 3, 3] = 1.0
+        t = np.broadcast_to(np.eye(4), (n, 4, 4))
+        for i in range(6):
+            t = t @ self._joint_placements[i] @ rz[:, i]
+            out[:, i] = t
+        return out
+
+    def random_configuration(self, rng: np.random.Generator) -> np.ndarray:
+        """Return a uniform configuration within the planning limits, rad."""
+        return rng.uniform(self.limits.lower, self.limits.upper)
+
+
+def _planning_limits(model: pin.Model) -> JointLimits:
+    lower = model.lowerPositionLimit.copy()
+    upper = model.upperPositionLimit.copy()
+    for i in _WRAPPED_JOINTS:
+        lower[i] = max(lower[i], -np.pi)
+        upper[i] = min(upper[i], np.pi)
+    return JointLimits(lower, upper, model.velocityLimit.copy(), model.effortLimit.copy())
+
+
+def _add_tcp_frames(model: pin.Model) -> None:
+    flange = model.frames[model.getFrameId(LINK_EEF)]
+    offset = pin.SE3(np.eye(3), np.array([0.0, 0.0, GRASP_FRAME_OFFSET]))
+    model.addFrame(pin.Frame(EEF_FRAME, flange.parentJoint, model.getFrameId(LINK_EEF),
+                             flange.placement, pin.FrameType.OP_FRAME))
+    model.addFrame(pin.Frame(GRASP_FRAME, flange.parentJoint, model.getFrameId(LINK_EEF),
+                             flange.placement * offset, pin.FrameType.OP_FRAME))
+
+
+def _to_convex_hulls(geometry: pin.GeometryModel) -> None:
+    """Replace each mesh by its convex hull (conservative; buildConvexRepresentation misses contacts)."""
+    for g in geometry.geometryObjects:
+        mesh = g.geometry
+        if not isinstance(mesh, coal.BVHModelBase):
+            continue
+        mesh.buildConvexHull(True, "Qt")  # returns False in coal 3.0.3 but fills mesh.convex
+        hull = mesh.convex
+        hull.computeLocalAABB()
+        g.geometry = hull
