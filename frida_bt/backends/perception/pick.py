@@ -1,0 +1,137 @@
+"""Pick perception: the object cluster at a detected point, its table and its neighbours.
+
+FRIDA's ClusterObjectFromPoint + RemovePlane + AddPickPrimitives in one pass:
+crop ±0.5 m xy / ±0.3 m z around the point *first* (everything after is paid
+per point), fit the near-horizontal table plane by seeded RANSAC on a coarse
+voxel grid of a strided sample of the crop, split all cropped points into
+table and standing points by their height over the refined plane, DBSCAN the
+standing points on a fine voxel grid, and pick the cluster that contains or
+is nearest to the point.  Voxel labels map back to every cropped point, so
+the object comes back at full resolution.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from frida_bt.backends.perception.cloud import (
+    Plane,
+    as_points,
+    crop_indices,
+    dbscan,
+    fit_horizontal_plane,
+    heights,
+    voxel_grid,
+)
+from frida_bt.backends.perception.config import PickConfig
+from frida_bt.backends.perception.primitives import object_primitives, table_box
+from frida_bt.errors import BackendError
+from frida_bt.types import Cluster, Code, CollisionObject, FailureKind
+
+
+@dataclass(frozen=True, eq=False)
+class Segmentation:
+    """Pick perception's full answer, with indices into the input cloud.
+
+    ``object_idx``, ``table_idx`` and ``others_idx`` index the input ``points``;
+    ``other_labels`` gives each of ``others_idx`` its neighbour number (0, 1, ...).
+    """
+
+    plane: Plane
+    object_idx: np.ndarray
+    table_idx: np.ndarray
+    others_idx: np.ndarray
+    other_labels: np.ndarray
+    scene_points: np.ndarray
+
+
+def _crop(points: np.ndarray, point: np.ndarray, config: PickConfig) -> np.ndarray:
+    half = np.array([config.crop_xy, config.crop_xy, config.crop_z])
+    return crop_indices(points, point - half, point + half)
+
+
+def _clusters(standing: np.ndarray, config: PickConfig) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Voxel and DBSCAN the standing points: (centres, voxel labels, point labels); -1 is noise."""
+    centres, inverse = voxel_grid(standing, config.voxel)
+    labels = dbscan(centres, config.cluster_eps, config.cluster_min_points)
+    if len(labels) and labels.max() >= 0:
+        counts = np.bincount(labels[labels >= 0])
+        small = np.flatnonzero(counts < config.min_cluster_voxels)
+        labels[np.isin(labels, small)] = -1
+    return centres, labels, labels[inverse] if len(labels) else np.zeros(0, dtype=np.int64)
+
+
+def _nearest_cluster(centres: np.ndarray, labels: np.ndarray, point: np.ndarray, limit: float) -> int:
+    valid = labels >= 0
+    if not valid.any():
+        raise BackendError(FailureKind.PERCEPTION, Code.NO_CLUSTER, "nothing stands on the table near the point")
+    dist = np.linalg.norm(centres[valid] - point, axis=1)
+    best = int(np.argmin(dist))
+    if dist[best] > limit:
+        raise BackendError(FailureKind.PERCEPTION, Code.NO_CLUSTER,
+                           f"nearest cluster is {dist[best] * 100:.1f} cm from the point "
+                           f"(limit {limit * 100:.1f} cm)")
+    return int(labels[valid][best])
+
+
+def segment(points: np.ndarray, point: tuple[float, float, float], config: PickConfig, seed: int) -> Segmentation:
+    """Segment the object at ``point`` out of a link_base cloud.
+
+    Args:
+        points: (N, 3) cloud in link_base, metres; float64 contiguous is fastest.
+        point: the detected point on the object, link_base, metres.
+        config: crop, voxel, plane and cluster settings.
+        seed: RANSAC seed; the same seed and cloud give the same answer.
+
+    Raises:
+        BackendError: NO_CLUSTER when nothing is near the point, NO_PLANE when no table is found.
+    """
+    pts = as_points(points)
+    p = np.asarray(point, dtype=np.float64)
+    crop = _crop(pts, p, config)
+    if len(crop) < 10:
+        raise BackendError(FailureKind.PERCEPTION, Code.NO_CLUSTER, f"only {len(crop)} points around the point")
+    local = np.ascontiguousarray(pts[crop])
+    # The plane needs few points: a fixed stride (deterministic, even in image order) bounds
+    # the cost of its voxel grid; every cropped point is still classified against it.
+    coarse, _ = voxel_grid(local[:: max(1, math.ceil(len(local) / config.max_points))], config.plane_voxel)
+    plane = fit_horizontal_plane(coarse, distance=config.plane_distance, max_tilt=config.max_tilt,
+                                 iterations=config.ransac_iterations, attempts=config.plane_attempts,
+                                 seed=seed, max_z=p[2] + 0.02)
+    h = heights(local, plane)
+    table = np.abs(h) <= config.table_band
+    standing_idx = np.flatnonzero(h > config.table_band)
+    centres, voxel_labels, point_labels = _clusters(np.ascontiguousarray(local[standing_idx]), config)
+    chosen = _nearest_cluster(centres, voxel_labels, p, config.max_point_distance)
+    obj = point_labels == chosen
+    other = (point_labels >= 0) & ~obj
+    _, other_labels = np.unique(point_labels[other], return_inverse=True)
+    coarse_table = coarse[np.abs(heights(coarse, plane)) <= config.plane_distance]
+    return Segmentation(plane=plane, object_idx=crop[standing_idx[obj]], table_idx=crop[table],
+                        others_idx=crop[standing_idx[other]], other_labels=other_labels.astype(np.int64),
+                        scene_points=np.ascontiguousarray(np.vstack([coarse_table, centres[voxel_labels >= 0]])))
+
+
+def primitives_of(seg: Segmentation, points: np.ndarray, label: str, config: PickConfig) -> tuple[CollisionObject, ...]:
+    """Collision objects: the table box 'table', the object as ``label``, neighbours 'other_<i>'."""
+    out = [table_box(points[seg.table_idx], seg.plane, config.table_thickness)] if len(seg.table_idx) else []
+    out += object_primitives(points[seg.object_idx], seg.plane, label, config.primitive,
+                             config.primitive_padding, config.sphere_voxel)
+    for i in range(int(seg.other_labels.max()) + 1 if len(seg.other_labels) else 0):
+        members = points[seg.others_idx[seg.other_labels == i]]
+        out += object_primitives(members, seg.plane, f"other_{i}", config.primitive,
+                                 config.primitive_padding, config.sphere_voxel)
+    return tuple(out)
+
+
+def pick_cluster(points: np.ndarray, label: str, point: tuple[float, float, float], config: PickConfig,
+                 seed: int) -> Cluster:
+    """Run :func:`segment` and package the answer as a :class:`Cluster` with collision primitives."""
+    pts = as_points(points)
+    seg = segment(pts, point, config, seed)
+    return Cluster(label=label, points=np.ascontiguousarray(pts[seg.object_idx]), plane=seg.plane,
+                   others=np.ascontiguousarray(pts[seg.others_idx]), primitives=primitives_of(seg, pts, label, config),
+                   scene_points=seg.scene_points)

@@ -1,0 +1,130 @@
+"""Collision primitives from clusters: the table box, fitted boxes and cylinders, voxel spheres.
+
+An eye-in-hand camera sees the front and top of an object, never its back
+or its foot.  A fitted primitive therefore stands on the table plane (the
+foot is filled in) and, for a cylinder, completes the circle from the
+visible arc; FRIDA's voxel spheres only cover what was seen.  The measured
+comparison is in docs/perception.md.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from frida_bt.backends.perception.cloud import Plane, heights, plane_z
+from frida_bt.types import CollisionObject, Pose
+
+
+def _yaw_quat(yaw: float) -> tuple[float, float, float, float]:
+    return (0.0, 0.0, math.sin(yaw / 2.0), math.cos(yaw / 2.0))
+
+
+def table_box(points: np.ndarray, plane: Plane, thickness: float, object_id: str = "table") -> CollisionObject:
+    """An axis-aligned box over the table points' xy extent, its top face on the plane."""
+    lo, hi = points[:, :2].min(axis=0), points[:, :2].max(axis=0)
+    cx, cy = (lo + hi) / 2.0
+    top = float(plane_z(plane, cx, cy))
+    pose = Pose((float(cx), float(cy), top - thickness / 2.0))
+    return CollisionObject(object_id, "box", pose, (float(hi[0] - lo[0]), float(hi[1] - lo[1]), thickness))
+
+
+def _hull(xy: np.ndarray) -> np.ndarray:
+    """Convex hull of 2-D points (Andrew's monotone chain), counter-clockwise."""
+    pts = np.unique(xy, axis=0)
+    if len(pts) < 3:
+        return pts
+
+    def half(seq: np.ndarray) -> list[np.ndarray]:
+        out: list[np.ndarray] = []
+        for p in seq:
+            while len(out) >= 2 and np.cross(out[-1] - out[-2], p - out[-2]) <= 0:
+                out.pop()
+            out.append(p)
+        return out
+
+    lower, upper = half(pts), half(pts[::-1])
+    return np.array(lower[:-1] + upper[:-1])
+
+
+def min_area_rect(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """Smallest rectangle around 2-D points: (centre, full sizes, yaw of its first side)."""
+    hull = _hull(xy)
+    if len(hull) < 3:
+        lo, hi = xy.min(axis=0), xy.max(axis=0)
+        return (lo + hi) / 2.0, hi - lo, 0.0
+    edges = np.diff(np.vstack([hull, hull[:1]]), axis=0)
+    angles = np.unique(np.mod(np.arctan2(edges[:, 1], edges[:, 0]), math.pi / 2))
+    best = (math.inf, np.zeros(2), np.zeros(2), 0.0)
+    for a in angles:
+        c, s = math.cos(a), math.sin(a)
+        local = hull @ np.array([[c, -s], [s, c]])
+        lo, hi = local.min(axis=0), local.max(axis=0)
+        area = float(np.prod(hi - lo))
+        if area < best[0]:
+            centre = np.array([[c, -s], [s, c]]) @ ((lo + hi) / 2.0)
+            best = (area, centre, hi - lo, float(a))
+    return best[1], best[2], best[3]
+
+
+def fit_box(points: np.ndarray, plane: Plane, object_id: str, pad: float) -> CollisionObject:
+    """A yaw-oriented box from the table plane to the cluster's top, padded on every side."""
+    centre, size, yaw = min_area_rect(points[:, :2])
+    top = float(heights(points, plane).max())
+    base = float(plane_z(plane, centre[0], centre[1]))
+    dims = (float(size[0]) + 2 * pad, float(size[1]) + 2 * pad, top + pad)
+    pose = Pose((float(centre[0]), float(centre[1]), base + (top + pad) / 2.0), _yaw_quat(yaw))
+    return CollisionObject(object_id, "box", pose, dims)
+
+
+def fit_circle(xy: np.ndarray) -> tuple[np.ndarray, float, float]:
+    """Algebraic (Kasa) circle fit: (centre, radius, rms radial residual), metres."""
+    a = np.column_stack([2 * xy, np.ones(len(xy))])
+    b = (xy ** 2).sum(axis=1)
+    sol, *_ = np.linalg.lstsq(a, b, rcond=None)
+    centre = sol[:2]
+    radius = math.sqrt(max(float(sol[2] + centre @ centre), 0.0))
+    residual = float(np.sqrt(np.mean((np.linalg.norm(xy - centre, axis=1) - radius) ** 2)))
+    return centre, radius, residual
+
+
+def fit_cylinder(points: np.ndarray, plane: Plane, object_id: str, pad: float) -> CollisionObject:
+    """A vertical cylinder from the table plane up, its circle fitted to the visible arc."""
+    centre, radius, _ = fit_circle(points[:, :2])
+    top = float(heights(points, plane).max())
+    base = float(plane_z(plane, centre[0], centre[1]))
+    pose = Pose((float(centre[0]), float(centre[1]), base + (top + pad) / 2.0))
+    return CollisionObject(object_id, "cylinder", pose, (radius + pad, top + pad))
+
+
+def looks_round(points: np.ndarray) -> bool:
+    """Whether the cluster's xy outline is a circle arc rather than box faces.
+
+    Round when the circle fit is tight (rms < 12 % of the radius) and its radius is no
+    bigger than the cluster's own extent allows (a flat face fits a huge circle).
+    """
+    xy = points[:, :2]
+    if len(xy) < 10:
+        return False
+    _, radius, residual = fit_circle(xy)
+    extent = float(np.linalg.norm(xy.max(axis=0) - xy.min(axis=0)))
+    return 0.0 < radius <= 0.75 * extent + 0.01 and residual < 0.12 * radius
+
+
+def voxel_spheres(points: np.ndarray, voxel: float, radius: float, prefix: str) -> tuple[CollisionObject, ...]:
+    """FRIDA's object primitives: one sphere of ``radius`` per occupied ``voxel`` cell."""
+    cells = np.unique(np.floor(points / voxel).astype(np.int64), axis=0)
+    centres = (cells + 0.5) * voxel
+    return tuple(CollisionObject(f"{prefix}{i}", "sphere", Pose(tuple(float(v) for v in c)), (radius,))
+                 for i, c in enumerate(centres))
+
+
+def object_primitives(points: np.ndarray, plane: Plane, object_id: str, kind: str, pad: float,
+                      sphere_voxel: float) -> tuple[CollisionObject, ...]:
+    """Primitives for one cluster: 'box', 'cylinder', 'auto' (cylinder when round) or 'spheres'."""
+    if kind == "spheres":
+        return voxel_spheres(points, sphere_voxel, sphere_voxel / 2.0, f"{object_id}_")
+    if kind == "cylinder" or (kind == "auto" and looks_round(points)):
+        return (fit_cylinder(points, plane, object_id, pad),)
+    return (fit_box(points, plane, object_id, pad),)
