@@ -1,1 +1,120 @@
-"""Backends: the Protocols in ``base`` and their implementations (sim, fake, later ros2)."""
+"""Backends: the Protocols in ``base`` and their implementations (sim, fake, later ros2).
+
+:func:`make_backends` is the one place that names a concrete backend: it turns
+a short name into the keyword arguments ``BehaviourTree.setup(**kwargs)``
+hands every leaf (``perception``, ``grasping``, ``placing``, ``motion``,
+``gripper``, optionally ``world``, plus ``clock``, ``rng`` and ``recorder``).
+Each implementation is imported only when asked for, so ``import frida_bt``
+and ``frida-bt validate`` never load pybullet, open3d or pinocchio.
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+from collections.abc import Callable
+from typing import Any
+
+from frida_bt.errors import UsageError
+from frida_bt.registry import Registry, suggest
+
+BackendFactory = Callable[..., dict[str, Any]]
+
+BACKENDS: Registry[BackendFactory] = Registry("backend", entry_point_group="frida_bt.backends")
+"""Backend bundles by name; a factory takes ``seed=, scene=, gui=, inject=`` and options."""
+
+SIM_BUNDLE = "frida_bt.backends.sim.bundle"
+FAKE_MODULE = "frida_bt.backends.fake"
+
+
+class BackendUnavailable(UsageError):
+    """A known backend that cannot be built here (its module or its libraries are missing)."""
+
+
+def _import(module: str, backend: str) -> Any:
+    """Import a backend's module, turning 'not written yet' or 'not installed' into a clear error."""
+    try:
+        return importlib.import_module(module)
+    except ModuleNotFoundError as e:
+        missing = e.name or "?"
+        if module.startswith(missing) or missing.startswith(module):
+            raise BackendUnavailable(f"backend '{backend}' is not available: module {module} does not exist yet") from e
+        raise BackendUnavailable(
+            f"backend '{backend}' needs the Python package '{missing}', which is not installed;"
+            " install the project with its extras: pip install -e '.[all]'"
+        ) from e
+
+
+@BACKENDS.register("fake")
+def _fake(*, seed: int, scene: str | None = None, gui: bool = False, inject: str | None = None,
+          **options: Any) -> dict[str, Any]:
+    """Deterministic fakes; ``inject`` is a script of failures to inject (see backends/fake.py)."""
+    if options:
+        raise UsageError(f"backend 'fake' takes no options, got: {', '.join(sorted(options))}")
+    if scene is not None:
+        raise UsageError("backend 'fake' has no scenes; drop --scene or use --backend sim")
+    fake = _import(FAKE_MODULE, "fake")
+    return dict(fake.make_fake_backends(inject or "", seed))
+
+
+@BACKENDS.register("sim")
+def _sim(*, seed: int, scene: str | None = None, gui: bool = False, inject: str | None = None,
+         **options: Any) -> dict[str, Any]:
+    """The pybullet simulation with open3d perception and pinocchio/OMPL/ruckig motion."""
+    if inject:
+        raise UsageError("--inject works with the fake backend only")
+    bundle = _import(SIM_BUNDLE, "sim")
+    return dict(bundle.make_sim_backends(seed=seed, scene=scene, gui=gui, **options))
+
+
+def sim_available() -> bool:
+    """Return whether the sim bundle module exists (without importing its heavy libraries)."""
+    return importlib.util.find_spec(SIM_BUNDLE) is not None
+
+
+def default_backend() -> str:
+    """Return ``'sim'`` once the sim bundle exists, else ``'fake'``."""
+    return "sim" if sim_available() else "fake"
+
+
+def make_backends(name: str, *, seed: int, scene: str | None = None, gui: bool = False,
+                  inject: str | None = None, **options: Any) -> dict[str, Any]:
+    """Build the setup kwargs of backend bundle ``name``.
+
+    Args:
+        name: 'sim', 'fake', or a name a plugin registered in ``frida_bt.backends``.
+        seed: seeds the bundle's ``rng`` (and, in sim, the scene when none is given).
+        scene: a scene name or file (sim only).
+        gui: open the physics GUI (sim only).
+        inject: failure-injection script (fake only).
+        **options: bundle-specific options.
+
+    Returns:
+        The kwargs for ``BehaviourTree.setup``; always with ``clock``, ``rng`` and ``recorder`` keys.
+
+    Raises:
+        UsageError: an unknown name, a bad option, or a backend that cannot be built here.
+    """
+    if name not in BACKENDS:
+        hint = suggest(name, BACKENDS.names())
+        raise UsageError(f"unknown backend '{name}'" + (f"; {hint}" if hint else "")
+                         + f" known: {', '.join(BACKENDS.names())}")
+    kwargs = BACKENDS.get(name)(seed=seed, scene=scene, gui=gui, inject=inject, **options)
+    return complete(kwargs, seed=seed)
+
+
+def complete(kwargs: dict[str, Any], *, seed: int) -> dict[str, Any]:
+    """Fill in ``clock``, ``rng`` and ``recorder`` when a bundle did not provide them."""
+    import numpy as np
+
+    from frida_bt.clock import SimClock
+    from frida_bt.recording import NullRecorder
+
+    out = dict(kwargs)
+    if out.get("clock") is None:
+        out["clock"] = SimClock()
+    if out.get("rng") is None:
+        out["rng"] = np.random.default_rng(seed)
+    if out.get("recorder") is None:
+        out["recorder"] = NullRecorder()
+    return out

@@ -1,0 +1,291 @@
+"""Run a tree: the tree as a function, and the tree as a subtree of a host.
+
+:func:`load_tree` gives a py_trees subtree that a host tree ticks without
+blocking.  :func:`run` owns the whole loop: build the backends, set the tree
+up, then {tick; stop on SUCCESS/FAILURE; advance the world one control period
+(or just the clock); check for cancellation}, leave the robot safe (stop the
+tree so running Jobs are cancelled, ``motion.stop()``) and return a
+:class:`RunResult`.
+
+Time is the run's clock.  With a world (the sim) or a :class:`SimClock`, the
+clock is sim time and moves only between ticks, so runs are deterministic and
+faster than real time; ``realtime=True`` paces them to the wall clock.  With
+any other clock (a robot) the loop sleeps one period between ticks.
+
+**Phases** (``RunResult.phases``): wall milliseconds spent in each top-level
+phase, where the phases are the children of the tree's top composite (the
+first node from the root with more than one child; a tree without one is a
+single phase named after its root).  A node's time is the time from the
+previous node's tick to its own, as a visitor sees them, so a leaf's first
+poll (where sim compute jobs run) counts in its phase.  With a world,
+``world.step`` holds the physics time between ticks.
+"""
+
+from __future__ import annotations
+
+import itertools
+import threading
+import time
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import py_trees
+from py_trees.common import Status
+
+from frida_bt.clock import Clock, SimClock
+from frida_bt.errors import UsageError
+from frida_bt.result import RunResult
+from frida_bt.types import Failure, FailureKind
+
+__all__ = ["RunResult", "TickView", "load_tree", "run"]
+
+CONTROL_PERIOD = 0.02
+"""Seconds of sim time per tick when the world does not say (50 Hz, the arm's control rate)."""
+
+MAX_SIM_TIME = 600.0
+"""Default limit on a run's clock time, seconds; the run fails with TIMEOUT past it."""
+
+_run_ids = itertools.count(1)
+
+Cancel = threading.Event | Callable[[], bool] | None
+
+
+def load_tree(path: str | Path, /, *, search_path: Sequence[str | Path] = (), namespace: str | None = None,
+              **params: Any) -> Any:
+    """Load a tree file into a py_trees subtree (a ``TreeRoot``) with typed ``params``.
+
+    Args:
+        path: the tree file.
+        search_path: extra directories for ``include``; the file's own directory always comes first.
+        namespace: the blackboard namespace of its keys; default a fresh ``/frida/<stem>_<n>``.
+        **params: the tree's params by name, typed (``attempts=3``).
+
+    Returns:
+        The TreeRoot: a py_trees behaviour to add under a host tree, set up with the backends.
+
+    Raises:
+        TreeConfigError: every problem of the file and the params, with file:line:col.
+    """
+    from frida_bt import trees
+
+    path = Path(path)
+    ns = namespace or f"/frida/{path.stem}_{next(_run_ids)}"
+    return trees.load_tree(path, params, search_path=[Path(p) for p in search_path], namespace=ns)
+
+
+class TickView:
+    """What the per-tick callback of :func:`run` sees."""
+
+    def __init__(self, tree: py_trees.trees.BehaviourTree, root: Any) -> None:
+        self.tree = tree
+        self.root = root
+        self.tick = 0
+        self.sim_time = 0.0
+        self.changed = True
+
+
+class _Phases(py_trees.visitors.VisitorBase):
+    """Attribute each tick's wall time to the top-level phase of the node that just ticked."""
+
+    def __init__(self, root: py_trees.behaviour.Behaviour) -> None:
+        super().__init__(full=False)
+        top = root
+        while len(top.children) == 1:
+            top = top.children[0]
+        groups = top.children or [top]
+        self.phase_of = {id(n): g.name for g in groups for n in g.iterate()}
+        self.ms: dict[str, float] = {g.name: 0.0 for g in groups}
+        self.last = 0.0
+        self.changed = False
+        self._status: dict[int, Status] = {}
+
+    def initialise(self) -> None:
+        self.last = time.perf_counter()
+        self.changed = False
+
+    def run(self, behaviour: py_trees.behaviour.Behaviour) -> None:
+        now = time.perf_counter()
+        phase = self.phase_of.get(id(behaviour))
+        if phase is not None:
+            self.ms[phase] += (now - self.last) * 1e3
+        self.last = now
+        if self._status.get(id(behaviour)) is not behaviour.status:
+            self._status[id(behaviour)] = behaviour.status
+            self.changed = True
+
+
+def run(tree: str | Path | Any, params: Mapping[str, Any] | None = None, *,
+        backends: str | Mapping[str, Any] = "sim", clock: Clock | None = None, seed: int = 0,
+        cancel: Cancel = None, inputs: Mapping[str, Any] | None = None, max_sim_time: float = MAX_SIM_TIME,
+        trace: Any = None, record: Any = None, realtime: bool = False, scene: str | None = None,
+        gui: bool = False, inject: str | None = None, search_path: Sequence[str | Path] = (),
+        on_tick: Callable[[TickView], None] | None = None) -> RunResult:
+    """Run a tree to completion and return its result.
+
+    Args:
+        tree: a tree file, or a TreeRoot from :func:`load_tree` (then ``params`` must be empty).
+        params: the tree's params, typed.
+        backends: a bundle name ('sim', 'fake', ...) or ready setup kwargs (kept open: the caller owns them).
+        clock: the run's clock; default the bundle's, else a fresh SimClock.
+        seed: seeds the backends' rng and the scene.
+        cancel: a threading.Event or a callable; when set or true the run stops with CANCELED.
+        inputs: blackboard values the tree declares as ``inputs``.
+        max_sim_time: limit on clock time, seconds; past it the run fails with TIMEOUT.
+        trace: a JSONL path or a :class:`frida_bt.trace.Trace` to record every tick into.
+        record: an ``.rrd`` path or a Recorder; the tree's status is logged over sim time.
+        realtime: pace sim time to the wall clock (for watching with ``gui``).
+        scene: the sim scene name or file.
+        gui: open the physics window (sim).
+        inject: a failure-injection script (fake).
+        search_path: extra include directories.
+        on_tick: called after every tick with a :class:`TickView`.
+
+    Returns:
+        The :class:`RunResult`.
+
+    Raises:
+        TreeConfigError: the tree or its params are wrong.
+        UsageError: an unknown backend or scene, a backend missing for a leaf, bad flags.
+    """
+    from frida_bt.backends import complete, make_backends
+    from frida_bt.recording import NullRecorder, RerunRecorder
+    from frida_bt.trace import Trace
+
+    root = tree if not isinstance(tree, (str, Path)) else load_tree(tree, search_path=search_path, **dict(params or {}))
+    if root is tree and params:
+        raise UsageError("params go to load_tree() when run() is given a loaded tree")
+    owned = isinstance(backends, str)
+    kwargs = (make_backends(backends, seed=seed, scene=scene, gui=gui, inject=inject) if owned
+              else complete(dict(backends), seed=seed))
+    recorder = kwargs["recorder"]
+    if record is not None:
+        recorder = RerunRecorder(record) if isinstance(record, (str, Path)) else record
+        kwargs["recorder"] = recorder
+    if clock is not None:
+        kwargs["clock"] = clock
+    tracer = Trace(trace) if isinstance(trace, (str, Path)) else trace
+    try:
+        result = _run_loop(root, kwargs, tracer, cancel=cancel, inputs=inputs, max_sim_time=max_sim_time,
+                           realtime=realtime, seed=seed, on_tick=on_tick,
+                           header={"backend": backends if owned else "custom", "params": _params_json(params)})
+    finally:
+        if tracer is not None and tracer is not trace:
+            tracer.close()
+        if record is not None and not isinstance(recorder, NullRecorder):
+            recorder.close()
+        if owned and kwargs.get("world") is not None:
+            kwargs["world"].close()
+    return result
+
+
+def _run_loop(root: Any, kwargs: dict[str, Any], tracer: Any, *, cancel: Cancel, inputs: Mapping[str, Any] | None,
+              max_sim_time: float, realtime: bool, seed: int, on_tick: Callable[[TickView], None] | None,
+              header: dict[str, Any]) -> RunResult:
+    if tracer is not None:
+        kwargs = tracer.wrap_backends(kwargs)
+    clock, world, recorder = kwargs["clock"], kwargs.get("world"), kwargs["recorder"]
+    period = float(getattr(world, "control_period", CONTROL_PERIOD))
+    bt = py_trees.trees.BehaviourTree(root)
+    phases = _Phases(root)
+    bt.add_visitor(phases)
+    if tracer is not None:
+        tracer.attach(bt, root, getattr(root, "namespace", "/"))
+    bt.setup(**kwargs)
+    if inputs:
+        root.set_inputs(dict(inputs))
+    if tracer is not None:
+        tracer.begin(tree=root.name, seed=seed, **header)
+    view = TickView(bt, root)
+    wall0, t0, world_ms = time.perf_counter(), clock.now(), 0.0
+    failure: Failure | None = None
+    try:
+        while True:
+            if _canceled(cancel):
+                failure = Failure(FailureKind.CANCELED, "CANCELED", "the run was canceled", root.name)
+                break
+            now = clock.now() - t0
+            recorder.set_time(now)
+            bt.tick()
+            view.tick, view.sim_time, view.changed = view.tick + 1, now, phases.changed
+            if tracer is not None:
+                rec = tracer.tick(view.tick, now)
+                for path, status in rec.get("status", {}).items():
+                    recorder.log_status(path, status)
+            if on_tick is not None:
+                on_tick(view)
+            if root.status in (Status.SUCCESS, Status.FAILURE):
+                break
+            if now + period > max_sim_time + 1e-9:  # the next tick would start past the limit
+                failure = Failure(FailureKind.TIMEOUT, "TIMEOUT", f"no result within {max_sim_time:g} s", root.name)
+                break
+            world_ms += _advance(clock, world, period, realtime, wall0, t0)
+    finally:
+        _make_safe(bt, root, kwargs)
+    status = root.status if failure is None else Status.FAILURE
+    if status is Status.FAILURE and failure is None:
+        failure = root.last_failure() or Failure(FailureKind.EXECUTION, "UNKNOWN", "the tree failed without a reason",
+                                                 root.name)
+    ms = dict(phases.ms)
+    if world is not None:
+        ms["world.step"] = world_ms
+    result = RunResult(
+        status="SUCCESS" if status is Status.SUCCESS else "FAILURE", failure=failure, outputs=dict(root.outputs()),
+        ticks=view.tick, sim_time_s=clock.now() - t0, wall_time_s=time.perf_counter() - wall0,
+        phases=ms, seed=seed, oracle=_oracle(world),
+    )
+    if tracer is not None:
+        tracer.end(**result.to_json(timings=tracer.timings))
+    return result
+
+
+def _advance(clock: Clock, world: Any, period: float, realtime: bool, wall0: float, t0: float) -> float:
+    """Move time on by one period; return the wall ms spent stepping the world."""
+    ms = 0.0
+    if world is not None:
+        before, w0 = clock.now(), time.perf_counter()
+        dt = world.step(period)
+        ms = (time.perf_counter() - w0) * 1e3
+        # The sim bundle may share its clock with the world; advance it only if the world did not.
+        if isinstance(clock, SimClock) and clock.now() == before:
+            clock.advance(dt)
+    elif isinstance(clock, SimClock):
+        clock.advance(period)
+    else:
+        time.sleep(period)  # a wall clock: a robot; tick at the control rate
+        return ms
+    if realtime:
+        ahead = (clock.now() - t0) - (time.perf_counter() - wall0)
+        if ahead > 0:
+            time.sleep(ahead)
+    return ms
+
+
+def _make_safe(bt: py_trees.trees.BehaviourTree, root: Any, kwargs: Mapping[str, Any]) -> None:
+    """Stop the tree (cancelling running Jobs) and the arm."""
+    if root.status is Status.RUNNING:
+        root.stop(Status.INVALID)
+    motion = kwargs.get("motion")
+    if motion is not None:
+        motion.stop()
+    bt.shutdown()
+
+
+def _canceled(cancel: Cancel) -> bool:
+    if cancel is None:
+        return False
+    if isinstance(cancel, threading.Event):
+        return cancel.is_set()
+    return bool(cancel())
+
+
+def _oracle(world: Any) -> dict[str, Any] | None:
+    if world is None or not hasattr(world, "oracle"):
+        return None
+    return dict(world.oracle())
+
+
+def _params_json(params: Mapping[str, Any] | None) -> dict[str, Any]:
+    from frida_bt.result import jsonable
+
+    return {k: jsonable(v) for k, v in (params or {}).items()}

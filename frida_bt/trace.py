@@ -1,0 +1,356 @@
+"""Tick-by-tick traces of a run, as JSONL, and their rendering back into a timeline.
+
+One record per tick: the tick number, sim time, the nodes whose status
+changed (by stable path), changed feedback messages, blackboard writes (key
+relative to the run's namespace, short value summary) and backend calls
+(backend, method, short argument summary, outcome and, unless the trace is
+meant for snapshots, wall milliseconds).  A ``start`` record lists the tree's
+nodes and an ``end`` record holds the result.
+
+Statuses come from a visitor that sees each node as it is ticked, not from
+``.status`` read after the tick (py_trees#132: a node ticked twice in one tick
+or stopped by its parent would be misreported); nodes stopped without being
+ticked are found by a scan for those that went INVALID.  Blackboard writes
+come from py_trees' activity stream; backend calls from a thin proxy around
+each task backend.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import enum
+import json
+import time
+from collections.abc import Iterable, Iterator
+from pathlib import Path
+from typing import IO, Any
+
+import py_trees
+from py_trees.common import Status
+
+TASK_BACKENDS = ("perception", "grasping", "placing", "motion", "gripper")
+"""The setup kwargs whose calls a trace records (not world, clock, rng, recorder)."""
+
+SUMMARY_LIMIT = 120
+"""Longest value or argument summary in characters."""
+
+
+# --------------------------------------------------------------------------- summaries
+
+
+def summarize(value: Any, limit: int = SUMMARY_LIMIT) -> str:
+    """Return a short, deterministic text for ``value`` (no ids, floats to 4 significant digits)."""
+    text = _short(value, depth=0)
+    return text if len(text) <= limit else text[: limit - 1] + "…"
+
+
+def _short(v: Any, depth: int) -> str:
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    if isinstance(v, enum.Enum):
+        return str(v.value)
+    if v is None or isinstance(v, (bool, int, str)):
+        return repr(v)
+    if hasattr(v, "shape") and hasattr(v, "dtype"):
+        return f"array{tuple(v.shape)}"
+    if depth >= 2:
+        return f"{type(v).__name__}(…)" if dataclasses.is_dataclass(v) else "…"
+    if isinstance(v, (tuple, list)):
+        items = [_short(x, depth + 1) for x in v[:3]]
+        more = f", …{len(v)} items" if len(v) > 3 else ""
+        return "(" + ", ".join(items) + more + ")"
+    if isinstance(v, dict):
+        return "{" + ", ".join(f"{k}: {_short(x, depth + 1)}" for k, x in list(v.items())[:4]) + "}"
+    if dataclasses.is_dataclass(v):
+        fields = [f for f in dataclasses.fields(v) if f.repr]
+        return f"{type(v).__name__}(" + ", ".join(
+            f"{f.name}={_short(getattr(v, f.name), depth + 1)}" for f in fields) + ")"
+    return type(v).__name__
+
+
+def preorder(root: py_trees.behaviour.Behaviour) -> list[py_trees.behaviour.Behaviour]:
+    """Return the nodes under ``root`` in file order (py_trees' iterate() is post-order)."""
+    out = [root]
+    for child in root.children:
+        out += preorder(child)
+    return out
+
+
+def node_paths(root: py_trees.behaviour.Behaviour) -> dict[int, str]:
+    """Return id(node) -> stable path ('pick/detect_retry/detect') for every node under ``root``."""
+    paths: dict[int, str] = {}
+
+    def walk(node: py_trees.behaviour.Behaviour, prefix: str) -> None:
+        path = f"{prefix}/{node.name}" if prefix else node.name
+        paths[id(node)] = path
+        for child in node.children:
+            walk(child, path)
+
+    walk(root, "")
+    return paths
+
+
+# --------------------------------------------------------------------------- backend calls
+
+
+class _TappedJob:
+    """A Job that reports when it ends, passing everything else through."""
+
+    def __init__(self, job: Any, backend: str, method: str, trace: Trace) -> None:
+        self._job, self._backend, self._method, self._trace = job, backend, method, trace
+        self.name = job.name
+        self._ended = False
+
+    def poll(self) -> Any:
+        t0 = time.perf_counter()
+        status = self._job.poll()
+        if not self._ended and status.value != "RUNNING":
+            self._ended = True
+            failure = self._job.failure
+            outcome = status.value + (f" {failure.code}" if failure is not None else "")
+            self._trace.call(self._backend, self._method, None, outcome, time.perf_counter() - t0)
+        return status
+
+    def result(self) -> Any:
+        return self._job.result()
+
+    @property
+    def failure(self) -> Any:
+        return self._job.failure
+
+    def cancel(self) -> None:
+        self._job.cancel()
+        if not self._ended:
+            self._ended = True
+            self._trace.call(self._backend, self._method, None, "CANCELED", 0.0)
+
+
+class _Tapped:
+    """A backend whose method calls are recorded into a trace."""
+
+    def __init__(self, name: str, target: Any, trace: Trace) -> None:
+        self._name, self._target, self._trace = name, target, trace
+
+    def __getattr__(self, attr: str) -> Any:
+        value = getattr(self._target, attr)
+        if attr.startswith("_") or not callable(value):
+            return value
+
+        def call(*args: Any, **kwargs: Any) -> Any:
+            t0 = time.perf_counter()
+            summary = ", ".join([summarize(a, 60) for a in args] + [f"{k}={summarize(v, 60)}" for k, v in kwargs.items()])
+            try:
+                out = value(*args, **kwargs)
+            except Exception as e:
+                self._trace.call(self._name, attr, summary, f"raised {type(e).__name__}: {e}", time.perf_counter() - t0)
+                raise
+            is_job = hasattr(out, "poll") and hasattr(out, "cancel") and hasattr(out, "result")
+            outcome = "job" if is_job else summarize(out, 60)
+            self._trace.call(self._name, attr, summary, outcome, time.perf_counter() - t0)
+            return _TappedJob(out, self._name, attr, self._trace) if is_job else out
+
+        return call
+
+
+# --------------------------------------------------------------------------- the trace
+
+
+class _StatusVisitor(py_trees.visitors.VisitorBase):
+    """Collect (node, status) as each node is ticked."""
+
+    def __init__(self) -> None:
+        super().__init__(full=False)
+        self.seen: list[py_trees.behaviour.Behaviour] = []
+
+    def initialise(self) -> None:
+        self.seen = []
+
+    def run(self, behaviour: py_trees.behaviour.Behaviour) -> None:
+        self.seen.append(behaviour)
+
+
+class Trace:
+    """Collects one record per tick; writes JSONL to ``sink`` (a path, an open file, or None = memory only).
+
+    Args:
+        sink: where to write lines as they happen.
+        timings: include wall milliseconds of backend calls; False for deterministic snapshot traces.
+    """
+
+    def __init__(self, sink: str | Path | IO[str] | None = None, *, timings: bool = True) -> None:
+        self.timings = timings
+        self.records: list[dict[str, Any]] = []
+        self._own_file = isinstance(sink, (str, Path))
+        self._file: IO[str] | None = open(sink, "w") if self._own_file else sink  # noqa: SIM115 - closed in close()
+        self._calls: list[dict[str, Any]] = []
+        self._visitor = _StatusVisitor()
+        self._paths: dict[int, str] = {}
+        self._last: dict[int, tuple[str, str]] = {}
+        self._nodes: list[py_trees.behaviour.Behaviour] = []
+        self._namespace = ""
+        self._stream_was_on = False
+
+    # ------------------------------------------------------------------ wiring
+    def wrap_backends(self, kwargs: dict[str, Any]) -> dict[str, Any]:
+        """Return setup kwargs whose task backends record their calls here."""
+        return {k: (_Tapped(k, v, self) if k in TASK_BACKENDS and v is not None else v) for k, v in kwargs.items()}
+
+    def attach(self, tree: py_trees.trees.BehaviourTree, root: py_trees.behaviour.Behaviour, namespace: str) -> None:
+        """Watch ``tree`` ticking; ``root`` is the frida tree inside it (paths start at its name)."""
+        tree.add_visitor(self._visitor)
+        self._paths = node_paths(root)
+        self._nodes = preorder(root)
+        self._namespace = namespace.rstrip("/") + "/"
+        self._stream_was_on = py_trees.blackboard.Blackboard.activity_stream is not None
+        py_trees.blackboard.Blackboard.enable_activity_stream(maximum_size=100_000)
+
+    def call(self, backend: str, method: str, args: str | None, outcome: str, seconds: float) -> None:
+        """Record one backend call (or a job's end when ``args`` is None)."""
+        rec: dict[str, Any] = {"backend": backend, "method": method}
+        if args is not None:
+            rec["args"] = args
+        rec["outcome"] = outcome
+        if self.timings:
+            rec["ms"] = round(seconds * 1e3, 3)
+        self._calls.append(rec)
+
+    # ------------------------------------------------------------------ records
+    def begin(self, **header: Any) -> None:
+        """Write the ``start`` record: the header fields and the tree's nodes in order."""
+        nodes = [{"path": self._paths[id(n)], "type": type(n).__name__} for n in self._nodes]
+        self._write({"kind": "start", **header, "nodes": nodes})
+
+    def tick(self, tick: int, sim_time: float) -> dict[str, Any]:
+        """Write the record of the tick that just ran (``sim_time`` at its start, seconds)."""
+        rec: dict[str, Any] = {"kind": "tick", "tick": tick, "t": round(sim_time, 6)}
+        status, feedback = self._changes()
+        for name, part in (("status", status), ("feedback", feedback), ("bb", self._bb_writes()),
+                           ("calls", self._drain_calls())):
+            if part:
+                rec[name] = part
+        self._write(rec)
+        return rec
+
+    def end(self, **result: Any) -> None:
+        """Write the ``end`` record (the result and any calls made while stopping)."""
+        rec: dict[str, Any] = {"kind": "end", **result}
+        status, _ = self._changes(scan_only=True)
+        if status:
+            rec["status_changes"] = status
+        if calls := self._drain_calls():
+            rec["calls"] = calls
+        self._write(rec)
+
+    def close(self) -> None:
+        """Stop the activity stream (unless it was on before) and close an owned file."""
+        if not self._stream_was_on:
+            py_trees.blackboard.Blackboard.disable_activity_stream()
+        if self._own_file and self._file is not None:
+            self._file.close()
+            self._file = None
+
+    def _changes(self, scan_only: bool = False) -> tuple[dict[str, str], dict[str, str]]:
+        status: dict[str, str] = {}
+        feedback: dict[str, str] = {}
+        seen = [] if scan_only else self._visitor.seen
+        visited = {id(n) for n in seen}
+        for node in seen:
+            self._note(node, status, feedback)
+        for node in self._nodes:  # stopped without a tick: went INVALID under its parent's stop()
+            if id(node) not in visited and self._last.get(id(node), ("INVALID", ""))[0] != node.status.value:
+                self._note(node, status, feedback)
+        self._visitor.seen = []
+        return status, feedback
+
+    def _note(self, node: py_trees.behaviour.Behaviour, status: dict[str, str], feedback: dict[str, str]) -> None:
+        path = self._paths.get(id(node))
+        if path is None:
+            return
+        old_status, old_fb = self._last.get(id(node), ("INVALID", ""))
+        new = (node.status.value, node.feedback_message or "")
+        if new[0] != old_status:
+            status[path] = new[0]
+        if new[1] != old_fb and new[1]:
+            feedback[path] = new[1]
+        self._last[id(node)] = new
+
+    def _bb_writes(self) -> list[dict[str, str]]:
+        stream = py_trees.blackboard.Blackboard.activity_stream
+        if stream is None:
+            return []
+        kinds = (py_trees.blackboard.ActivityType.WRITE.value, py_trees.blackboard.ActivityType.INITIALISED.value)
+        out = []
+        for item in stream.data:
+            if item.activity_type in kinds:
+                key = item.key[len(self._namespace):] if item.key.startswith(self._namespace) else item.key
+                out.append({"key": key, "value": summarize(item.current_value)})
+        stream.clear()
+        return out
+
+    def _drain_calls(self) -> list[dict[str, Any]]:
+        calls, self._calls = self._calls, []
+        return calls
+
+    def _write(self, rec: dict[str, Any]) -> None:
+        self.records.append(rec)
+        if self._file is not None:
+            self._file.write(json.dumps(rec, sort_keys=False) + "\n")
+            self._file.flush()
+
+
+# --------------------------------------------------------------------------- reading back
+
+_MARK = {"RUNNING": "R", "SUCCESS": "S", "FAILURE": "F", "INVALID": "-"}
+
+
+def read_trace(path: str | Path) -> list[dict[str, Any]]:
+    """Return the records of a JSONL trace file."""
+    with open(path) as f:
+        return [json.loads(line) for line in f if line.strip()]
+
+
+def render_timeline(records: Iterable[dict[str, Any]], *, ticks: bool = False) -> str:
+    """Render a trace as the tree with each node's status changes (``R@3`` = RUNNING at tick 3).
+
+    With ``ticks`` the per-tick events (blackboard writes, backend calls, feedback) follow.
+    """
+    records = list(records)
+    start = next((r for r in records if r.get("kind") == "start"), {"nodes": []})
+    end = next((r for r in records if r.get("kind") == "end"), {})
+    changes: dict[str, list[str]] = {n["path"]: [] for n in start["nodes"]}
+    for rec in records:
+        if rec.get("kind") == "tick":
+            for path, status in rec.get("status", {}).items():
+                changes.setdefault(path, []).append(f"{_MARK.get(status, '?')}@{rec['tick']}")
+    width = max((len(_label(p)) for p in changes), default=10) + 2
+    head = f"{start.get('tree', '?')}: {end.get('status', '?')} after {end.get('ticks', '?')} ticks, " \
+           f"{end.get('sim_time_s', '?')} s sim"
+    lines = [head]
+    if end.get("failure"):
+        f = end["failure"]
+        lines.append(f"failure: {f['kind']}/{f['code']} at {f['node']}: {f['message']}")
+    lines += [f"{_label(p):<{width}}{' '.join(c) or '(never ticked)'}" for p, c in changes.items()]
+    if ticks:
+        lines += list(_tick_lines(records))
+    return "\n".join(lines) + "\n"
+
+
+def _label(path: str) -> str:
+    depth = path.count("/")
+    return "  " * depth + path.rsplit("/", 1)[-1]
+
+
+def _tick_lines(records: list[dict[str, Any]]) -> Iterator[str]:
+    for rec in records:
+        if rec.get("kind") != "tick" or len(rec) <= 3:
+            continue
+        yield f"-- tick {rec['tick']} t={rec['t']}"
+        for path, status in rec.get("status", {}).items():
+            yield f"   {status:<8} {path}"
+        for path, msg in rec.get("feedback", {}).items():
+            yield f"   feedback {path}: {msg}"
+        for w in rec.get("bb", []):
+            yield f"   write    {w['key']} = {w['value']}"
+        for c in rec.get("calls", []):
+            args = f"({c['args']})" if "args" in c else ""
+            yield f"   call     {c['backend']}.{c['method']}{args} -> {c['outcome']}"
