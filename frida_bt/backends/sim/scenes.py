@@ -1,0 +1,195 @@
+"""Scene specs (YAML) and the seeded layout generator.
+
+A scene spec names the furniture, the objects with x/y/yaw ranges, the
+distractors and a clutter level; :func:`generate` turns a spec plus a seed
+into a :class:`Layout` (exact poses), identically for the same seed.  Specs
+come from ``scenes/<name>.yaml`` beside this module, from a YAML file path, or
+from an already parsed mapping.  A spec::
+
+    name: default
+    table: {centre: [0.0, -0.535], size: [1.2, 0.83], top_z: 0.0}
+    shelf: null                      # or {centre, size, levels, height}
+    area: {x: [-0.22, 0.22], y: [-0.58, -0.32]}
+    objects:
+      - {kind: bottle, x: [-0.1, 0.1], y: [-0.5, -0.4], yaw: [0, 6.28]}
+      - {kind: cup, name: my_cup, on: shelf, level: 1}
+    distractors: {count: [0, 2], kinds: [apple, juice_box, sponge]}
+    clutter: low                     # low | medium | high: free gap between objects
+    particles: {count: 20, container: cup, radius: 0.006}
+    target: bottle                   # what the oracle judges by default
+    robot: table_stare               # a named pose or six joint values (rad)
+
+A number where a range is expected means exactly that value.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from frida_bt.constants import NAMED_POSES
+from frida_bt.errors import UsageError
+
+from .objects import LIBRARY, ObjectSpec
+
+SCENE_DIR = Path(__file__).with_name("scenes")
+CLUTTER_GAP = {"low": 0.05, "medium": 0.03, "high": 0.012}
+"""Free gap in metres kept between object footprints, by clutter level."""
+DEFAULT_TABLE = {"centre": [0.0, -0.535], "size": [1.2, 0.83], "top_z": 0.0}
+DEFAULT_AREA = {"x": [-0.22, 0.22], "y": [-0.58, -0.32]}
+"""Where objects go by default: inside the xArm6's reach and the camera's view at table_stare."""
+MAX_TRIES = 300
+
+_NO_ROOM = (
+    "scene '{scene}': could not place '{name}' after {tries} tries (seed {seed}).\n"
+    "You may be able to avoid this error by: 1. widening its x/y ranges or the scene's area; "
+    "2. choosing a lower clutter level; 3. removing objects or distractors."
+)
+
+
+@dataclass(frozen=True)
+class Placed:
+    """One object of a layout: its name, library spec, and resting pose (centre, yaw)."""
+
+    name: str
+    spec: ObjectSpec
+    position: tuple[float, float, float]
+    yaw: float
+    support: str = "table"
+
+
+@dataclass(frozen=True)
+class Layout:
+    """An exact scene: furniture parameters, placed objects, particles, start joints."""
+
+    name: str
+    seed: int
+    table: dict[str, Any]
+    shelf: dict[str, Any] | None
+    objects: tuple[Placed, ...]
+    particles: dict[str, Any] | None
+    robot: tuple[float, ...]
+    target: str | None = None
+    spec: dict[str, Any] = field(default_factory=dict, repr=False)
+
+
+def scene_names() -> list[str]:
+    """Return the names of the packaged scenes."""
+    return sorted(p.stem for p in SCENE_DIR.glob("*.yaml"))
+
+
+def load_spec(scene: str | dict[str, Any] | Path) -> dict[str, Any]:
+    """Return a parsed scene spec from a packaged name, a YAML path, or a mapping.
+
+    Raises:
+        UsageError: the name is unknown or the file is not a YAML mapping.
+    """
+    import yaml
+
+    if isinstance(scene, dict):
+        return dict(scene)
+    path = Path(scene)
+    if path.suffix not in (".yaml", ".yml") or not path.exists():
+        path = SCENE_DIR / f"{scene}.yaml"
+        if not path.exists():
+            raise UsageError(f"unknown scene '{scene}'; known: {', '.join(scene_names())} (or a .yaml file path)")
+    spec = yaml.safe_load(path.read_text())
+    if not isinstance(spec, dict):
+        raise UsageError(f"scene file '{path}' must hold a YAML mapping")
+    spec.setdefault("name", path.stem)
+    return spec
+
+
+def generate(scene: str | dict[str, Any] | Path, seed: int) -> Layout:
+    """Return the layout of ``scene`` for ``seed``: the same seed gives the same layout."""
+    spec = load_spec(scene)
+    rng = np.random.default_rng(seed)
+    table = {**DEFAULT_TABLE, **(spec.get("table") or {})}
+    shelf = spec.get("shelf")
+    gap = CLUTTER_GAP.get(str(spec.get("clutter", "low")))
+    if gap is None:
+        raise UsageError(f"scene '{spec.get('name')}': clutter must be one of {', '.join(CLUTTER_GAP)}")
+    entries = [dict(e) for e in spec.get("objects") or []]
+    entries += _distractors(spec.get("distractors"), rng)
+    placed: list[Placed] = []
+    used: dict[str, int] = {}
+    for entry in entries:
+        placed.append(_place(spec, entry, table, shelf, placed, used, gap, rng, seed))
+    return Layout(name=str(spec.get("name", "scene")), seed=seed, table=table, shelf=shelf,
+                  objects=tuple(placed), particles=spec.get("particles"), robot=_robot(spec.get("robot")),
+                  target=spec.get("target"), spec=spec)
+
+
+def _distractors(spec: dict[str, Any] | None, rng: np.random.Generator) -> list[dict[str, Any]]:
+    if not spec:
+        return []
+    lo, hi = _range(spec.get("count", 0))
+    count = int(rng.integers(int(lo), int(hi) + 1))
+    kinds = list(spec.get("kinds") or ["apple", "juice_box", "sponge"])
+    return [{"kind": kinds[int(rng.integers(len(kinds)))], "distractor": True} for _ in range(count)]
+
+
+def _place(spec: dict[str, Any], entry: dict[str, Any], table: dict[str, Any], shelf: dict[str, Any] | None,
+           placed: list[Placed], used: dict[str, int], gap: float, rng: np.random.Generator, seed: int) -> Placed:
+    kind = entry.get("kind")
+    if kind not in LIBRARY:
+        raise UsageError(f"scene '{spec.get('name')}': unknown object kind '{kind}'; known: {', '.join(LIBRARY)}")
+    obj = LIBRARY[str(kind)]
+    name = str(entry.get("name") or _unique(str(kind), used))
+    support, base_z, area = _support(spec, entry, table, shelf)
+    xr, yr = _range(entry.get("x", area["x"])), _range(entry.get("y", area["y"]))
+    yaw_r = _range(entry.get("yaw", [0.0, 2.0 * math.pi]))
+    radius = footprint_radius(obj)
+    for _ in range(MAX_TRIES):
+        x, y = float(rng.uniform(*xr)), float(rng.uniform(*yr))
+        yaw = float(rng.uniform(*yaw_r))
+        if all(math.dist((x, y), o.position[:2]) >= radius + footprint_radius(o.spec) + gap
+               for o in placed if o.support == support):
+            return Placed(name, obj, (x, y, base_z + obj.height / 2), yaw, support)
+    raise UsageError(_NO_ROOM.format(scene=spec.get("name"), name=name, tries=MAX_TRIES, seed=seed))
+
+
+def _support(spec: dict[str, Any], entry: dict[str, Any], table: dict[str, Any],
+             shelf: dict[str, Any] | None) -> tuple[str, float, dict[str, Any]]:
+    if entry.get("on", "table") == "table":
+        return "table", float(table["top_z"]), {**DEFAULT_AREA, **(spec.get("area") or {})}
+    if not shelf:
+        raise UsageError(f"scene '{spec.get('name')}': object '{entry.get('kind')}' is on a shelf, but there is none")
+    level = int(entry.get("level", 0))
+    (cx, cy), (sx, sy) = shelf["centre"], shelf["size"]
+    area = {"x": [cx - sx / 2 + 0.07, cx + sx / 2 - 0.07], "y": [cy - 0.02, cy + sy / 2 - 0.06]}
+    return f"shelf:{level}", float(shelf["levels"][level]), area
+
+
+def _robot(value: Any) -> tuple[float, ...]:
+    if value is None:
+        return NAMED_POSES["table_stare"]
+    if isinstance(value, str):
+        if value not in NAMED_POSES:
+            raise UsageError(f"unknown named pose '{value}'; known: {', '.join(NAMED_POSES)}")
+        return NAMED_POSES[value]
+    return tuple(float(v) for v in value)
+
+
+def _range(value: Any) -> tuple[float, float]:
+    if isinstance(value, (int, float)):
+        return float(value), float(value)
+    lo, hi = value
+    return float(lo), float(hi)
+
+
+def _unique(kind: str, used: dict[str, int]) -> str:
+    used[kind] = used.get(kind, 0) + 1
+    return kind if used[kind] == 1 else f"{kind}_{used[kind]}"
+
+
+def footprint_radius(spec: ObjectSpec) -> float:
+    """Return the radius in metres of the circle that covers the object's footprint on its support."""
+    if spec.shape == "box":
+        return 0.5 * math.hypot(spec.dimensions[0], spec.dimensions[1])
+    extra = 0.036 if spec.kind == "mug" else 0.0  # the handle sticks out
+    return spec.dimensions[0] + extra
