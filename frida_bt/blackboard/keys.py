@@ -48,6 +48,8 @@ BOWL = Key("bowl", Detection, doc="the pour target")
 BOWL_CLUSTER = Key("bowl_cluster", Cluster, doc="the pour target's cluster")
 HAND_POINT = Key("hand_point", Point, doc="where a person's hand is, for go_to_hand")
 DESCENT = Key("descent", DescentResult, doc="result of the last force-guarded descent")
+EE_TARGET = Key("ee_target", Pose, doc="the gripper_grasp_frame pose the last pose move commanded (lift starts from it)")
+CLOSE_TARGET = Key("close_target", Detection, doc="the object a place should land close to")
 LAST_FAILURE = Key("last_failure", Failure, doc="the most recent failure recorded in this run")
 
 ALL_KEYS: dict[str, Key] = {

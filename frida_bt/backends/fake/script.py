@@ -1,0 +1,117 @@
+"""The fake backends' script: scripted outcomes and latencies per backend call.
+
+See the package docstring (``frida_bt.backends.fake``) for the grammar.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from frida_bt.errors import UsageError
+from frida_bt.registry import suggest
+
+CALLS = (
+    "detect", "pick_cloud", "place_cloud", "flat_grasp", "rim_grasp",
+    "grasps",
+    "place_points", "snap_to_plane",
+    "move_joints", "move_to_pose", "guarded_descent", "add_objects", "remove_objects",
+    "attach", "detach", "clear_octomap", "update_octomap",
+    "open", "close", "state",
+)
+"""Every scriptable call: the Protocol method names."""
+
+ALIASES = {
+    "close_gripper": "close", "open_gripper": "open", "gripper_state": "state",
+    "cluster": "pick_cloud", "cluster_object": "pick_cloud", "place_perception": "place_cloud",
+    "generate_grasps": "grasps", "heatmap_place": "place_points",
+    "add_collision_objects": "add_objects", "remove_collision_objects": "remove_objects",
+    "attach_object": "attach", "detach_object": "detach",
+}
+"""Leaf names accepted for the call they make."""
+
+KINDS = ("ok", "miss", "slip", "far", "raise", "hang", "fail")
+
+_OUTCOME = re.compile(r"^(?P<kind>[a-z]+)(?::(?P<code>[A-Z_][A-Z0-9_]*))?"
+                      r"(?:(?:\*(?P<n>\d+))|(?:~(?P<lat>\d+(?:\.\d*)?|\.\d+)))*$")
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """One scripted call result: kind (ok, miss, slip, far, raise, hang, fail), code, latency in sim s."""
+
+    kind: str = "ok"
+    code: str = ""
+    latency: float | None = None
+    """None: the call's default latency."""
+
+
+def _parse_outcome(text: str, where: str) -> list[Outcome]:
+    token = text.strip()
+    m = _OUTCOME.match(token)
+    if not m or m.group("kind") not in KINDS:
+        raise UsageError(f"fake script: bad outcome '{token}' for {where}; "
+                         f"expected KIND[:CODE][*N][~SECONDS] with KIND one of {', '.join(KINDS)}")
+    kind, code = m.group("kind"), m.group("code") or ""
+    if (kind == "fail") != bool(code):
+        raise UsageError(f"fake script: '{token}' for {where}: 'fail' needs a code (fail:PLAN_FAILED), "
+                         "other kinds take none")
+    count = int(re.findall(r"\*(\d+)", token)[-1]) if "*" in token else 1
+    lats = re.findall(r"~(\d+(?:\.\d*)?|\.\d+)", token)
+    latency = float(lats[-1]) if lats else None
+    return [Outcome(kind, code, latency)] * count
+
+
+def canonical(name: str) -> str:
+    """Return the Protocol call for ``name`` (a call or a leaf alias); UsageError when unknown."""
+    name = ALIASES.get(name.strip(), name.strip())
+    if name not in CALLS:
+        hint = suggest(name, list(CALLS) + list(ALIASES))
+        raise UsageError(f"fake script: unknown call '{name}'" + (f"; {hint}" if hint else "")
+                         + f" known: {', '.join(CALLS)}")
+    return name
+
+
+def parse(script: str | Mapping[str, Any] | None) -> tuple[dict[str, list[Outcome]], dict[str, Any]]:
+    """Parse a script string or dict into (outcomes per call, extra options such as objects)."""
+    if script is None or script == "":
+        return {}, {}
+    if isinstance(script, str):
+        entries: dict[str, Any] = {}
+        for part in filter(None, (p.strip() for p in script.split(";"))):
+            if "=" not in part:
+                raise UsageError(f"fake script: '{part}' is not CALL=OUTCOMES")
+            call, outcomes = part.split("=", 1)
+            entries[call] = outcomes
+        options: dict[str, Any] = {}
+    else:
+        options = {k: v for k, v in script.items() if k != "calls"}
+        entries = dict(script.get("calls", {}))
+    calls: dict[str, list[Outcome]] = {}
+    for call, outcomes in entries.items():
+        name = canonical(call)
+        texts = outcomes.split(",") if isinstance(outcomes, str) else list(outcomes)
+        calls[name] = [o for t in texts for o in _parse_outcome(str(t), name)]
+    return calls, options
+
+
+class Script:
+    """Hands out each call's outcomes in call order; the last one repeats; unscripted calls are 'ok'."""
+
+    def __init__(self, calls: Mapping[str, list[Outcome]], latency: Mapping[str, float] | None = None) -> None:
+        self._calls = {k: list(v) for k, v in calls.items()}
+        self._latency = {canonical(k): float(v) for k, v in (latency or {}).items()}
+        self.counts: dict[str, int] = {}
+        """How often each call has been made."""
+
+    def next(self, call: str) -> Outcome:
+        """Return the outcome of the next ``call``."""
+        n = self.counts.get(call, 0)
+        self.counts[call] = n + 1
+        queue = self._calls.get(call)
+        outcome = (queue[min(n, len(queue) - 1)] if queue else Outcome())
+        if outcome.latency is None:
+            outcome = Outcome(outcome.kind, outcome.code, self._latency.get(call, 0.0))
+        return outcome

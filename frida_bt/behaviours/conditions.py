@@ -1,0 +1,155 @@
+"""Conditions: world-state checks after acting, and branch choices.
+
+Postconditions (``object_in_gripper``, ``object_on_table``) ask the backends
+(gripper state, a fresh detection), never ground truth, and record a Failure
+with a code when they do not hold.  Branch choices (``is_one_of``,
+``failure_is``, ``is_tall``) only steer a selector: their FAILURE is not a
+fault, so they do not overwrite ``last_failure`` (recovery branches read it).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from py_trees.common import Status
+
+from frida_bt.backends.base import Job
+from frida_bt.behaviours.base import BEHAVIOURS, Action, Condition, Port, failure_from, param
+from frida_bt.blackboard import keys
+from frida_bt.types import Cluster, Code, Detection, Failure, FailureKind, GripperState, PickResult, PlaneCloud, Point
+
+GRASP_CODES = (Code.GRASP_FAILED, Code.GRASP_SLIPPED, Code.NO_CONTACT)
+NOT_MATCHED = "NOT_MATCHED"
+"""The code a declined branch choice carries in its (unrecorded) reason."""
+
+
+class Choice(Condition):
+    """A condition that steers a selector: FAILURE sets feedback but records no Failure."""
+
+    def update(self) -> Status:
+        """Evaluate ``check()``; a False answer is a choice, not a fault."""
+        self.failure = None
+        try:
+            problem = self.check()
+        except Exception as e:  # noqa: BLE001 - a broken check is a real fault: record it
+            return self.fail(failure_from(e))
+        if problem is None:
+            self.feedback_message = "yes"
+            return Status.SUCCESS
+        self.feedback_message = f"no: {problem.message}"
+        return Status.FAILURE
+
+
+@BEHAVIOURS.register("object_in_gripper")
+class ObjectInGripper(Condition):
+    """Hold when the gripper reports contact and an opening wider than ``min_width``."""
+
+    @dataclass(frozen=True)
+    class Params:
+        min_width: float = param(0.003, doc="narrower than this means the fingers shut on nothing, m", min=0.0)
+        code: str = param(Code.GRASP_FAILED, doc="failure code to report", choices=GRASP_CODES)
+
+    resources = frozenset({"gripper"})
+    needs = ("gripper",)
+
+    def check(self) -> Failure | None:
+        """Read the gripper state."""
+        state: GripperState = self.backends["gripper"].state()
+        if state.contact and state.width > self.params.min_width:
+            return None
+        why = "no contact" if not state.contact else f"opening {state.width * 1000:.1f} mm"
+        return Failure(FailureKind.POSTCONDITION, self.params.code, f"object not in gripper: {why}")
+
+
+@BEHAVIOURS.register("is_one_of")
+class IsOneOf(Choice):
+    """A static check on params: is ``value`` one of ``options`` (e.g. $object in $CUTLERY_NAMES)."""
+
+    @dataclass(frozen=True)
+    class Params:
+        value: str = param(doc="the value to test")
+        options: tuple[str, ...] = param(doc="accepted values")
+
+    def check(self) -> Failure | None:
+        """Compare."""
+        if self.params.value in self.params.options:
+            return None
+        return Failure(FailureKind.PRECONDITION, NOT_MATCHED, f"'{self.params.value}' not in {self.params.options}")
+
+
+@BEHAVIOURS.register("failure_is")
+class FailureIs(Choice):
+    """Hold when the run's ``last_failure`` has one of ``codes`` (recovery by code)."""
+
+    @dataclass(frozen=True)
+    class Params:
+        codes: tuple[str, ...] = param(doc="failure codes to match, e.g. [GRASP_SLIPPED]")
+
+    inputs = (Port("failure", keys.LAST_FAILURE, required=False, doc="the most recent failure"),)
+
+    def check(self) -> Failure | None:
+        """Compare the last failure's code."""
+        if not self.ports.has("failure"):
+            return Failure(FailureKind.PRECONDITION, NOT_MATCHED, "nothing has failed")
+        last: Failure = self.ports.get("failure")  # type: ignore[assignment]
+        if last.code in self.params.codes:
+            return None
+        return Failure(FailureKind.PRECONDITION, NOT_MATCHED, f"last failure is {last.code}")
+
+
+@BEHAVIOURS.register("is_tall")
+class IsTall(Choice):
+    """Hold when the cluster is at least ``min_height`` tall (FRIDA skips frontal grasps below 6 cm)."""
+
+    @dataclass(frozen=True)
+    class Params:
+        min_height: float = param(0.06, doc="minimum object height, m", min=0.0)
+
+    inputs = (Port("cluster", keys.CLUSTER, doc="the object's cluster"),)
+
+    def check(self) -> Failure | None:
+        """Compare the cluster's height."""
+        cluster: Cluster = self.ports.get("cluster")  # type: ignore[assignment]
+        if cluster.height >= self.params.min_height:
+            return None
+        return Failure(FailureKind.PRECONDITION, NOT_MATCHED, f"{cluster.height:.3f} m < {self.params.min_height} m")
+
+
+@BEHAVIOURS.register("object_on_table")
+class ObjectOnTable(Action):
+    """Re-detect the placed object and check it rests on the plane near the place point."""
+
+    @dataclass(frozen=True)
+    class Params:
+        label: str = param("", doc="object to look for; '' = the pick result's object")
+        tolerance: float = param(0.03, doc="allowed height error, m", min=0.0)
+        max_offset: float = param(0.10, doc="allowed horizontal distance from the place point, m", min=0.0)
+
+    inputs = (
+        Port("plane", keys.PLANE, doc="the support plane"),
+        Port("pick_result", keys.PICK_RESULT, doc="the object and its height"),
+        Port("place_point", keys.PLACE_POINT, required=False, doc="where it was placed"),
+    )
+    resources = frozenset({"camera"})
+    needs = ("perception",)
+
+    def start(self) -> Job[Detection]:
+        """Look for the object again."""
+        held: PickResult = self.ports.get("pick_result")  # type: ignore[assignment]
+        return self.backends["perception"].detect(self.params.label or held.object_name)
+
+    def finish(self, value: Detection) -> Failure | None:
+        """Check height and position."""
+        plane: PlaneCloud = self.ports.get("plane")  # type: ignore[assignment]
+        held: PickResult = self.ports.get("pick_result")  # type: ignore[assignment]
+        tol, z = self.params.tolerance, value.point.xyz[2]
+        if not plane.height - tol <= z <= plane.height + held.object_height + tol:
+            return Failure(FailureKind.POSTCONDITION, Code.NOT_PLACED,
+                           f"'{value.label}' seen at z={z:.3f} m, not on the surface at {plane.height:.3f} m")
+        if self.ports.has("place_point"):
+            point: Point = self.ports.get("place_point")  # type: ignore[assignment]
+            dx, dy = value.point.xyz[0] - point.xyz[0], value.point.xyz[1] - point.xyz[1]
+            if (dx * dx + dy * dy) ** 0.5 > self.params.max_offset:
+                return Failure(FailureKind.POSTCONDITION, Code.NOT_PLACED,
+                               f"'{value.label}' is {(dx * dx + dy * dy) ** 0.5:.3f} m from the place point")
+        return None

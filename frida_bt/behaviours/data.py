@@ -1,0 +1,108 @@
+"""Data leaves: build the pick result, set a point from params, wait on the clock.
+
+The pick result is written to the blackboard (``pick_result``) and returned
+as a tree output, so place and pour receive it explicitly: FRIDA kept it in
+manipulation_core's node state.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from frida_bt.backends.base import Job
+from frida_bt.backends.jobs import done
+from frida_bt.behaviours.base import BEHAVIOURS, Action, Port, param
+from frida_bt.behaviours.jobs import WaitJob
+from frida_bt.blackboard import keys
+from frida_bt.types import Cluster, Detection, Failure, Grasp, PickResult, Point, Pose
+
+MIN_PICK_HEIGHT = 0.001
+"""A successful pick never reports a zero pick height (FRIDA's place then guessed 0.10 m), metres."""
+
+
+@BEHAVIOURS.register("make_pick_result")
+class MakePickResult(Action):
+    """Build the PickResult of a cluster grasp: pose, score, grasp height above the object's lowest point."""
+
+    inputs = (
+        Port("target", keys.TARGET, doc="names the object"),
+        Port("grasp", keys.GRASP, doc="the grasp that held"),
+        Port("cluster", keys.CLUSTER, doc="the object's points"),
+    )
+    outputs = (Port("pick_result", keys.PICK_RESULT, doc="what place and pour need"),)
+
+    def start(self) -> Job[PickResult]:
+        """Compute the result now."""
+        target: Detection = self.ports.get("target")  # type: ignore[assignment]
+        grasp: Grasp = self.ports.get("grasp")  # type: ignore[assignment]
+        cluster: Cluster = self.ports.get("cluster")  # type: ignore[assignment]
+        lowest = float(cluster.points[:, 2].min())
+        height = max(grasp.pose.position[2] - lowest, MIN_PICK_HEIGHT)
+        result = PickResult(target.label, grasp.pose, grasp.score, height, cluster.height)
+        return done("make_pick_result", result)
+
+    def finish(self, value: PickResult) -> Failure | None:
+        """Write it."""
+        self.ports.set("pick_result", value)
+        return None
+
+
+@BEHAVIOURS.register("make_flat_pick_result")
+class MakeFlatPickResult(Action):
+    """Build the PickResult of a flat (cutlery) grasp from the estimated pose."""
+
+    @dataclass(frozen=True)
+    class Params:
+        label: str = param(doc="the object picked")
+        pick_height: float = param(0.005, doc="grasp frame above the object's lowest point, m", min=MIN_PICK_HEIGHT)
+        object_height: float = param(0.02, doc="object height, m", min=0.0)
+
+    inputs = (Port("pose", keys.FLAT_POSE, doc="the grasp pose used"),)
+    outputs = (Port("pick_result", keys.PICK_RESULT, doc="what place and pour need"),)
+
+    def start(self) -> Job[PickResult]:
+        """Compute the result now."""
+        pose: Pose = self.ports.get("pose")  # type: ignore[assignment]
+        p = self.params
+        return done("make_flat_pick_result", PickResult(p.label, pose, 1.0, p.pick_height, p.object_height))
+
+    def finish(self, value: PickResult) -> Failure | None:
+        """Write it."""
+        self.ports.set("pick_result", value)
+        return None
+
+
+@BEHAVIOURS.register("set_point")
+class SetPoint(Action):
+    """Write a point given in params (e.g. a hand position from the caller)."""
+
+    @dataclass(frozen=True)
+    class Params:
+        xyz: tuple[float, ...] = param(doc="x, y, z in link_base, m")
+
+    outputs = (Port("point", keys.HAND_POINT, doc="the point"),)
+
+    def start(self) -> Job[Point]:
+        """Validate and build the point."""
+        if len(self.params.xyz) != 3:
+            raise ValueError(f"set_point needs 3 coordinates, got {len(self.params.xyz)}")
+        x, y, z = (float(v) for v in self.params.xyz)
+        return done("set_point", Point((x, y, z)))
+
+    def finish(self, value: Point) -> Failure | None:
+        """Write it."""
+        self.ports.set("point", value)
+        return None
+
+
+@BEHAVIOURS.register("wait")
+class Wait(Action):
+    """Wait ``seconds`` on the injected clock (sim time in the sim), never sleeping."""
+
+    @dataclass(frozen=True)
+    class Params:
+        seconds: float = param(doc="how long, s", min=0.0)
+
+    def start(self) -> Job[None]:
+        """Start the wait."""
+        return WaitJob("wait", self.clock, self.params.seconds)

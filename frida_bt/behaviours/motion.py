@@ -1,0 +1,237 @@
+"""Arm motion leaves: named poses, grasp approach and descent, lift, guarded descent, place, hand.
+
+Each pose move derives a ``gripper_grasp_frame`` target from its inputs,
+starts one ``Motion.move_to_pose`` Job and, on success, writes the target to
+``ee_target`` so the next relative move (lift, ease-off) starts from where the
+arm was sent: data flow on the blackboard, never state hidden in a node.
+The ~0.09-0.15 m link_eef offset is the motion backend's business: targets
+here are always of the grasp frame (the seed's "descends through the table" trap).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from frida_bt.backends.base import Job
+from frida_bt.behaviours import geometry as geo
+from frida_bt.behaviours.base import BEHAVIOURS, Action, Port, param
+from frida_bt.blackboard import keys
+from frida_bt.constants import APPROACH_DISTANCE, GUARDED_DESCENT_SPEED, HAND_OFFSET, NAMED_POSES, SAFETY_HEIGHT
+from frida_bt.types import Code, DescentResult, Detection, Failure, FailureKind, Grasp, MotionOptions, PickResult, Point
+from frida_bt.types import Pose
+
+ARM = frozenset({"arm"})
+PLANNERS = ("RRTConnect", "cartesian")
+
+
+@BEHAVIOURS.register("move_joints")
+class MoveJoints(Action):
+    """Move to a named pose (NAMED_POSES) or to explicit joint values."""
+
+    @dataclass(frozen=True)
+    class Params:
+        pose: str = param("", doc="a NAMED_POSES name; '' to use joints", choices=("",) + tuple(NAMED_POSES))
+        joints: tuple[float, ...] = param((), doc="joint1..joint6 target, rad (when pose is '')")
+        velocity: float = param(0.0, doc="velocity scaling 0..1 (0 = backend default)", min=0.0, max=1.0)
+
+    resources = ARM
+    needs = ("motion",)
+
+    def start(self) -> Job[object]:
+        """Resolve the target and start the move."""
+        p = self.params
+        target = NAMED_POSES[p.pose] if p.pose else tuple(p.joints)
+        if len(target) != 6:
+            raise ValueError(f"move_joints needs a named pose or 6 joint values, got {len(target)}")
+        return self.backends["motion"].move_joints(target, MotionOptions(velocity=p.velocity))
+
+
+class _PoseMove(Action):
+    """A move of gripper_grasp_frame to a pose derived from inputs; writes ``ee_target``."""
+
+    resources = ARM
+    needs = ("motion",)
+
+    def target(self) -> Pose:
+        """Return the gripper_grasp_frame target."""
+        raise NotImplementedError
+
+    def allowed(self) -> tuple[str, ...]:
+        """Return scene object ids the arm may touch on the way."""
+        return ()
+
+    def start(self) -> Job[object]:
+        """Derive the target and start the move."""
+        self._target = self.target()
+        p = self.params
+        options = MotionOptions(velocity=p.velocity, planner_id=p.planner, allowed_contacts=self.allowed())
+        return self.backends["motion"].move_to_pose(self._target, options)
+
+    def finish(self, value: object) -> Failure | None:
+        """Record where the arm was sent."""
+        self.ports.set("ee_target", self._target)
+        return None
+
+
+_EE_OUT = Port("ee_target", keys.EE_TARGET, doc="the commanded grasp-frame pose")
+_TARGET_OPT = Port("target", keys.TARGET, required=False, doc="the object the gripper may touch")
+
+
+class _GraspMove(_PoseMove):
+    inputs = (Port("grasp", keys.GRASP, doc="the grasp being tried"), _TARGET_OPT)
+    outputs = (_EE_OUT,)
+
+    def target(self) -> Pose:
+        grasp: Grasp = self.ports.get("grasp")  # type: ignore[assignment]
+        back = geo.scale(geo.normalised(grasp.approach), -self.params.offset)
+        return Pose(geo.add(grasp.pose.position, back), grasp.pose.orientation, grasp.pose.frame)
+
+    def allowed(self) -> tuple[str, ...]:
+        if not self.ports.has("target"):
+            return ()
+        target: Detection = self.ports.get("target")  # type: ignore[assignment]
+        return (target.label,)
+
+
+@BEHAVIOURS.register("approach")
+class Approach(_GraspMove):
+    """Go to the pre-grasp: the grasp pose backed off ``offset`` along its approach axis."""
+
+    @dataclass(frozen=True)
+    class Params:
+        offset: float = param(APPROACH_DISTANCE, doc="stand-off along the approach axis, m", min=0.0, max=0.5)
+        planner: str = param("RRTConnect", doc="planner", choices=PLANNERS)
+        velocity: float = param(0.0, doc="velocity scaling 0..1 (0 = default)", min=0.0, max=1.0)
+
+
+@BEHAVIOURS.register("move_to_grasp")
+class MoveToGrasp(_GraspMove):
+    """Descend onto the grasp pose, by default in a straight line."""
+
+    @dataclass(frozen=True)
+    class Params:
+        offset: float = param(0.0, doc="stop this far short along the approach axis, m", min=0.0, max=0.5)
+        planner: str = param("cartesian", doc="planner", choices=PLANNERS)
+        velocity: float = param(0.0, doc="velocity scaling 0..1 (0 = default)", min=0.0, max=1.0)
+
+
+@BEHAVIOURS.register("move_above")
+class MoveAbove(_PoseMove):
+    """Go to a pose backed off ``offset`` along its own approach axis (cutlery pre-grasp)."""
+
+    @dataclass(frozen=True)
+    class Params:
+        offset: float = param(0.15, doc="stand-off along the pose's approach axis, m", min=0.0, max=0.5)
+        planner: str = param("RRTConnect", doc="planner", choices=PLANNERS)
+        velocity: float = param(0.0, doc="velocity scaling 0..1 (0 = default)", min=0.0, max=1.0)
+
+    inputs = (Port("pose", keys.FLAT_POSE, doc="the grasp pose to stand off from"),)
+    outputs = (_EE_OUT,)
+
+    def target(self) -> Pose:
+        pose: Pose = self.ports.get("pose")  # type: ignore[assignment]
+        return geo.offset_along_approach(pose, self.params.offset)
+
+
+@BEHAVIOURS.register("lift")
+class Lift(_PoseMove):
+    """Move straight up by ``height`` from the last commanded pose, orientation kept."""
+
+    @dataclass(frozen=True)
+    class Params:
+        height: float = param(SAFETY_HEIGHT, doc="rise, m", min=0.0, max=0.5)
+        planner: str = param("cartesian", doc="planner", choices=PLANNERS)
+        velocity: float = param(0.0, doc="velocity scaling 0..1 (0 = default)", min=0.0, max=1.0)
+
+    inputs = (Port("ee_target", keys.EE_TARGET, doc="where the arm was last sent"),)
+    outputs = (_EE_OUT,)
+
+    def target(self) -> Pose:
+        start: Pose = self.ports.get("ee_target")  # type: ignore[assignment]
+        return geo.raised(start, self.params.height)
+
+
+@BEHAVIOURS.register("move_to_place")
+class MoveToPlace(_PoseMove):
+    """Bring the held object over the place point: grasp frame at the pick height (+above), pick orientation."""
+
+    @dataclass(frozen=True)
+    class Params:
+        above: float = param(0.0, doc="extra height over the resting pose, m", min=0.0, max=0.5)
+        clearance: float = param(0.01, doc="gap left under the object at above=0, m", min=0.0, max=0.1)
+        planner: str = param("RRTConnect", doc="planner", choices=PLANNERS)
+        velocity: float = param(0.0, doc="velocity scaling 0..1 (0 = default)", min=0.0, max=1.0)
+
+    inputs = (
+        Port("place_point", keys.PLACE_POINT, doc="the point on the surface"),
+        Port("pick_result", keys.PICK_RESULT, doc="how the object is held"),
+    )
+    outputs = (_EE_OUT,)
+
+    def target(self) -> Pose:
+        point: Point = self.ports.get("place_point")  # type: ignore[assignment]
+        held: PickResult = self.ports.get("pick_result")  # type: ignore[assignment]
+        rise = held.object_pick_height + self.params.clearance + self.params.above
+        return Pose(geo.add(point.xyz, (0.0, 0.0, rise)), held.pick_pose.orientation, point.frame)
+
+
+@BEHAVIOURS.register("guarded_descent")
+class GuardedDescent(Action):
+    """Descend straight down at ``speed`` until contact (force-guarded) or ``max_distance``."""
+
+    @dataclass(frozen=True)
+    class Params:
+        speed: float = param(GUARDED_DESCENT_SPEED, doc="descent speed, m/s", min=0.001, max=0.1)
+        max_distance: float = param(0.15, doc="give up after this descent, m", min=0.0, max=0.5)
+        require_contact: bool = param(True, doc="fail with NO_CONTACT when nothing was touched")
+
+    inputs = (Port("ee_target", keys.EE_TARGET, doc="where the descent starts"),)
+    outputs = (Port("descent", keys.DESCENT, doc="how far it went"), _EE_OUT)
+    resources = ARM
+    needs = ("motion",)
+
+    def start(self) -> Job[DescentResult]:
+        """Start the descent."""
+        return self.backends["motion"].guarded_descent(self.params.speed, self.params.max_distance)
+
+    def finish(self, value: DescentResult) -> Failure | None:
+        """Write the result and the pose reached; no contact fails when required."""
+        self.ports.set("descent", value)
+        start: Pose = self.ports.get("ee_target")  # type: ignore[assignment]
+        self.ports.set("ee_target", geo.raised(start, -value.descended))
+        if self.params.require_contact and not value.contact:
+            return Failure(FailureKind.EXECUTION, Code.NO_CONTACT,
+                           f"no contact after {value.descended:.3f} m of descent")
+        return None
+
+
+@BEHAVIOURS.register("go_to_hand")
+class GoToHand(_PoseMove):
+    """Offer the gripper to a hand: stand off ``offset`` from it, approach horizontal toward it.
+
+    ``angle`` turns the stand-off about the vertical through the hand, from
+    the side facing the robot; a selector of several angles is FRIDA's
+    "first reachable wins".
+    """
+
+    @dataclass(frozen=True)
+    class Params:
+        offset: float = param(HAND_OFFSET, doc="stand-off from the hand point, m", min=0.0, max=0.5)
+        angle: float = param(0.0, doc="stand-off direction about the vertical, deg from the robot side",
+                             min=-180.0, max=180.0)
+        planner: str = param("RRTConnect", doc="planner", choices=PLANNERS)
+        velocity: float = param(0.0, doc="velocity scaling 0..1 (0 = default)", min=0.0, max=1.0)
+
+    inputs = (Port("hand_point", keys.HAND_POINT, doc="the hand, in link_base"),)
+    outputs = (_EE_OUT,)
+
+    def target(self) -> Pose:
+        hand: Point = self.ports.get("hand_point")  # type: ignore[assignment]
+        x, y, _ = hand.xyz
+        toward_robot = geo.normalised((-x, -y, 0.0))
+        a = math.radians(self.params.angle)
+        c, s = math.cos(a), math.sin(a)
+        side = (c * toward_robot[0] - s * toward_robot[1], s * toward_robot[0] + c * toward_robot[1], 0.0)
+        position = geo.add(hand.xyz, geo.scale(side, self.params.offset))
+        return Pose(position, geo.facing(geo.scale(side, -1.0)), hand.frame)

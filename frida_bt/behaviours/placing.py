@@ -1,0 +1,81 @@
+"""Placing leaves: heatmap place points and snapping a point onto the plane.
+
+FRIDA's heatmap_place_service and fix_position_to_plane.  Unlike FRIDA,
+``close_to`` and ``side`` always reach the heatmap (FRIDA rebuilt the request
+and dropped them), and a requested ``close_to`` whose object was not detected
+fails instead of placing anywhere.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from frida_bt.backends.base import Job
+from frida_bt.behaviours.base import BEHAVIOURS, Action, Port, param
+from frida_bt.blackboard import keys
+from frida_bt.types import Code, Detection, Failure, FailureKind, PlaceRequest, PlaneCloud, Point
+
+SIDES = ("", "close", "front", "back", "left", "right")
+
+
+@BEHAVIOURS.register("heatmap_place")
+class HeatmapPlace(Action):
+    """Rank free place points on the plane (prefer_closest, close_to an object, on a side of it)."""
+
+    @dataclass(frozen=True)
+    class Params:
+        prefer_closest: bool = param(True, doc="favour points near the arm base")
+        close_to: str = param("", doc="label of an object to place near ('' = none); needs the close_target input")
+        side: str = param("", doc="side of close_to to place on (REP-103: left is the robot's left)", choices=SIDES)
+        max_candidates: int = param(3, doc="place points returned, best first", min=1, max=20)
+        clearance: float = param(0.03, doc="free radius around the object beyond its own, m", min=0.0)
+        object_radius: float = param(0.04, doc="footprint radius of the held object, m", min=0.0)
+
+    inputs = (
+        Port("plane", keys.PLANE, doc="the support plane"),
+        Port("close_to", keys.CLOSE_TARGET, required=False, doc="detection of the close_to object"),
+    )
+    outputs = (Port("place_points", keys.PLACE_POINTS, doc="ranked place points"),)
+    needs = ("placing",)
+
+    def start(self) -> Job[tuple[Point, ...]]:
+        """Build the request (never dropping close_to) and ask the heatmap."""
+        p = self.params
+        close_point = None
+        if p.close_to:
+            near: Detection = self.ports.get("close_to")  # type: ignore[assignment]
+            close_point = near.point
+        request = PlaceRequest(prefer_closest=p.prefer_closest, close_to=p.close_to, close_point=close_point,
+                               side=p.side, clearance=p.clearance, object_radius=p.object_radius)
+        plane: PlaneCloud = self.ports.get("plane")  # type: ignore[assignment]
+        return self.backends["placing"].place_points(plane, request, p.max_candidates)
+
+    def finish(self, value: tuple[Point, ...]) -> Failure | None:
+        """Reject an empty answer; write the ranked points."""
+        if not value:
+            return Failure(FailureKind.PLANNING, Code.NO_PLACE_POINT, "the heatmap found no free place")
+        self.ports.set("place_points", tuple(value))
+        return None
+
+
+@BEHAVIOURS.register("snap_to_plane")
+class SnapToPlane(Action):
+    """Move the place point onto the support plane under it."""
+
+    inputs = (
+        Port("point", keys.PLACE_POINT, doc="the point to snap"),
+        Port("plane", keys.PLANE, doc="the support plane"),
+    )
+    outputs = (Port("snapped", keys.PLACE_POINT, doc="the snapped point"),)
+    needs = ("placing",)
+
+    def start(self) -> Job[Point]:
+        """Ask the placer to snap."""
+        point: Point = self.ports.get("point")  # type: ignore[assignment]
+        plane: PlaneCloud = self.ports.get("plane")  # type: ignore[assignment]
+        return self.backends["placing"].snap_to_plane(point, plane)
+
+    def finish(self, value: Point) -> Failure | None:
+        """Write the snapped point back."""
+        self.ports.set("snapped", value)
+        return None

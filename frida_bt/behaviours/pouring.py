@@ -1,0 +1,98 @@
+"""Pour leaves: bring the held container over the bowl, then tilt, hold and right it.
+
+FRIDA's pour_server tilts joint6 by 3 rad (clamped to +-0.99 pi, at least
+1 rad) toward the bowl and never rights the container (the manager's 5 s
+sleep was the hold); here the tilt, the hold on the injected clock and the
+return upright are one Job, and a failed pour fails the node (FRIDA ignored
+the pour result).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from frida_bt.backends.base import Job
+from frida_bt.behaviours import geometry as geo
+from frida_bt.behaviours.base import BEHAVIOURS, Action, Port, param
+from frida_bt.behaviours.jobs import ChainJob, WaitJob
+from frida_bt.behaviours.motion import PLANNERS, _PoseMove
+from frida_bt.blackboard import keys
+from frida_bt.constants import POUR_HEIGHT, POUR_TILT
+from frida_bt.errors import BackendError
+from frida_bt.types import Cluster, Code, FailureKind, MotionOptions, PickResult, Pose
+
+JOINT6_LIMIT = 0.99 * math.pi
+"""Joint6 range used for the tilt, rad (FRIDA's clamp)."""
+
+
+@BEHAVIOURS.register("move_above_bowl")
+class MoveAboveBowl(_PoseMove):
+    """Hold the container over the bowl's centroid, its bottom ``height`` above the rim, pick orientation kept."""
+
+    @dataclass(frozen=True)
+    class Params:
+        height: float = param(POUR_HEIGHT, doc="container bottom above the bowl rim, m", min=0.0, max=0.5)
+        planner: str = param("RRTConnect", doc="planner", choices=PLANNERS)
+        velocity: float = param(0.0, doc="velocity scaling 0..1 (0 = default)", min=0.0, max=1.0)
+
+    inputs = (
+        Port("bowl", keys.BOWL_CLUSTER, doc="the bowl's cluster"),
+        Port("pick_result", keys.PICK_RESULT, doc="how the container is held"),
+    )
+    outputs = (Port("ee_target", keys.EE_TARGET, doc="the pour pose"),)
+
+    def target(self) -> Pose:
+        bowl: Cluster = self.ports.get("bowl")  # type: ignore[assignment]
+        held: PickResult = self.ports.get("pick_result")  # type: ignore[assignment]
+        cx, cy, _ = bowl.centroid
+        rim = float(bowl.points[:, 2].max())
+        z = rim + self.params.height + held.object_pick_height
+        return Pose((cx, cy, z), held.pick_pose.orientation, held.pick_pose.frame)
+
+
+@BEHAVIOURS.register("pour")
+class Pour(Action):
+    """Tilt the wrist (joint6) toward the bowl by ``tilt``, hold, and turn it upright again."""
+
+    @dataclass(frozen=True)
+    class Params:
+        tilt: float = param(POUR_TILT, doc="joint6 rotation, rad", min=0.0, max=2 * math.pi)
+        min_tilt: float = param(1.0, doc="fail when the joint range allows less, rad", min=0.0)
+        hold: float = param(2.0, doc="time tilted, s (injected clock)", min=0.0)
+        velocity: float = param(0.5, doc="velocity scaling 0..1", min=0.0, max=1.0)
+
+    inputs = (
+        Port("ee_target", keys.EE_TARGET, doc="the pour pose the arm holds"),
+        Port("bowl", keys.BOWL_CLUSTER, doc="the bowl's cluster"),
+    )
+    resources = frozenset({"arm"})
+    needs = ("motion",)
+
+    def start(self) -> Job[object]:
+        """Chain tilt, hold, upright."""
+        motion = self.backends["motion"]
+        upright = tuple(motion.joints())
+        tilted = list(upright)
+        tilted[5] = self._tilted_joint6(upright[5])
+        options = MotionOptions(velocity=self.params.velocity)
+        return ChainJob("pour", [
+            lambda: motion.move_joints(tuple(tilted), options),
+            lambda: WaitJob("pour_hold", self.clock, self.params.hold),
+            lambda: motion.move_joints(upright, options),
+        ])
+
+    def _tilted_joint6(self, q6: float) -> float:
+        """Return joint6 turned toward the bowl, clamped to the joint range."""
+        pose: Pose = self.ports.get("ee_target")  # type: ignore[assignment]
+        bowl: Cluster = self.ports.get("bowl")  # type: ignore[assignment]
+        # Turning by +theta about the approach axis a moves the container's top
+        # (world up) toward a x up: tilt that way when the bowl lies on that side.
+        toward = geo.cross(geo.axis_z(pose), (0.0, 0.0, 1.0))
+        offset = geo.add(bowl.centroid, geo.scale(pose.position, -1.0))
+        sign = 1.0 if geo.dot(toward, offset) >= 0.0 else -1.0
+        target = max(-JOINT6_LIMIT, min(JOINT6_LIMIT, q6 + sign * self.params.tilt))
+        if abs(target - q6) < self.params.min_tilt:
+            raise BackendError(FailureKind.PLANNING, Code.PLAN_FAILED,
+                               f"joint6 has only {abs(target - q6):.2f} rad left toward the bowl")
+        return target

@@ -1,0 +1,152 @@
+"""Planning-scene leaves: collision objects, attach/detach, the occupancy map, the scan.
+
+FRIDA's motion_planning_server services.  The target object's id is its
+label (the perception contract), so attach/detach default to the target's
+label when no ``object_id`` is given.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from frida_bt.backends.base import Job
+from frida_bt.behaviours.base import BEHAVIOURS, Action, Port, param
+from frida_bt.behaviours.jobs import ChainJob
+from frida_bt.blackboard import keys
+from frida_bt.constants import SCAN_ANGLE_HORIZONTAL, SCAN_ANGLE_VERTICAL
+from frida_bt.types import Cluster, Detection, MotionOptions, PickResult
+
+ARM = frozenset({"arm"})
+
+
+@BEHAVIOURS.register("add_collision_objects")
+class AddCollisionObjects(Action):
+    """Add the cluster's collision primitives (table, object, others) to the planning scene."""
+
+    @dataclass(frozen=True)
+    class Params:
+        skip_object: bool = param(False, doc="leave the target itself out of the scene")
+
+    inputs = (Port("cluster", keys.CLUSTER, doc="the cluster whose primitives to add"),)
+    needs = ("motion",)
+
+    def start(self) -> Job[None]:
+        """Add the primitives."""
+        cluster: Cluster = self.ports.get("cluster")  # type: ignore[assignment]
+        objects = [o for o in cluster.primitives if not (self.params.skip_object and o.id == cluster.label)]
+        return self.backends["motion"].add_objects(objects)
+
+
+@BEHAVIOURS.register("remove_collision_objects")
+class RemoveCollisionObjects(Action):
+    """Remove the named collision objects, or all of them."""
+
+    @dataclass(frozen=True)
+    class Params:
+        ids: tuple[str, ...] = param((), doc="object ids to remove; empty = all")
+        include_attached: bool = param(False, doc="also remove objects attached to the gripper")
+
+    needs = ("motion",)
+
+    def start(self) -> Job[None]:
+        """Remove them."""
+        ids = list(self.params.ids) or None
+        return self.backends["motion"].remove_objects(ids, self.params.include_attached)
+
+
+@BEHAVIOURS.register("clear_scene")
+class ClearScene(Action):
+    """Remove every collision object, attached ones included (start of every FRIDA action)."""
+
+    needs = ("motion",)
+
+    def start(self) -> Job[None]:
+        """Remove all."""
+        return self.backends["motion"].remove_objects(None, True)
+
+
+@BEHAVIOURS.register("clear_octomap")
+class ClearOctomap(Action):
+    """Empty the occupancy map built from camera clouds."""
+
+    needs = ("motion",)
+
+    def start(self) -> Job[None]:
+        """Clear it."""
+        return self.backends["motion"].clear_octomap()
+
+
+@BEHAVIOURS.register("scan_environment")
+class ScanEnvironment(Action):
+    """Sweep joint1 and joint5 and insert the camera cloud at each stop (shelf picks).
+
+    FRIDA wrote this sweep (joint1 +-30 deg, joint5 -30 deg) but never called
+    it; here it is a leaf a tree can use.  The arm returns to where it started.
+    """
+
+    @dataclass(frozen=True)
+    class Params:
+        horizontal: float = param(math.degrees(SCAN_ANGLE_HORIZONTAL), doc="joint1 sweep, deg", min=0.0, max=90.0)
+        vertical: float = param(math.degrees(SCAN_ANGLE_VERTICAL), doc="joint5 sweep, deg", min=0.0, max=90.0)
+        velocity: float = param(0.2, doc="velocity scaling 0..1", min=0.0, max=1.0)
+
+    resources = frozenset({"arm", "camera"})
+    needs = ("motion",)
+
+    def start(self) -> Job[None]:
+        """Chain look, move-and-look at each stop, then return."""
+        motion = self.backends["motion"]
+        home = tuple(motion.joints())
+        h, v = math.radians(self.params.horizontal), math.radians(self.params.vertical)
+        options = MotionOptions(velocity=self.params.velocity)
+        steps = [motion.update_octomap]
+        for dj1, dj5 in ((h, 0.0), (-h, 0.0), (0.0, -v)):
+            q = list(home)
+            q[0] += dj1
+            q[4] += dj5
+            steps += [lambda q=tuple(q): motion.move_joints(q, options), motion.update_octomap]
+        steps.append(lambda: motion.move_joints(home, options))
+        return ChainJob("scan_environment", steps)
+
+
+class _AttachBase(Action):
+    """Attach or detach ``object_id``, else the target's label, else the picked object's name."""
+
+    @dataclass(frozen=True)
+    class Params:
+        object_id: str = param("", doc="scene object id; '' = the target's label or the pick result's object")
+
+    inputs = (
+        Port("target", keys.TARGET, required=False, doc="names the object when object_id is ''"),
+        Port("pick_result", keys.PICK_RESULT, required=False, doc="names it when there is no target"),
+    )
+    needs = ("motion",)
+
+    def object_id(self) -> str:
+        """Return the id to act on."""
+        if self.params.object_id:
+            return self.params.object_id
+        if self.ports.has("target"):
+            target: Detection = self.ports.get("target")  # type: ignore[assignment]
+            return target.label
+        held: PickResult = self.ports.get("pick_result")  # type: ignore[assignment]
+        return held.object_name
+
+
+@BEHAVIOURS.register("attach_object")
+class AttachObject(_AttachBase):
+    """Attach the object to the gripper so planning carries it."""
+
+    def start(self) -> Job[None]:
+        """Attach it."""
+        return self.backends["motion"].attach(self.object_id())
+
+
+@BEHAVIOURS.register("detach_object")
+class DetachObject(_AttachBase):
+    """Detach the object and leave it in the scene where it is."""
+
+    def start(self) -> Job[None]:
+        """Detach it."""
+        return self.backends["motion"].detach(self.object_id())
