@@ -1,0 +1,84 @@
+"""pytest plugin: golden renders and golden tick-by-tick traces of tree files.
+
+Registered through the ``pytest11`` entry point ``frida_bt``, so any project
+that installs frida-bt can write::
+
+    def test_pick_render(tree_render_snapshot):
+        tree_render_snapshot("trees/pick.yaml", fmt="mermaid")
+
+    def test_pick_trace(tree_trace_snapshot):
+        result = tree_trace_snapshot("trees/pick.yaml", {"object": "bottle"}, inject="grasps:fail=NO_GRASP")
+        assert result.status == "FAILURE"
+
+Goldens live in ``__goldens__/`` beside the test file; ``pytest
+--update-goldens`` writes or rewrites them.  Traces are recorded without
+wall times, so they are deterministic for a given tree, params, seed and
+backend.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from frida_bt.testing.goldens import GOLDEN_DIR, UPDATE_FLAG, Goldens, trace_text
+
+
+def pytest_addoption(parser: pytest.Parser) -> None:
+    """Add ``--update-goldens``."""
+    group = parser.getgroup("frida_bt")
+    group.addoption(UPDATE_FLAG, action="store_true", default=False,
+                    help="write or rewrite frida_bt golden files instead of comparing with them")
+
+
+@pytest.fixture
+def goldens(request: pytest.FixtureRequest) -> Goldens:
+    """The golden files beside the requesting test (``<test dir>/__goldens__``)."""
+    return Goldens(Path(request.path).parent / GOLDEN_DIR, update=request.config.getoption(UPDATE_FLAG))
+
+
+def _stem(path: str | Path) -> str:
+    return Path(path).stem
+
+
+@pytest.fixture
+def tree_render_snapshot(goldens: Goldens) -> Callable[..., str]:
+    """``check(path, fmt='unicode', name=None)``: render a tree file and compare with its golden.
+
+    The golden is ``__goldens__/<tree stem>.<fmt>.txt`` unless ``name`` is given.  Returns the render.
+    """
+    def check(path: str | Path, fmt: str = "unicode", name: str | None = None) -> str:
+        from frida_bt.trees.render import render
+
+        drawn = render(Path(path), fmt)
+        if isinstance(drawn, bytes):
+            raise ValueError(f"format '{fmt}' is binary; snapshot a text format (unicode, ascii, dot, mermaid)")
+        goldens.check(name or f"{_stem(path)}.{fmt}.txt", drawn)
+        return drawn
+
+    return check
+
+
+@pytest.fixture
+def tree_trace_snapshot(goldens: Goldens) -> Callable[..., Any]:
+    """``check(path, params=None, backend='fake', inject=None, seed=0, name=None, **run_kwargs)``.
+
+    Runs the tree, records its trace without timings and compares it with
+    ``__goldens__/<tree stem>[.<name>].trace.jsonl``.  Returns the RunResult.
+    """
+    def check(path: str | Path, params: Mapping[str, Any] | None = None, backend: str | Mapping[str, Any] = "fake",
+              inject: str | None = None, seed: int = 0, name: str | None = None, **run_kwargs: Any) -> Any:
+        from frida_bt.runtime import run
+        from frida_bt.trace import Trace
+
+        trace = Trace(timings=False)
+        result = run(Path(path), dict(params or {}), backends=backend, inject=inject, seed=seed, trace=trace,
+                     **run_kwargs)
+        label = f"{_stem(path)}.{name}" if name else _stem(path)
+        goldens.check(f"{label}.trace.jsonl", trace_text(trace.records))
+        return result
+
+    return check
