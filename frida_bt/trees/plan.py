@@ -1,0 +1,228 @@
+"""Spec + param values -> a :class:`PlanNode` tree: every value resolved and checked.
+
+The plan is the meeting point of validation and building.  Planning resolves
+``$refs`` in each file's :class:`Scope`, checks structural fields and each
+leaf's fields against its ``Params`` dataclass, wires ports to run-level keys
+(through the remaps of enclosing includes) and inlines includes.  The
+validator runs its dataflow checks on the plan; the builder instantiates it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Any
+
+from frida_bt.behaviours.base import BEHAVIOURS
+from frida_bt.errors import Problem, SourceMark
+from frida_bt.trees.header import closest, unknown
+from frida_bt.trees.scope import BAD, Scope, Unbound, check_value, params_hint
+from frida_bt.trees.settings import structural_settings
+from frida_bt.trees.spec import COMMON_FIELDS, INCLUDE, NodeSpec, TreeSpec
+from frida_bt.trees.values import FieldInfo, Mismatch, check_range, coerce_field, coerce_param, params_fields, type_name
+
+
+@dataclass
+class PlanNode:
+    """One node to build: resolved settings, or a leaf class with its Params and port wiring."""
+
+    spec: NodeSpec
+    name: str
+    path: str
+    scope: Scope
+    settings: dict[str, Any] = field(default_factory=dict)
+    children: list[PlanNode] = field(default_factory=list)
+    cls: type | None = None
+    params: Any = None
+    """The leaf's Params instance; None at validate time while a param is unbound."""
+    wiring: dict[str, str] = field(default_factory=dict)
+    """Leaf port -> run-level key name."""
+    keys: dict[str, str] = field(default_factory=dict)
+    """try_each 'candidates' and 'item' -> run-level key names."""
+    needs: tuple[tuple[str, SourceMark], ...] = ()
+    """Keys an include declares as its inputs (run-level name, where included)."""
+
+    @property
+    def type(self) -> str:
+        """The node type as written in the file."""
+        return self.spec.type
+
+    def walk(self) -> list[PlanNode]:
+        """Return this node and its descendants depth-first."""
+        out = [self]
+        for c in self.children:
+            out.extend(c.walk())
+        return out
+
+
+class Planner:
+    """Plans a whole tree, collecting every problem."""
+
+    def __init__(self) -> None:
+        self.problems: list[Problem] = []
+
+    def tree(self, tree: TreeSpec, values: dict[str, Any]) -> PlanNode | None:
+        """Plan ``tree`` with its params' ``values`` (Unbound where not yet known)."""
+        return self.node(tree.root, Scope(tree, values), "")
+
+    def node(self, spec: NodeSpec, scope: Scope, parent: str) -> PlanNode | None:
+        """Plan one node and its subtree."""
+        if spec.type == INCLUDE:
+            return self._include(spec, scope, parent)
+        path = f"{parent}/{spec.name}" if parent else spec.name
+        plan = PlanNode(spec, spec.name, path, scope)
+        if spec.is_leaf:
+            return plan if self._leaf(plan) else None
+        plan.settings = structural_settings(spec, scope, self.problems)
+        for key in ("candidates", "item"):
+            if isinstance(plan.settings.get(key), str):
+                plan.keys[key] = scope.key(plan.settings[key])
+        kids = [self.node(c, scope, path) for c in spec.children]
+        plan.children = [k for k in kids if k is not None]
+        return plan if len(plan.children) == len(kids) else None
+
+    # ------------------------------------------------------------------ includes
+    def _include(self, spec: NodeSpec, scope: Scope, parent: str) -> PlanNode | None:
+        tree = spec.included
+        assert tree is not None, "the loader resolves every include it keeps"
+        for f in spec.fields.values():
+            if f.name not in ("tree", "params", "remap"):
+                message, hint = unknown("field of 'include'", f.name, ("tree", "params", "remap") + COMMON_FIELDS)
+                self.problems.append(Problem(f.key_mark, message, hint))
+        inner = Scope(tree, self._bind(spec, tree, scope), self._remap(spec), parent=scope)
+        root = dataclasses.replace(tree.root, name=spec.name)
+        plan = self.node(root, inner, parent)
+        if plan is not None:
+            plan.needs = tuple((inner.key(k), spec.mark) for k in tree.input_keys)
+        return plan
+
+    def _bind(self, spec: NodeSpec, tree: TreeSpec, scope: Scope) -> dict[str, Any]:
+        bound = spec.value("params", {}) or {}
+        values: dict[str, Any] = {}
+        for name, f in bound.items():
+            pspec = tree.params.get(name)
+            if pspec is None:
+                message, _ = unknown(f"param of '{tree.path}'", name, list(tree.params))
+                self.problems.append(Problem(f.key_mark, message, params_hint(tree)))
+                continue
+            value, exact = scope.resolve(f.value, self.problems)
+            if value is BAD:
+                continue
+            checked, why = check_value(pspec, value) if exact else _type_only(pspec.type, value)
+            if why:
+                self.problems.append(Problem(f.mark, f"param '{name}' of '{tree.path}': {why}", params_hint(tree)))
+                continue
+            values[name] = checked if exact else Unbound(pspec.type)
+        for name, pspec in tree.params.items():
+            if name in values or name in bound:
+                continue
+            if pspec.has_default:
+                values[name] = pspec.default
+            elif pspec.required:
+                self.problems.append(Problem(spec.mark, f"include of '{tree.path}' does not bind its required "
+                                             f"param '{name}'", f"add params: {{{name}: ...}}"))
+            else:
+                values[name] = Unbound(pspec.type)
+        return values
+
+    def _remap(self, spec: NodeSpec) -> dict[str, str]:
+        remap = spec.value("remap", {}) or {}
+        out = {}
+        for name, f in remap.items():
+            if "last_failure" in (name, f.value):
+                self.problems.append(Problem(f.key_mark, "'last_failure' cannot be remapped",
+                                             "every failure of a run goes to its one last_failure key"))
+                continue
+            out[name] = f.value
+        return out
+
+    # ------------------------------------------------------------------ leaves
+    def _leaf(self, plan: PlanNode) -> bool:
+        spec = plan.spec
+        if spec.type not in BEHAVIOURS:
+            self._unknown_behaviour(spec)
+            return False
+        cls = BEHAVIOURS.get(spec.type)
+        before = len(self.problems)
+        try:
+            info = params_fields(cls.Params)
+        except Exception as e:  # noqa: BLE001 - a broken Params class is reported, not raised
+            self.problems.append(Problem(spec.mark, f"behaviour '{spec.type}' has unreadable Params: {e}"))
+            return False
+        values, exact = self._leaf_values(spec, info, plan.scope)
+        plan.cls, plan.wiring = cls, self._wiring(spec, cls, plan.scope)
+        if len(self.problems) > before:
+            return False
+        if exact:
+            try:
+                plan.params = cls.Params(**values)
+            except Exception as e:  # noqa: BLE001 - Params.__post_init__ may reject a combination
+                self.problems.append(Problem(spec.mark, f"params of '{spec.type}' rejected: {e}"))
+                return False
+        return True
+
+    def _unknown_behaviour(self, spec: NodeSpec) -> None:
+        from frida_bt.trees.spec import STRUCTURAL
+
+        names = BEHAVIOURS.names()
+        guess = closest(spec.type, names + list(STRUCTURAL))
+        what = "behaviour"
+        message = f"unknown {what} '{spec.type}'" + (f" (did you mean '{guess}'?)" if guess else "")
+        hint = "known behaviours: " + (", ".join(names) or "(none registered)")
+        self.problems.append(Problem(spec.mark, message, hint + "; node types: " + ", ".join(STRUCTURAL)))
+
+    def _leaf_values(self, spec: NodeSpec, info: dict[str, FieldInfo], scope: Scope) -> tuple[dict[str, Any], bool]:
+        values: dict[str, Any] = {}
+        exact = True
+        hint = _fields_hint(spec.type, info)
+        for name, f in spec.fields.items():
+            fi = info.get(name)
+            if fi is None:
+                message, _ = unknown(f"field of '{spec.type}'", name, list(info))
+                self.problems.append(Problem(f.key_mark, message.replace("unknown field", "unknown field", 1), hint))
+                continue
+            value, ok = scope.resolve(f.value, self.problems)
+            if value is BAD:
+                continue
+            try:
+                value = coerce_field(value, fi.annotation)
+            except Mismatch as e:
+                self.problems.append(Problem(f.mark, f"field '{name}' of '{spec.type}': {e}", hint))
+                continue
+            why = check_range(value, fi.min, fi.max, fi.choices) if ok else ""
+            if why:
+                self.problems.append(Problem(f.mark, f"field '{name}' of '{spec.type}': {why}", hint))
+                continue
+            values[name], exact = value, exact and ok
+        for name, fi in info.items():
+            if fi.required and name not in spec.fields:
+                self.problems.append(Problem(spec.mark, f"'{spec.type}' is missing required field '{name}'", hint))
+        return values, exact
+
+    def _wiring(self, spec: NodeSpec, cls: type, scope: Scope) -> dict[str, str]:
+        wiring: dict[str, str] = {}
+        for direction, ports, given in (("input", cls.inputs, spec.inputs), ("output", cls.outputs, spec.outputs)):
+            by_name = {p.name: p for p in ports}
+            for name, f in given.items():
+                if name not in by_name:
+                    message, _ = unknown(f"{direction} port of '{spec.type}'", name, list(by_name))
+                    known = ", ".join(f"{p.name} ({p.key.type_name})" for p in ports) or "none"
+                    self.problems.append(Problem(f.key_mark, message, f"{direction}s of '{spec.type}': {known}"))
+            for p in ports:
+                local = given[p.name].value if p.name in given else p.key.name
+                wiring[p.name] = scope.key(local)
+        return wiring
+
+
+def _type_only(ptype: str, value: Any) -> tuple[Any, str]:
+    try:
+        return coerce_param(value, ptype), ""
+    except Mismatch as e:
+        return None, str(e)
+
+
+def _fields_hint(leaf: str, info: dict[str, FieldInfo]) -> str:
+    if not info:
+        return f"'{leaf}' takes no fields"
+    parts = [f"{f.name}: {type_name(f.annotation)}" + (" (required)" if f.required else "") for f in info.values()]
+    return f"fields of '{leaf}': " + ", ".join(parts)

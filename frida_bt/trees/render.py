@@ -1,0 +1,190 @@
+"""Render a tree as text (unicode, ascii), Graphviz (dot, svg, png) or Mermaid.
+
+Renders are deterministic: node names come from the file, never UUIDs, and
+py_trees' terminal-dependent symbol choice is pinned, so a render is a
+snapshot.  The Mermaid form follows the seed's diagrams: a ``flowchart TD``
+whose node ids are the node paths, composites as hexagons, decorators as
+parallelograms, actions as boxes and conditions as stadiums, each leaf
+labelled with its behaviour and its non-default params.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import re
+import shutil
+from collections.abc import Iterator
+from typing import Any
+
+import py_trees
+
+from frida_bt.behaviours.base import BEHAVIOURS, Condition, Leaf
+from frida_bt.errors import UsageError
+from frida_bt.trees.decorators import ClockTimeout, Guard, TryEach
+from frida_bt.trees.root import TreeRoot
+
+FORMATS = ("unicode", "ascii", "dot", "mermaid", "svg", "png")
+Behaviour = py_trees.behaviour.Behaviour
+
+_COMPOSITE_SYMBOL = {"Sequence": "→", "Selector": "?", "Parallel": "⇉", "Guard": "⛨"}
+_STYLES = (
+    "classDef composite fill:#1e88e5,color:#fff,stroke:#0d47a1",
+    "classDef decorator fill:#eceff1,color:#000,stroke:#607d8b",
+    "classDef action fill:#43a047,color:#fff,stroke:#1b5e20",
+    "classDef condition fill:#fb8c00,color:#fff,stroke:#e65100",
+)
+
+
+def render(root: TreeRoot | Behaviour, fmt: str) -> str | bytes:
+    """Return ``root`` rendered as ``fmt`` (one of FORMATS); svg and png are bytes."""
+    name = root.spec.name if isinstance(root, TreeRoot) else root.name
+    top = root.decorated if isinstance(root, TreeRoot) else root
+    if fmt == "unicode":
+        return py_trees.display.unicode_tree(top)
+    if fmt == "ascii":
+        return py_trees.display.ascii_tree(top)
+    if fmt == "mermaid":
+        return mermaid(top)
+    if fmt in ("dot", "svg", "png"):
+        graph = _dot_graph(top, name)
+        if fmt == "dot":
+            return graph.to_string()
+        if shutil.which("dot") is None:
+            raise UsageError(f"rendering {fmt} needs Graphviz's 'dot' program, which is not installed "
+                             "(hint: apt-get install graphviz)")
+        return graph.create(prog="dot", format=fmt)
+    raise UsageError(f"unknown render format '{fmt}'; use one of {', '.join(FORMATS)}")
+
+
+@contextlib.contextmanager
+def _unicode_symbols() -> Iterator[None]:
+    # py_trees picks its dot label symbols from sys.stdout's encoding; pin the
+    # choice so that a render does not depend on the terminal it ran in.
+    original = py_trees.console.has_unicode
+    py_trees.console.has_unicode = lambda *args, **kwargs: True  # type: ignore[assignment]
+    try:
+        yield
+    finally:
+        py_trees.console.has_unicode = original  # type: ignore[assignment]
+
+
+def _dot_graph(top: Behaviour, name: str) -> Any:
+    with _unicode_symbols():
+        graph = py_trees.display.dot_tree(top)
+    graph.set_name(_ident(name) or "tree")
+    return graph
+
+
+# ----------------------------------------------------------------------------- mermaid
+
+
+def mermaid(top: Behaviour) -> str:
+    """Return a Mermaid ``flowchart TD`` of the tree under ``top``."""
+    lines = ["flowchart TD"]
+    edges: list[str] = []
+    classes: dict[str, list[str]] = {}
+    ids: dict[str, str] = {}
+
+    def visit(node: Behaviour, path: str, node_id: str) -> None:
+        kind, shape = _kind(node)
+        lines.append(f"    {node_id}{shape[0]}\"{_escape(_label(node))}\"{shape[1]}")
+        classes.setdefault(kind, []).append(node_id)
+        for i, child in enumerate(node.children):
+            child_path = f"{path}/{child.name}"
+            child_id = _unique_id(_ident(child_path), ids, child_path)
+            edge = "-->"
+            if isinstance(node, Guard):
+                edge = "-->|when|" if i == 0 else "-->|child|"
+            edges.append(f"    {node_id} {edge} {child_id}")
+            visit(child, child_path, child_id)
+
+    visit(top, top.name, _unique_id(_ident(top.name), ids, top.name))
+    lines += edges
+    lines += [f"    {s}" for s in _STYLES]
+    lines += [f"    class {','.join(members)} {kind}" for kind, members in classes.items()]
+    return "\n".join(lines) + "\n"
+
+
+def _kind(node: Behaviour) -> tuple[str, tuple[str, str]]:
+    if isinstance(node, (py_trees.composites.Composite)):
+        return "composite", ("{{", "}}")
+    if isinstance(node, py_trees.decorators.Decorator):
+        return "decorator", ("[/", "/]")
+    if isinstance(node, Condition):
+        return "condition", ("([", "])")
+    return "action", ("[", "]")
+
+
+def _label(node: Behaviour) -> str:
+    cls = type(node).__name__
+    if isinstance(node, py_trees.composites.Composite):
+        memory = getattr(node, "memory", None)
+        extra = "" if memory is not False else "<br/>reactive"
+        if isinstance(node, py_trees.composites.Parallel):
+            policy = "one" if isinstance(node.policy, py_trees.common.ParallelPolicy.SuccessOnOne) else "all"
+            extra = f"<br/>policy: {policy}"
+        return f"{_COMPOSITE_SYMBOL.get(cls, cls)} {node.name}{extra}"
+    if isinstance(node, py_trees.decorators.Decorator):
+        detail = _decorator_detail(node)
+        return detail if detail.split(" ")[0] == node.name else f"{node.name}<br/>{detail}"
+    kind = _behaviour_name(node)
+    params = _key_params(node)
+    head = node.name if node.name == kind else f"{node.name}<br/>{kind}"
+    return head + (f"<br/>{params}" if params else "")
+
+
+def _decorator_detail(node: Behaviour) -> str:
+    if isinstance(node, ClockTimeout):
+        return f"timeout {node.seconds:g} s"
+    if isinstance(node, TryEach):
+        limits = [f"max {node.max_tries}"] if node.max_tries else []
+        limits += [f"budget {node.budget:g} s"] if node.budget else []
+        text = f"try_each {node.ports.key_of('candidates').rsplit('/', 1)[-1]}"
+        return text + (f" ({', '.join(limits)})" if limits else "")
+    if isinstance(node, py_trees.decorators.Retry):
+        return f"retry ×{node.num_failures}"
+    if isinstance(node, py_trees.decorators.Repeat):
+        return f"repeat ×{node.num_success}"
+    names = {"Inverter": "invert", "FailureIsSuccess": "force_success", "SuccessIsFailure": "force_failure"}
+    return names.get(type(node).__name__, type(node).__name__)
+
+
+def _behaviour_name(node: Behaviour) -> str:
+    for name, cls in BEHAVIOURS.items():
+        if cls is type(node):
+            return name
+    return type(node).__name__
+
+
+def _key_params(node: Behaviour) -> str:
+    params = getattr(node, "params", None) if isinstance(node, Leaf) else None
+    if params is None or not dataclasses.is_dataclass(params):
+        return ""
+    shown = []
+    for f in dataclasses.fields(params):
+        value = getattr(params, f.name)
+        if f.default is not dataclasses.MISSING and value == f.default:
+            continue
+        text = repr(value) if not isinstance(value, str) else value
+        shown.append(f"{f.name}: {text if len(text) <= 24 else text[:21] + '...'}")
+    return ", ".join(shown[:3]) + (", ..." if len(shown) > 3 else "")
+
+
+def _ident(text: str) -> str:
+    ident = re.sub(r"[^A-Za-z0-9_]", "_", text)
+    # Mermaid reserves 'end' and ids must not start with a digit.
+    return f"n_{ident}" if ident.lower() == "end" or ident[:1].isdigit() else ident
+
+
+def _unique_id(base: str, ids: dict[str, str], path: str) -> str:
+    candidate, n = base, 1
+    while candidate in ids.values():
+        n += 1
+        candidate = f"{base}_{n}"
+    ids[path] = candidate
+    return candidate
+
+
+def _escape(text: str) -> str:
+    return text.replace('"', "#quot;")
