@@ -122,18 +122,12 @@ def _tree_params(tree: Path, args: list[str]) -> dict[str, Any]:
 
 
 def _backend_name(name: str | None) -> str:
-    from frida_bt.backends import default_backend, sim_available
+    from frida_bt.backends import resolve_backend
 
-    if name is None:
-        chosen = default_backend()
-        if chosen != "sim":
-            err.print(f"note: the sim backend is not available yet (no module frida_bt.backends.sim.bundle); "
-                      f"using --backend {chosen}", markup=False)
-        return chosen
-    if name == "sim" and not sim_available():
-        raise UsageError("backend 'sim' is not available yet: module frida_bt.backends.sim.bundle does not exist;"
-                         " use --backend fake")
-    return name
+    chosen, note = resolve_backend(name)
+    if note:
+        err.print(note, markup=False)
+    return chosen
 
 
 # --------------------------------------------------------------------------- validate, render, list

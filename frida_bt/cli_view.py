@@ -31,9 +31,8 @@ class LiveTree:
         self._live: Live | None = None
 
     def __enter__(self) -> LiveTree:
-        if self._enabled:
-            self._live = Live(Text("starting..."), console=self._console, auto_refresh=False, transient=False)
-            self._live.__enter__()
+        # The Live display starts with the first tick, so errors raised while the
+        # backends are built print cleanly, without a half-drawn frame before them.
         return self
 
     def __exit__(self, *exc: Any) -> None:
@@ -43,8 +42,11 @@ class LiveTree:
 
     def update(self, view: Any) -> None:
         """Redraw after a tick that changed something (the runtime's on_tick hook)."""
-        if self._live is None or not view.changed:
+        if not self._enabled or not view.changed:
             return
+        if self._live is None:
+            self._live = Live(Text(""), console=self._console, auto_refresh=False, transient=False)
+            self._live.__enter__()
         import py_trees
 
         drawing = py_trees.display.unicode_tree(view.root, show_status=True)

@@ -23,7 +23,6 @@ poll (where sim compute jobs run) counts in its phase.  With a world,
 
 from __future__ import annotations
 
-import itertools
 import threading
 import time
 from collections.abc import Callable, Mapping, Sequence
@@ -46,8 +45,6 @@ CONTROL_PERIOD = 0.02
 MAX_SIM_TIME = 600.0
 """Default limit on a run's clock time, seconds; the run fails with TIMEOUT past it."""
 
-_run_ids = itertools.count(1)
-
 Cancel = threading.Event | Callable[[], bool] | None
 
 
@@ -69,9 +66,7 @@ def load_tree(path: str | Path, /, *, search_path: Sequence[str | Path] = (), na
     """
     from frida_bt import trees
 
-    path = Path(path)
-    ns = namespace or f"/frida/{path.stem}_{next(_run_ids)}"
-    return trees.load_tree(path, params, search_path=[Path(p) for p in search_path], namespace=ns)
+    return trees.load_tree(Path(path), params, search_path=[Path(p) for p in search_path], namespace=namespace)
 
 
 class TickView:

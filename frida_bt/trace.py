@@ -53,7 +53,7 @@ def _short(v: Any, depth: int) -> str:
         return repr(v)
     if hasattr(v, "shape") and hasattr(v, "dtype"):
         return f"array{tuple(v.shape)}"
-    if depth >= 2:
+    if depth >= 3:
         return f"{type(v).__name__}(…)" if dataclasses.is_dataclass(v) else "…"
     if isinstance(v, (tuple, list)):
         items = [_short(x, depth + 1) for x in v[:3]]
@@ -69,8 +69,8 @@ def _short(v: Any, depth: int) -> str:
 
 
 def preorder(root: py_trees.behaviour.Behaviour) -> list[py_trees.behaviour.Behaviour]:
-    """Return the nodes under ``root`` in file order (py_trees' iterate() is post-order)."""
-    out = [root]
+    """Return the nodes under ``root`` in file order (py_trees' iterate() is post-order), less a TreeRoot wrapper."""
+    out = [] if getattr(root, "is_tree_root", False) else [root]
     for child in root.children:
         out += preorder(child)
     return out
@@ -86,7 +86,9 @@ def node_paths(root: py_trees.behaviour.Behaviour) -> dict[int, str]:
         for child in node.children:
             walk(child, path)
 
-    walk(root, "")
+    # A TreeRoot wrapper is not part of node paths (as in Failure.node): start at its child.
+    for top in root.children if getattr(root, "is_tree_root", False) else [root]:
+        walk(top, "")
     return paths
 
 

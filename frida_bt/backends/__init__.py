@@ -77,6 +77,23 @@ def default_backend() -> str:
     return "sim" if sim_available() else "fake"
 
 
+def resolve_backend(name: str | None) -> tuple[str, str]:
+    """Return (backend name, note): the default when ``name`` is None, with a note when it is not sim.
+
+    Raises:
+        UsageError: 'sim' was asked for but its bundle does not exist yet.
+    """
+    if name is None:
+        chosen = default_backend()
+        note = "" if chosen == "sim" else (
+            f"note: the sim backend is not available yet (no module {SIM_BUNDLE}); using --backend {chosen}")
+        return chosen, note
+    if name == "sim" and not sim_available():
+        raise BackendUnavailable(f"backend 'sim' is not available yet: module {SIM_BUNDLE} does not exist;"
+                                 " use --backend fake")
+    return name, ""
+
+
 def make_backends(name: str, *, seed: int, scene: str | None = None, gui: bool = False,
                   inject: str | None = None, **options: Any) -> dict[str, Any]:
     """Build the setup kwargs of backend bundle ``name``.

@@ -1,0 +1,137 @@
+"""Tick overhead: a loaded frida tree against the same structure built directly with py_trees.
+
+The frida tree (default ``trees/pick.yaml``) runs on the fake backends with
+one call scripted to ``hang`` (``--hang``, default the gripper's ``close``,
+deep inside the grasp loop; every call when the tree never makes that one),
+so after a few warm-up ticks it sits in a fixed RUNNING state and every tick
+visits the same nodes.  The py_trees
+mirror copies its structure (composites with the same memory and policy,
+a PassThrough per decorator) with built-in leaves that return what each
+frida leaf returned in the steady state.  Both trees are ticked in
+alternating blocks in one process; the figures are medians over blocks of
+microseconds per tick.  ``ratio`` = frida / py_trees (target <= 1.15).
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+from pathlib import Path
+from typing import Any
+
+import py_trees
+from py_trees.common import Status
+
+DEFAULT_TREE = Path("trees/pick.yaml")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Flags of ``frida-bt bench tick``."""
+    parser.add_argument("--tree", type=Path, default=DEFAULT_TREE, help="tree file (default trees/pick.yaml)")
+    parser.add_argument("params", nargs="*", default=["object=bottle"], help="tree params k=v")
+    parser.add_argument("--blocks", type=int, default=60, help="alternating measurement blocks per tree")
+    parser.add_argument("--ticks", type=int, default=200, help="ticks per block")
+    parser.add_argument("--warmup", type=int, default=5, help="ticks before measuring")
+    parser.add_argument("--hang", default="close",
+                        help="the fake call that never finishes, fixing the RUNNING state ('all': every call)")
+
+
+class _Counter(py_trees.visitors.VisitorBase):
+    def __init__(self) -> None:
+        super().__init__(full=False)
+        self.seen: dict[int, Status] = {}
+
+    def initialise(self) -> None:
+        self.seen = {}
+
+    def run(self, behaviour: py_trees.behaviour.Behaviour) -> None:
+        self.seen[id(behaviour)] = behaviour.status
+
+
+def mirror(node: py_trees.behaviour.Behaviour, status_of: dict[int, Status]) -> py_trees.behaviour.Behaviour:
+    """Copy ``node``'s structure with py_trees built-ins; leaves return ``status_of`` (default SUCCESS)."""
+    kids = [mirror(c, status_of) for c in node.children]
+    if isinstance(node, py_trees.composites.Parallel):
+        return py_trees.composites.Parallel(node.name, policy=node.policy, children=kids)
+    if isinstance(node, py_trees.composites.Selector):
+        return py_trees.composites.Selector(node.name, memory=node.memory, children=kids)
+    if isinstance(node, py_trees.composites.Sequence):
+        return py_trees.composites.Sequence(node.name, memory=node.memory, children=kids)
+    if len(kids) == 1:
+        return py_trees.decorators.PassThrough(node.name, child=kids[0])
+    if kids:
+        return py_trees.composites.Sequence(node.name, memory=True, children=kids)
+    leaf = {Status.RUNNING: py_trees.behaviours.Running, Status.FAILURE: py_trees.behaviours.Failure}.get(
+        status_of.get(id(node), Status.SUCCESS), py_trees.behaviours.Success)
+    return leaf(node.name)
+
+
+def _script(hang: str) -> str:
+    """Every call finishes at once except ``hang`` ('all': every call), which never finishes."""
+    from frida_bt.backends.fake.script import CALLS
+
+    return ";".join(f"{call}=hang" for call in CALLS) if hang == "all" else f"{hang}=hang"
+
+
+def _frida_tree(args: argparse.Namespace, params: dict[str, Any]) -> tuple[Any, py_trees.trees.BehaviourTree]:
+    """Load the tree and bring it to its steady RUNNING state (falling back to hanging every call)."""
+    from frida_bt.backends import make_backends
+    from frida_bt.runtime import load_tree
+
+    for hang in dict.fromkeys((args.hang, "all")):
+        py_trees.blackboard.Blackboard.clear()
+        root = load_tree(args.tree, **params)
+        tree = py_trees.trees.BehaviourTree(root)
+        tree.setup(**make_backends("fake", seed=0, inject=_script(hang)))
+        for _ in range(args.warmup):
+            tree.tick()
+        if root.status is Status.RUNNING:
+            return root, tree
+    raise RuntimeError(f"{args.tree} is {root.status.value} after warm-up; the bench needs a RUNNING tree")
+
+
+def _steady(tree: py_trees.trees.BehaviourTree, warmup: int) -> _Counter:
+    counter = _Counter()
+    tree.add_visitor(counter)
+    for _ in range(warmup):
+        tree.tick()
+    tree.visitors.remove(counter)
+    return counter
+
+
+def _block(tree: py_trees.trees.BehaviourTree, ticks: int) -> float:
+    t0 = time.perf_counter()
+    for _ in range(ticks):
+        tree.tick()
+    return (time.perf_counter() - t0) / ticks * 1e6
+
+
+def _pct(values: list[float], q: float) -> float:
+    return statistics.quantiles(values, n=100, method="inclusive")[int(q) - 1] if len(values) > 1 else values[0]
+
+
+def run(args: argparse.Namespace) -> dict[str, Any]:
+    """Measure both trees; return the JSON line."""
+    from frida_bt import trees
+
+    params = trees.parse_cli_params(trees.load_spec(args.tree), args.params)
+    root, frida = _frida_tree(args, params)
+    steady = _steady(frida, 1)
+    plain = py_trees.trees.BehaviourTree(mirror(root, steady.seen))
+    plain.setup()
+    plain_steady = _steady(plain, args.warmup)
+    fr: list[float] = []
+    pt: list[float] = []
+    for _ in range(args.blocks):
+        fr.append(_block(frida, args.ticks))
+        pt.append(_block(plain, args.ticks))
+    f_med, p_med = statistics.median(fr), statistics.median(pt)
+    return {
+        "bench": "tick", "tree": str(args.tree), "nodes": len(list(root.iterate())),
+        "visited_per_tick": len(steady.seen), "py_trees_visited_per_tick": len(plain_steady.seen),
+        "n": args.blocks * args.ticks, "blocks": args.blocks,
+        "frida_us_per_tick": round(f_med, 3), "py_trees_us_per_tick": round(p_med, 3),
+        "frida_p95_us": round(_pct(fr, 95), 3), "py_trees_p95_us": round(_pct(pt, 95), 3),
+        "ratio": round(f_med / p_med, 4), "target_ratio": 1.15,
+    }

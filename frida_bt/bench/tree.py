@@ -1,0 +1,164 @@
+"""A tree over N seeded scenes: success rate with its Wilson interval, failures, branches, phases.
+
+``frida-bt bench trees/pick.yaml object=bottle --scenes 50 --seed 0 --workers 2 --json -``
+runs the tree once per scene, scene i with seed S + i, in W worker
+processes, and writes one JSON line.  ``branches`` counts, per recovery node,
+in how many runs it was used: a fallback (selector) child other than the
+first that was ticked, or a retry/try_each whose child failed and ran again.
+Phases are per-run wall ms per top-level phase (see :mod:`frida_bt.runtime`),
+summarised as p50 and p95 across runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import statistics
+import time
+from collections import Counter
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+from typing import Any
+
+WILSON_Z = 1.959963984540054
+"""Two-sided 95% normal quantile."""
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Flags of ``frida-bt bench TREE``."""
+    parser.add_argument("params", nargs="*", help="tree params k=v")
+    parser.add_argument("--scenes", type=int, default=20, help="number of seeded scenes (runs)")
+    parser.add_argument("--seed", type=int, default=0, help="scene i uses seed SEED + i")
+    parser.add_argument("--workers", type=int, default=1, help="worker processes")
+    parser.add_argument("--backend", default=None, help="sim | fake (default: sim once it exists)")
+    parser.add_argument("--inject", default=None, help="fake backend failure script, for every run")
+    parser.add_argument("--max-sim-time", type=float, default=600.0, help="per-run limit, sim seconds")
+
+
+def wilson(successes: int, n: int, z: float = WILSON_Z) -> tuple[float, float]:
+    """Return the Wilson score interval of a success rate (95% by default)."""
+    if n == 0:
+        return 0.0, 1.0
+    p = successes / n
+    den = 1 + z * z / n
+    centre = (p + z * z / (2 * n)) / den
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def branches_used(root: Any, records: list[dict[str, Any]]) -> list[str]:
+    """Return the recovery nodes a run used, from its trace records and the live tree."""
+    import py_trees
+
+    from frida_bt.trace import node_paths
+
+    history: dict[str, list[str]] = {}
+    for rec in records:
+        for path, status in rec.get("status", {}).items():
+            history.setdefault(path, []).append(status)
+    paths = node_paths(root)
+    used = []
+    for node in root.iterate():
+        path = paths[id(node)]
+        if isinstance(node, py_trees.composites.Selector):
+            used += [paths[id(c)] for c in node.children[1:] if paths[id(c)] in history]
+        elif _is_retry(node) and node.children:
+            child = history.get(paths[id(node.children[0])], [])
+            if "FAILURE" in child[:-1]:  # failed, then ran again
+                used.append(path)
+    return sorted(used)
+
+
+def _is_retry(node: Any) -> bool:
+    name = type(node).__name__.lower()
+    return "retry" in name or "tryeach" in name or "try_each" in name
+
+
+def one_run(tree: str, params: dict[str, Any], backend: str, seed: int, inject: str | None,
+            max_sim_time: float) -> dict[str, Any]:
+    """Run the tree once (in a worker) and return what the aggregate needs."""
+    from frida_bt.runtime import load_tree, run
+    from frida_bt.trace import Trace
+
+    root = load_tree(tree, **params)
+    trace = Trace(timings=False)
+    result = run(root, backends=backend, seed=seed, inject=inject, max_sim_time=max_sim_time, trace=trace)
+    trace.close()
+    return {"seed": seed, "status": result.status, "code": result.failure.code if result.failure else None,
+            "phases": result.phases, "sim_s": result.sim_time_s, "wall_s": result.wall_time_s,
+            "oracle": result.oracle, "branches": branches_used(root, trace.records)}
+
+
+def _pct(values: list[float], q: int) -> float:
+    if len(values) == 1:
+        return values[0]
+    return statistics.quantiles(values, n=100, method="inclusive")[q - 1]
+
+
+def aggregate(runs: list[dict[str, Any]], wall_s: float) -> dict[str, Any]:
+    """Fold per-run summaries into the bench's JSON fields."""
+    n = len(runs)
+    ok = sum(r["status"] == "SUCCESS" for r in runs)
+    low, high = wilson(ok, n)
+    phases: dict[str, list[float]] = {}
+    for r in runs:
+        for name, ms in r["phases"].items():
+            phases.setdefault(name, []).append(ms)
+    out: dict[str, Any] = {
+        "scenes": n, "successes": ok, "success_rate": round(ok / n, 4) if n else 0.0,
+        "wilson_low": round(low, 4), "wilson_high": round(high, 4),
+        "failures": dict(sorted(Counter(r["code"] for r in runs if r["code"]).items())),
+        "branches": dict(sorted(Counter(b for r in runs for b in r["branches"]).items())),
+        "phase_p50_ms": {k: round(_pct(v, 50), 3) for k, v in phases.items()},
+        "phase_p95_ms": {k: round(_pct(v, 95), 3) for k, v in phases.items()},
+        "wall_s": round(wall_s, 3), "sim_s": round(sum(r["sim_s"] for r in runs), 3),
+        "run_wall_p50_s": round(_pct([r["wall_s"] for r in runs], 50), 4) if n else 0.0,
+    }
+    oracle = _oracle_aggregate([r["oracle"] for r in runs if r["oracle"]])
+    if oracle:
+        out["oracle"] = oracle
+    return out
+
+
+def _oracle_aggregate(oracles: list[dict[str, Any]]) -> dict[str, float]:
+    """Booleans become rates, numbers means, over the runs that report them."""
+    values: dict[str, list[float]] = {}
+    for o in oracles:
+        for k, v in o.items():
+            if isinstance(v, (bool, int, float)):
+                values.setdefault(k, []).append(float(v))
+    return {k: round(statistics.fmean(v), 4) for k, v in sorted(values.items())}
+
+
+def run(args: argparse.Namespace) -> dict[str, Any]:
+    """Run the scenes (with a progress bar on stderr) and return the JSON line."""
+    from rich.console import Console
+    from rich.progress import Progress
+
+    from frida_bt import trees
+    from frida_bt.backends import resolve_backend
+
+    params = trees.parse_cli_params(trees.load_spec(args.tree), args.params)
+    backend, note = resolve_backend(args.backend)
+    if note:
+        Console(stderr=True).print(note, markup=False)
+    jobs = [(str(args.tree), params, backend, args.seed + i, args.inject, args.max_sim_time)
+            for i in range(args.scenes)]
+    runs: list[dict[str, Any]] = []
+    t0 = time.perf_counter()
+    with Progress(console=Console(stderr=True), transient=False) as bar:
+        task = bar.add_task(f"{Path(args.tree).name} x{args.scenes}", total=len(jobs))
+        if args.workers <= 1:
+            for job in jobs:
+                runs.append(one_run(*job))
+                bar.advance(task)
+        else:
+            with ProcessPoolExecutor(max_workers=args.workers) as pool:
+                for fut in as_completed([pool.submit(one_run, *job) for job in jobs]):
+                    runs.append(fut.result())
+                    bar.advance(task)
+    runs.sort(key=lambda r: r["seed"])
+    out = {"bench": "tree", "tree": str(args.tree), "params": {k: str(v) for k, v in params.items()},
+           "backend": backend, "seed": args.seed, "workers": args.workers}
+    out.update(aggregate(runs, time.perf_counter() - t0))
+    return out
