@@ -61,6 +61,8 @@ class Code:
     CANCELED = "CANCELED"
     BACKEND_ERROR = "BACKEND_ERROR"
     INJECTED = "INJECTED"
+    GUARD_FAILED = "GUARD_FAILED"
+    """A guard's condition failed without recording a failure of its own."""
 
 
 @dataclass(frozen=True)
