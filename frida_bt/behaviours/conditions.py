@@ -3,7 +3,7 @@
 Postconditions (``object_in_gripper``, ``object_on_table``) ask the backends
 (gripper state, a fresh detection), never ground truth, and record a Failure
 with a code when they do not hold.  Branch choices (``is_one_of``,
-``failure_is``, ``is_tall``) only steer a selector: their FAILURE is not a
+``is_true``, ``failure_is``, ``is_tall``) only steer a selector: their FAILURE is not a
 fault, so they do not overwrite ``last_failure`` (recovery branches read it).
 """
 
@@ -75,6 +75,19 @@ class IsOneOf(Choice):
         if self.params.value in self.params.options:
             return None
         return Failure(FailureKind.PRECONDITION, NOT_MATCHED, f"'{self.params.value}' not in {self.params.options}")
+
+
+@BEHAVIOURS.register("is_true")
+class IsTrue(Choice):
+    """A static check on a bool param (e.g. $object_already_grasped)."""
+
+    @dataclass(frozen=True)
+    class Params:
+        value: bool = param(doc="the flag to test")
+
+    def check(self) -> Failure | None:
+        """Return None when the flag is set."""
+        return None if self.params.value else Failure(FailureKind.PRECONDITION, NOT_MATCHED, "flag is false")
 
 
 @BEHAVIOURS.register("failure_is")

@@ -72,6 +72,43 @@ class MakeFlatPickResult(Action):
         return None
 
 
+HOLDS = {"top": (0.0, 1.0, 0.0, 0.0), "frontal": (0.5, 0.5, -0.5, 0.5)}
+"""Assumed grasp-frame orientations (xyzw): top-down (FRIDA's place fallback), and frontal facing -y."""
+
+
+@BEHAVIOURS.register("held_pick_result")
+class HeldPickResult(Action):
+    """Pass on the caller's pick result, or assume one for an object already in the hand.
+
+    FRIDA's pour built a synthetic PickResult from TF when the object was
+    already grasped; here it is an explicit, visible assumption with params.
+    """
+
+    @dataclass(frozen=True)
+    class Params:
+        label: str = param(doc="the object held")
+        pick_height: float = param(0.10, doc="assumed grasp height above the object's lowest point, m",
+                                   min=MIN_PICK_HEIGHT)
+        object_height: float = param(0.12, doc="assumed object height, m", min=0.0)
+        hold: str = param("top", doc="assumed grasp orientation", choices=tuple(HOLDS))
+
+    inputs = (Port("given", keys.PICK_RESULT, required=False, doc="the caller's pick result, if any"),)
+    outputs = (Port("pick_result", keys.PICK_RESULT, doc="the pick result to use"),)
+
+    def start(self) -> Job[PickResult]:
+        """Use the given result or build the assumed one."""
+        if self.ports.has("given"):
+            return done("held_pick_result", self.ports.get("given"))
+        p = self.params
+        pose = Pose((0.0, 0.0, 0.0), HOLDS[p.hold])
+        return done("held_pick_result", PickResult(p.label, pose, 0.0, p.pick_height, p.object_height))
+
+    def finish(self, value: PickResult) -> Failure | None:
+        """Write it."""
+        self.ports.set("pick_result", value)
+        return None
+
+
 @BEHAVIOURS.register("set_point")
 class SetPoint(Action):
     """Write a point given in params (e.g. a hand position from the caller)."""

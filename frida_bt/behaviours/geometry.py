@@ -95,3 +95,19 @@ def offset_along_approach(pose: Pose, distance: float) -> Pose:
 def raised(pose: Pose, height: float) -> Pose:
     """Return ``pose`` moved ``height`` metres up (+z of its frame), orientation kept."""
     return Pose(add(pose.position, (0.0, 0.0, height)), pose.orientation, pose.frame)
+
+
+def multiply(a: Quat, b: Quat) -> Quat:
+    """Return the quaternion product a * b (apply b, then a)."""
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return (aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+            aw * bw - ax * bx - ay * by - az * bz)
+
+
+def turned(pose: Pose, angle: float) -> Pose:
+    """Return ``pose`` rotated by ``angle`` rad about its own +z (approach) axis."""
+    half = angle / 2.0
+    return Pose(pose.position, multiply(pose.orientation, (0.0, 0.0, math.sin(half), math.cos(half))), pose.frame)

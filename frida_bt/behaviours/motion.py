@@ -123,6 +123,8 @@ class MoveAbove(_PoseMove):
     @dataclass(frozen=True)
     class Params:
         offset: float = param(0.15, doc="stand-off along the pose's approach axis, m", min=0.0, max=0.5)
+        turn: float = param(0.0, doc="turn about the approach axis, deg (180: the symmetric grasp)",
+                            min=-180.0, max=180.0)
         planner: str = param("RRTConnect", doc="planner", choices=PLANNERS)
         velocity: float = param(0.0, doc="velocity scaling 0..1 (0 = default)", min=0.0, max=1.0)
 
@@ -131,7 +133,7 @@ class MoveAbove(_PoseMove):
 
     def target(self) -> Pose:
         pose: Pose = self.ports.get("pose")  # type: ignore[assignment]
-        return geo.offset_along_approach(pose, self.params.offset)
+        return geo.offset_along_approach(geo.turned(pose, math.radians(self.params.turn)), self.params.offset)
 
 
 @BEHAVIOURS.register("lift")

@@ -1,0 +1,93 @@
+tree: pick
+description: >
+  Pick an object from the table (FRIDA's manipulation_core PICK, PickManager and
+  pick_server).  Cutlery takes the flat-grasp path (cutlery.yaml); anything else
+  is detected and clustered (3 tries), its primitives go into the planning scene,
+  and ranked grasps are tried in order, frontal first for tall objects, then
+  top-down.  A failure leaves the arm in nav_pose with the failure's code.
+params:
+  object: {type: str, required: true, doc: label of the object to pick}
+  detect_attempts: {type: int, default: 3, min: 1, max: 10, doc: detect-and-cluster tries}
+  max_grasps: {type: int, default: 5, min: 1, max: 20, doc: grasp candidates tried per approach config}
+  grasp_budget: {type: float, default: 60.0, min: 1.0, doc: sim seconds for the candidates of one config}
+  return_attempts: {type: int, default: 5, min: 1, max: 10, doc: tries to return to nav_pose}
+outputs: [pick_result]
+root:
+  sequence:
+    name: pick
+    children:
+      - clear_scene
+      - clear_octomap
+      - selector:
+          name: pick_or_recover
+          children:
+            - guard:
+                name: cutlery
+                when: {is_one_of: {name: is_cutlery, value: $object, options: $CUTLERY_NAMES}}
+                child:
+                  include: {tree: cutlery.yaml, params: {object: $object}}
+            - sequence:
+                name: gpd_pick
+                children:
+                  - invert:
+                      name: not_cutlery
+                      child: {is_one_of: {value: $object, options: $CUTLERY_NAMES}}
+                  - move_joints: {name: table_stare, pose: table_stare}
+                  - retry:
+                      name: find_object
+                      attempts: $detect_attempts
+                      child:
+                        sequence:
+                          name: detect_and_cluster
+                          children:
+                            - detect: {label: $object}
+                            - cluster_object
+                  - add_collision_objects
+                  - open_gripper
+                  - selector:
+                      name: grasp_configs
+                      children:
+                        - sequence:
+                            name: frontal
+                            children:
+                              - is_tall: {min_height: 0.06}
+                              - generate_grasps: {config: frontal, max_candidates: $max_grasps}
+                              - try_each:
+                                  name: frontal_grasps
+                                  candidates: grasps
+                                  item: grasp
+                                  max: $max_grasps
+                                  budget: $grasp_budget
+                                  child:
+                                    include: {tree: grasp_attempt.yaml}
+                        - sequence:
+                            name: top
+                            children:
+                              - generate_grasps: {config: top, max_candidates: $max_grasps}
+                              - try_each:
+                                  name: top_grasps
+                                  candidates: grasps
+                                  item: grasp
+                                  max: $max_grasps
+                                  budget: $grasp_budget
+                                  child:
+                                    include: {tree: grasp_attempt.yaml}
+                  - make_pick_result
+                  - force_success:
+                      name: return
+                      child:
+                        retry:
+                          attempts: $return_attempts
+                          child:
+                            move_joints: {name: nav_pose, pose: nav_pose, velocity: 0.5}
+            - force_failure:
+                name: on_failure
+                child:
+                  sequence:
+                    name: safe_pose
+                    children:
+                      - remove_collision_objects: {include_attached: true}
+                      - retry:
+                          attempts: $return_attempts
+                          child:
+                            move_joints: {name: to_nav_pose, pose: nav_pose, velocity: 0.5}

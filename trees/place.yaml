@@ -1,0 +1,61 @@
+tree: place
+description: >
+  Place the held object on the table (FRIDA's PlaceManager and place_server):
+  look from table_stare, find the plane, rank free points with the heatmap
+  (prefer_closest, close_to an object, on a side of it - never dropped, unlike
+  FRIDA), try the points in order until one is reached (above it, then down,
+  lowest height first), open, detach, retreat up, check the object rests on the
+  table by re-detecting it, and return to table_stare.
+params:
+  prefer_closest: {type: bool, default: true, doc: favour points near the arm base}
+  close_to: {type: str, default: "", doc: "label of an object to place near ('' = none)"}
+  side: {type: str, default: "", choices: ["", close, front, back, left, right], doc: side of close_to}
+  max_points: {type: int, default: 3, min: 1, max: 20, doc: place points tried}
+  budget: {type: float, default: 60.0, min: 1.0, doc: sim seconds for trying place points}
+  return_attempts: {type: int, default: 5, min: 1, max: 10, doc: tries to return to table_stare}
+inputs: [pick_result]
+root:
+  sequence:
+    name: place
+    children:
+      - move_joints: {name: table_stare, pose: table_stare, velocity: 0.3}
+      - selector:
+          name: close_to_object
+          children:
+            - is_one_of: {name: no_close_to, value: $close_to, options: [""]}
+            - retry:
+                name: find_close_to
+                attempts: 5
+                child:
+                  detect: {label: $close_to, outputs: {target: close_target}}
+      - place_perception
+      - heatmap_place: {prefer_closest: $prefer_closest, close_to: $close_to, side: $side, max_candidates: $max_points}
+      - try_each:
+          name: place_points
+          candidates: place_points
+          item: place_point
+          max: $max_points
+          budget: $budget
+          exhausted_code: NO_PLACE_POINT
+          child:
+            sequence:
+              name: reach_place
+              children:
+                - snap_to_plane
+                - move_to_place: {name: above_place, above: 0.10}
+                - selector:
+                    name: descend
+                    children:
+                      - move_to_place: {name: down, planner: cartesian}
+                      - move_to_place: {name: down_5cm, above: 0.05, planner: cartesian}
+      - open_gripper
+      - detach_object
+      - lift: {name: retreat, height: 0.10}
+      - object_on_table
+      - force_success:
+          name: return
+          child:
+            retry:
+              attempts: $return_attempts
+              child:
+                move_joints: {name: back_to_table_stare, pose: table_stare, velocity: 0.5}
