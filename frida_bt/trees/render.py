@@ -14,7 +14,8 @@ import contextlib
 import dataclasses
 import re
 import shutil
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
+from pathlib import Path
 from typing import Any
 
 import py_trees
@@ -22,7 +23,9 @@ import py_trees
 from frida_bt.behaviours.base import BEHAVIOURS, Condition, Leaf
 from frida_bt.errors import UsageError
 from frida_bt.trees.decorators import ClockTimeout, Guard, TryEach
+from frida_bt.trees.build import build_tree, load_spec
 from frida_bt.trees.root import TreeRoot
+from frida_bt.trees.spec import TreeSpec
 
 FORMATS = ("unicode", "ascii", "dot", "mermaid", "svg", "png")
 Behaviour = py_trees.behaviour.Behaviour
@@ -36,8 +39,15 @@ _STYLES = (
 )
 
 
-def render(root: TreeRoot | Behaviour, fmt: str) -> str | bytes:
-    """Return ``root`` rendered as ``fmt`` (one of FORMATS); svg and png are bytes."""
+def render(root: TreeRoot | Behaviour | Path | str, fmt: str, *,
+           search_path: Sequence[Path | str] = ()) -> str | bytes:
+    """Return ``root`` rendered as ``fmt`` (one of FORMATS); svg and png are bytes.
+
+    ``root`` may be a tree file: it is loaded with :func:`placeholder_params`
+    for the required params it has no value for (TreeConfigError on problems).
+    """
+    if isinstance(root, (str, Path)):
+        root = load_for_render(root, search_path=search_path)
     name = root.spec.name if isinstance(root, TreeRoot) else root.name
     top = root.decorated if isinstance(root, TreeRoot) else root
     if fmt == "unicode":
@@ -55,6 +65,35 @@ def render(root: TreeRoot | Behaviour, fmt: str) -> str | bytes:
                              "(hint: apt-get install graphviz)")
         return graph.create(prog="dot", format=fmt)
     raise UsageError(f"unknown render format '{fmt}'; use one of {', '.join(FORMATS)}")
+
+
+def placeholder_params(spec: TreeSpec) -> dict[str, Any]:
+    """Return stand-in values of the required params, so that a tree renders without them.
+
+    A str param shows as ``$name``; numbers take their minimum (or 0), choices their first.
+    """
+    out: dict[str, Any] = {}
+    for p in spec.params.values():
+        if not p.required:
+            continue
+        item = p.type[5:-1] if p.type.startswith("list[") else p.type
+        if p.choices:
+            value: Any = p.choices[0]
+        elif item == "str":
+            value = f"${p.name}"
+        elif item == "bool":
+            value = False
+        else:
+            value = p.min if p.min is not None else 0
+            value = float(value) if item == "float" else int(value)
+        out[p.name] = (value,) if p.type.startswith("list[") else value
+    return out
+
+
+def load_for_render(path: Path | str, *, search_path: Sequence[Path | str] = ()) -> TreeRoot:
+    """Load a tree file for drawing: required params get placeholders."""
+    spec = load_spec(path, search_path=search_path)
+    return build_tree(spec, placeholder_params(spec), namespace=f"/frida/render/{spec.name}")
 
 
 @contextlib.contextmanager
