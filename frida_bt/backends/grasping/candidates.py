@@ -1,0 +1,208 @@
+"""Hand candidates: rotations about the Darboux frame, finger placements, depth (GPD step 4).
+
+A candidate is a hand rotation ``R`` (columns: x, y = closing axis, z =
+approach, in link_base) at a sample point.  The hand search then places the
+hand centre along the closing axis (``num_finger_placements`` offsets, as
+GPD's finger placements) and pushes it along the approach until something
+would touch the knuckle stop, a finger tip or the gripper base (GPD's
+``deepen_hand``), all in numpy over every candidate at once:
+
+1. every cloud point is expressed in every candidate's frame, sample at the origin;
+2. along the closing axis the points are binned (``BIN`` wide) per x-slab
+   (the fingers' and the base's), keeping the nearest z per bin;
+3. each hand part is a band of bins (see ``HandGeometry.profiles``); the
+   minimum over a band bounds the depth: d <= z_min - front - margin;
+4. placements with material between the fingers at that depth are valid; as
+   GPD, the middle valid placement is kept.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from frida_bt.backends.grasping.config import GraspConfig, approach_directions
+from frida_bt.backends.grasping.frames import SurfaceFrames
+from frida_bt.backends.grasping.hand import HandGeometry
+
+BIN = 0.0025
+"""Bin width along the closing axis, metres (the hand-search resolution)."""
+CHUNK_POINTS = 1_500_000
+"""Candidates are processed in chunks of at most this many candidate-point pairs (memory bound)."""
+
+
+@dataclass(frozen=True, eq=False)
+class Candidates:
+    """Hand rotations at samples: ``sample`` (C,) indices into the frames, ``rotation`` (C, 3, 3)."""
+
+    sample: np.ndarray
+    rotation: np.ndarray
+
+    def take(self, keep: np.ndarray) -> Candidates:
+        """Return the candidates selected by a boolean mask or an index array."""
+        return Candidates(self.sample[keep], self.rotation[keep])
+
+
+def hand_rotations(frames: SurfaceFrames, config: GraspConfig) -> Candidates:
+    """Return the hand rotations of every sample, before any filter.
+
+    About the curvature axis: angles over [-pi/2, pi/2) as GPD, approach
+    -(cos t n + sin t b), closing cos t b - sin t n.  About the normal:
+    approach -n, closing cos t b + sin t a over (0, pi) (t = 0 is already in
+    the first family).
+    """
+    n, b, a = frames.normal, frames.binormal, frames.axis
+    count = config.num_orientations
+    zs, ys = [], []
+    if "curvature" in config.hand_axes:
+        for t in -np.pi / 2 + np.pi * np.arange(count) / count:
+            zs.append(-(np.cos(t) * n + np.sin(t) * b))
+            ys.append(np.cos(t) * b - np.sin(t) * n)
+    if "normal" in config.hand_axes:
+        start = 1 if "curvature" in config.hand_axes else 0
+        for t in np.pi * np.arange(start, count) / count:
+            zs.append(-n)
+            ys.append(np.cos(t) * b + np.sin(t) * a)
+    z = np.stack(zs, axis=1).reshape(-1, 3)
+    y = np.stack(ys, axis=1).reshape(-1, 3)
+    rot = np.stack([np.cross(y, z), y, z], axis=-1)
+    sample = np.repeat(np.arange(len(n)), len(zs))
+    return Candidates(sample=sample, rotation=rot)
+
+
+def approach_filter(cands: Candidates, frames: SurfaceFrames, config: GraspConfig) -> np.ndarray:
+    """Return the mask of candidates whose approach is within ``max_angle`` of the config's."""
+    wanted = approach_directions(config, frames.points[cands.sample])
+    cos = np.einsum("ij,ij->i", cands.rotation[:, :, 2], wanted)
+    return cos >= np.cos(config.max_angle)
+
+
+@dataclass(frozen=True, eq=False)
+class Placement:
+    """Result of the hand search: per candidate, validity, hand centre offset and depth (metres)."""
+
+    valid: np.ndarray
+    centre: np.ndarray
+    depth: np.ndarray
+
+
+def hand_search(cands: Candidates, origins: np.ndarray, cloud: np.ndarray, hand: HandGeometry,
+                config: GraspConfig) -> Placement:
+    """Find, per candidate, a collision-free finger placement and the deepest safe depth.
+
+    Args:
+        cands: the candidate rotations.
+        origins: (C, 3) sample point of each candidate, link_base.
+        cloud: (N, 3) every point the hand must not touch (object and other objects; no table).
+        hand: the hand geometry.
+        config: placements, margins.
+    """
+    count = len(cands.sample)
+    if count == 0 or len(cloud) == 0:
+        return Placement(valid=np.zeros(count, dtype=bool), centre=np.zeros(count), depth=np.zeros(count))
+    valid = np.zeros(count, dtype=bool)
+    centre = np.zeros(count)
+    depth = np.zeros(count)
+    step = max(1, CHUNK_POINTS // max(1, len(cloud)))
+    for lo in range(0, count, step):
+        sl = slice(lo, min(count, lo + step))
+        valid[sl], centre[sl], depth[sl] = _search_chunk(cands.rotation[sl], origins[sl], cloud, hand, config)
+    return Placement(valid=valid, centre=centre, depth=depth)
+
+
+def local_coords(cloud: np.ndarray, origins: np.ndarray, rot: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Return the cloud's (x, y, z) in every candidate frame, each (C, N) float32, metres.
+
+    Written as three broadcast multiply-adds rather than a matrix product: with
+    an inner dimension of 3 the product is memory-bound, and multi-threaded
+    BLAS on a busy machine was measured 50x slower than this single pass.
+    """
+    rel = np.ascontiguousarray(cloud, dtype=np.float32)
+    out = []
+    for k in range(3):
+        axis = rot[:, :, k].astype(np.float32)
+        off = np.einsum("ij,ij->i", rot[:, :, k], origins).astype(np.float32)
+        v = axis[:, 0:1] * rel[:, 0]
+        v += axis[:, 1:2] * rel[:, 1]
+        v += axis[:, 2:3] * rel[:, 2]
+        v -= off[:, None]
+        out.append(v)
+    return tuple(out)
+
+
+def _search_chunk(rot: np.ndarray, origins: np.ndarray, cloud: np.ndarray, hand: HandGeometry,
+                  config: GraspConfig) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    local = local_coords(cloud, origins, rot)
+    offsets = _placements(hand, config)
+    reach = np.abs(offsets).max() + hand.profiles()[:, 2].max()
+    nbins = int(np.ceil(2 * reach / BIN))
+    slabs = (hand.finger_half_x, hand.base_half_x)
+    zmin = np.stack([_bin_min(local, half_x, reach, nbins) for half_x in slabs], axis=1)  # (C, 2, B+1)
+    bounds = []
+    for half_x, y_lo, y_hi, front in hand.profiles():
+        s = slabs.index(half_x) if half_x in slabs else 0
+        m = _band_min(zmin[:, s], offsets, y_lo, y_hi, reach)
+        bounds.append(m - front)
+    bounds = np.stack(bounds, axis=0)  # (R, C, P)
+    d = bounds.min(axis=0) - config.depth_margin
+    gap = bounds[1] + hand.palm_z  # nearest point between the fingers, z in the sample frame
+    ok = np.isfinite(d) & (gap - d <= hand.tip_open - config.min_bite)
+    return _middle_placement(ok, offsets, d)
+
+
+def _placements(hand: HandGeometry, config: GraspConfig) -> np.ndarray:
+    """Hand-centre offsets along the closing axis that keep the sample between the fingers."""
+    half = hand.opening / 2.0 - 0.004
+    return np.linspace(-half, half, config.num_finger_placements)
+
+
+def _bin_min(local: tuple[np.ndarray, ...], half_x: float, reach: float, nbins: int) -> np.ndarray:
+    """Return (C, nbins + 1) nearest z per closing-axis bin in the slab |x| < half_x; +inf if empty.
+
+    The extra last column is a +inf sentinel so band ends may equal ``nbins``.
+    """
+    x, y, z = local
+    count = x.shape[0]
+    inside = (np.abs(x) < half_x) & (np.abs(y) < reach)
+    cand_idx, point_idx = np.nonzero(inside)
+    bins = ((y[cand_idx, point_idx] + reach) / BIN).astype(np.int64)
+    # float32 like z: ufunc.at takes its fast path only when the dtypes match (20x).
+    out = np.full(count * (nbins + 1), np.inf, dtype=np.float32)
+    np.minimum.at(out, cand_idx * (nbins + 1) + np.minimum(bins, nbins - 1), z[cand_idx, point_idx])
+    return out.reshape(count, nbins + 1).astype(np.float64)
+
+
+def _band_min(zmin: np.ndarray, offsets: np.ndarray, y_lo: float, y_hi: float, reach: float) -> np.ndarray:
+    """Return (C, P) minimum of ``zmin`` over the band y_lo <= |y - c| < y_hi for each offset c.
+
+    Bins partly inside a band count (conservative).  ``np.minimum.reduceat``
+    over interleaved (start, end) pairs gives every window's minimum in one call.
+    """
+    nbins = zmin.shape[1] - 1
+
+    def window(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        start = np.clip(np.floor((a + reach) / BIN), 0, nbins - 1).astype(np.int64)
+        end = np.clip(np.ceil((b + reach) / BIN), 1, nbins).astype(np.int64)
+        return start, np.maximum(end, start + 1)
+
+    if y_lo <= 0.0:
+        windows = [window(offsets - y_hi, offsets + y_hi)]
+    else:
+        windows = [window(offsets + y_lo, offsets + y_hi), window(offsets - y_hi, offsets - y_lo)]
+    result = np.full((zmin.shape[0], len(offsets)), np.inf)
+    for start, end in windows:
+        idx = np.stack([start, end], axis=1).reshape(-1)
+        mins = np.minimum.reduceat(zmin, idx, axis=1)[:, 0::2]
+        result = np.minimum(result, mins)
+    return result
+
+
+def _middle_placement(ok: np.ndarray, offsets: np.ndarray, depth: np.ndarray
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Pick GPD's middle valid placement per candidate; return (valid, centre, depth)."""
+    counts = ok.sum(axis=1)
+    rank = np.cumsum(ok, axis=1)
+    chosen = np.argmax(rank > (counts // 2)[:, None], axis=1)
+    rows = np.arange(len(ok))
+    return counts > 0, offsets[chosen], np.where(counts > 0, depth[rows, chosen], 0.0)

@@ -1,0 +1,128 @@
+"""Grasp-search configs: what ``configs/<name>.yaml`` holds and how it is read.
+
+One config per approach family, as FRIDA's GPD cfg files (top-down,
+frontal, shelf).  Every key has a default here; a YAML file overrides a subset,
+grouped in sections ``approach``, ``sampling``, ``filters`` and ``scoring``.
+Unknown keys are errors (a typo must not silently fall back to a default).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from frida_bt.errors import BackendError
+from frida_bt.types import Code, FailureKind
+
+CONFIG_DIR = Path(__file__).parent / "configs"
+
+
+@dataclass(frozen=True)
+class GraspConfig:
+    """Parameters of one grasp search (metres, radians)."""
+
+    name: str = "top"
+    # approach
+    direction: tuple[float, float, float] | str = (0.0, 0.0, -1.0)
+    """Preferred approach: a link_base vector, or 'radial' (horizontal, from the arm
+    base to the object) optionally tilted by ``direction_down``."""
+    direction_down: float = 0.0
+    """With 'radial': z component added before normalising (FRIDA's shelf: -0.25)."""
+    max_angle: float = 0.52
+    """Reject approaches farther than this from ``direction`` (FRIDA: 0.52 rad top-down)."""
+    # sampling
+    voxel_size: float = 0.004
+    normal_radius: float = 0.012
+    nn_radius: float = 0.015
+    num_samples: int = 400
+    sample_above_plane: float = 0.006
+    hand_axes: tuple[str, ...] = ("curvature", "normal")
+    """Rotate the hand about the curvature axis (GPD's hand_axes 2) and/or about the normal."""
+    num_orientations: int = 8
+    num_finger_placements: int = 10
+    scene_margin: float = 0.15
+    """Scene points farther than this from the object's bounding box are ignored."""
+    # filters
+    min_aperture: float = 0.004
+    max_aperture: float = 0.078
+    """Widest object across the pads; the open hand is 0.087 m, leaving room to approach."""
+    depth_margin: float = 0.004
+    """Stand-off kept from the knuckle stop, the finger tips' obstacles and the base."""
+    min_bite: float = 0.008
+    """At least this much of the object (along the approach) must lie between the pads."""
+    friction_cone: float = math.radians(20.0)
+    min_contacts: int = 6
+    contact_band: float = 0.004
+    """Points within this of the extreme along the closing axis count as contacts."""
+    table_clearance: float = 0.004
+    # scoring
+    weights: dict[str, float] = field(default_factory=lambda: {
+        "antipodal": 0.30, "centring": 0.20, "approach": 0.20, "clearance": 0.15, "reach": 0.15})
+    min_separation: float = 0.008
+    """Grasps closer than this (and within ``min_separation_angle``) to a better one are dropped."""
+    min_separation_angle: float = math.radians(15.0)
+
+
+_SECTIONS = ("approach", "sampling", "filters", "scoring")
+
+
+def load_config(name: str, config_dir: Path | None = None) -> GraspConfig:
+    """Read ``<config_dir>/<name>.yaml`` into a :class:`GraspConfig`.
+
+    Raises:
+        BackendError: PRECONDITION/BACKEND_ERROR for an unknown config name or a bad key.
+    """
+    folder = Path(config_dir) if config_dir is not None else CONFIG_DIR
+    path = folder / f"{name}.yaml"
+    if not path.is_file():
+        known = sorted(p.stem for p in folder.glob("*.yaml"))
+        raise BackendError(FailureKind.PRECONDITION, Code.BACKEND_ERROR,
+                           f"unknown grasp config '{name}'; known: {', '.join(known) or '(none)'}")
+    data = yaml.safe_load(path.read_text()) or {}
+    return config_from_dict(name, data, source=path.name)
+
+
+def config_from_dict(name: str, data: dict[str, Any], source: str = "<dict>") -> GraspConfig:
+    """Build a config from the sectioned mapping a YAML file holds."""
+    known = {f.name for f in dataclasses.fields(GraspConfig)}
+    flat: dict[str, Any] = {"name": name}
+    for section, values in data.items():
+        if section not in _SECTIONS or not isinstance(values, dict):
+            raise BackendError(FailureKind.PRECONDITION, Code.BACKEND_ERROR,
+                               f"{source}: unknown section '{section}'; sections: {', '.join(_SECTIONS)}")
+        for key, value in values.items():
+            if key not in known or key == "name":
+                raise BackendError(FailureKind.PRECONDITION, Code.BACKEND_ERROR,
+                                   f"{source}: unknown key '{section}.{key}'")
+            flat[key] = tuple(value) if isinstance(value, list) else value
+    if "weights" in flat:
+        flat["weights"] = {**GraspConfig().weights, **dict(flat["weights"])}
+    return GraspConfig(**flat)
+
+
+def approach_directions(config: GraspConfig, points: np.ndarray) -> np.ndarray:
+    """Return the preferred approach (S, 3) for grasps at ``points`` (S, 3), link_base.
+
+    'radial' points horizontally from the arm base's z axis to each point, then
+    tilts down by ``direction_down`` (FRIDA's frontal (1, 0, 0) and shelf
+    (1, 0, -0.25), but relative to where the object is, since in the sim the
+    table lies along -y).
+    """
+    if isinstance(config.direction, str):
+        if config.direction != "radial":
+            raise BackendError(FailureKind.PRECONDITION, Code.BACKEND_ERROR,
+                               f"config '{config.name}': direction must be a vector or 'radial'")
+        d = np.zeros_like(points)
+        d[:, :2] = points[:, :2]
+        d[:, :2] /= np.maximum(np.linalg.norm(d[:, :2], axis=1, keepdims=True), 1e-9)
+        d[:, 2] = config.direction_down
+    else:
+        d = np.broadcast_to(np.asarray(config.direction, dtype=np.float64), points.shape).copy()
+    return d / np.linalg.norm(d, axis=1, keepdims=True)
+

@@ -1,0 +1,19 @@
+# Top-down grasps (FRIDA's frida_eigen_params_custom_gripper.cfg: approach within
+# 0.52 rad of straight down).  Units: metres, radians.  Keys and defaults: config.py.
+approach:
+  direction: [0.0, 0.0, -1.0]
+  max_angle: 0.52
+sampling:
+  num_samples: 400
+  voxel_size: 0.004
+  nn_radius: 0.015
+  hand_axes: [curvature, normal]
+  num_orientations: 8
+  num_finger_placements: 10
+filters:
+  max_aperture: 0.078
+  friction_cone: 0.349   # 20 deg, GPD's antipodal test
+  min_contacts: 6
+  table_clearance: 0.004
+scoring:
+  weights: {antipodal: 0.30, centring: 0.20, approach: 0.20, clearance: 0.15, reach: 0.15}

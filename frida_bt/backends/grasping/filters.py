@@ -1,0 +1,140 @@
+"""Geometric filters on placed hands (GPD step 5 and its antipodal test).
+
+For each candidate that the hand search placed, exactly (no bins):
+
+* the **closing region** (between the open pads, from the knuckle stop to the
+  tips) holds object points and no other object's points; the hand is
+  **re-centred** on them, as the self-centring gripper will end up;
+* the re-centred hand touches no point (the same bands as the search);
+* the object **width** across the pads is within [min_aperture, max_aperture];
+* **antipodal**: on each side at least ``min_contacts`` points lie within
+  ``contact_band`` of the extreme along the closing axis with their normal
+  inside the friction cone about that axis (GPD's antipodal.cpp: 20 deg, 6);
+* no corner of the hand boxes (with the tips where they end up when closed
+  on that width) is below the table plane plus ``table_clearance``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from frida_bt.backends.grasping.candidates import local_coords
+from frida_bt.backends.grasping.config import GraspConfig
+from frida_bt.backends.grasping.frames import signed_height
+from frida_bt.backends.grasping.hand import HandGeometry
+
+
+@dataclass(frozen=True, eq=False)
+class Checked:
+    """Filter results per candidate (arrays of length C)."""
+
+    valid: np.ndarray
+    centre: np.ndarray
+    """Re-centred hand offset along the closing axis, metres."""
+    width: np.ndarray
+    antipodal: np.ndarray
+    """Mean |cos| between contact normals and the closing axis, in [0, 1]."""
+    contact_z: np.ndarray
+    """Mean z of the contacts in the grasp frame (0 = pad centre), metres."""
+    contact_x: np.ndarray
+    table_gap: np.ndarray
+    """Lowest hand corner above the table plane, metres."""
+
+
+def check(rot: np.ndarray, origins: np.ndarray, centre: np.ndarray, depth: np.ndarray,
+          cloud: np.ndarray, normals: np.ndarray, is_object: np.ndarray,
+          plane: tuple[float, float, float, float], hand: HandGeometry, config: GraspConfig) -> Checked:
+    """Run every filter on placed candidates.
+
+    Args:
+        rot: (C, 3, 3) hand rotations in link_base.
+        origins: (C, 3) sample points.
+        centre, depth: (C,) the hand search's offset along y and depth along z.
+        cloud: (N, 3) collision points; ``normals`` (N, 3) their normals (object points).
+        is_object: (N,) which cloud points belong to the target.
+        plane: the table plane (a, b, c, d).
+        hand: the hand geometry.
+        config: aperture, contacts, clearances.
+    """
+    if len(rot) == 0:
+        empty = np.zeros(0)
+        return Checked(np.zeros(0, dtype=bool), empty, empty, empty, empty, empty, empty)
+    x, y, z = local_coords(cloud, origins, rot)
+    y = y - centre[:, None]
+    z = z - depth[:, None]
+    half_open = hand.opening / 2.0
+    between = (np.abs(x) < hand.finger_half_x) & (z >= hand.palm_z) & (z <= hand.tip_open)
+    closing = between & (np.abs(y) < half_open)
+    foreign = (closing & ~is_object[None, :]).any(axis=1)
+    closing &= is_object[None, :]
+    y_lo = np.where(closing, y, np.inf).min(axis=1)
+    y_hi = np.where(closing, y, -np.inf).max(axis=1)
+    has = np.isfinite(y_lo)
+    mid = np.where(has, 0.5 * (y_lo + y_hi), 0.0)
+    width = np.where(has, y_hi - y_lo, 0.0)
+    y = y - mid[:, None]
+    collide = _collides(x, y, z, hand)
+    ok = has & ~foreign & ~collide
+    ok &= (width >= config.min_aperture) & (width <= config.max_aperture)
+    n_y = np.einsum("nk,ck->cn", normals, rot[:, :, 1])
+    anti, cz, cx, enough = _antipodal(closing, x, y, z, n_y, width, config)
+    ok &= enough
+    centre_out = centre + mid
+    gap = _table_gap(rot, origins, centre_out, depth, width, plane, hand)
+    ok &= gap >= config.table_clearance
+    return Checked(valid=ok, centre=centre_out, width=width, antipodal=anti, contact_z=cz, contact_x=cx,
+                   table_gap=gap)
+
+
+def _collides(x: np.ndarray, y: np.ndarray, z: np.ndarray, hand: HandGeometry) -> np.ndarray:
+    """Return (C,) whether any point lies inside a hand band (open fingers, knuckles, base)."""
+    ay = np.abs(y)
+    hit = np.zeros(x.shape[0], dtype=bool)
+    for half_x, y_lo, y_hi, front in hand.profiles():
+        band = (np.abs(x) < half_x) & (ay >= y_lo) & (ay < y_hi) & (z <= front)
+        hit |= band.any(axis=1)
+    return hit
+
+
+def _antipodal(closing: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray, n_y: np.ndarray,
+               width: np.ndarray, config: GraspConfig) -> tuple[np.ndarray, ...]:
+    """Count viable contacts per side; return (quality, contact z, contact x, enough)."""
+    cone = np.cos(config.friction_cone)
+    half = width[:, None] / 2.0
+    # Signed: the normals are outward, so the left patch must face -y and the
+    # right one +y (with |cos| a single noisy face would pass as both sides).
+    left = closing & (y <= -half + config.contact_band) & (n_y <= -cone)
+    right = closing & (y >= half - config.contact_band) & (n_y >= cone)
+    n_left, n_right = left.sum(axis=1), right.sum(axis=1)
+    contacts = left | right
+    total = np.maximum(contacts.sum(axis=1), 1)
+    quality = np.where(contacts, np.abs(n_y), 0.0).sum(axis=1) / total
+    cz = np.where(contacts, z, 0.0).sum(axis=1) / total
+    cx = np.where(contacts, x, 0.0).sum(axis=1) / total
+    # The two patches must face each other: their centroids differ mostly along y.
+    lz = np.where(left, z, 0.0).sum(axis=1) / np.maximum(n_left, 1)
+    rz = np.where(right, z, 0.0).sum(axis=1) / np.maximum(n_right, 1)
+    lx = np.where(left, x, 0.0).sum(axis=1) / np.maximum(n_left, 1)
+    rx = np.where(right, x, 0.0).sum(axis=1) / np.maximum(n_right, 1)
+    facing = np.hypot(lz - rz, lx - rx) <= np.tan(config.friction_cone) * np.maximum(width, 0.01)
+    enough = (n_left >= config.min_contacts) & (n_right >= config.min_contacts) & facing
+    quality = np.clip((quality - cone) / (1.0 - cone), 0.0, 1.0)
+    return quality, cz, cx, enough
+
+
+def _table_gap(rot: np.ndarray, origins: np.ndarray, centre: np.ndarray, depth: np.ndarray,
+               width: np.ndarray, plane: tuple[float, float, float, float], hand: HandGeometry) -> np.ndarray:
+    """Return (C,) the lowest hand-box corner's height above the plane, tips closed on ``width``."""
+    corners = hand.box_corners(tip=hand.tip_open)
+    tip = hand.tip_z(width)
+    # Finger-box corners at the tip (z == tip_open) move to where the tips end up closed.
+    at_tip = np.isclose(corners[:, 2], hand.tip_open)
+    local = np.broadcast_to(corners, (len(rot),) + corners.shape).copy()
+    local[:, at_tip, 2] = tip[:, None]
+    local[:, :, 1] += centre[:, None]
+    local[:, :, 2] += depth[:, None]
+    world = origins[:, None, :] + np.einsum("cij,cbj->cbi", rot, local)
+    heights = signed_height(world.reshape(-1, 3), plane).reshape(len(rot), -1)
+    return heights.min(axis=1)

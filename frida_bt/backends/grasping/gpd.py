@@ -1,0 +1,235 @@
+"""GPD-style grasp generator: the :class:`~frida_bt.backends.base.Grasping` backend.
+
+Data flow (one call, no per-call cold start, configs cached):
+
+    cluster --voxelise, normals--> object cloud   scene - table - object --> obstacle points
+        --sample (rng)--> Darboux frames --rotations, approach filter--> candidates
+        --hand search (placements, depth)--> placed hands --filters--> valid grasps
+        --score, suppress near-duplicates--> top-k Grasps, best first, scores kept
+
+Candidates are processed in chunks of samples so that ``time_budget_s`` can
+stop the search early (the grasps found so far are ranked and returned).
+With the same generator state and a budget that is not hit, the same cluster
+gives the same list.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from frida_bt.backends.grasping import candidates as cand_mod
+from frida_bt.backends.grasping import filters, frames, scoring
+from frida_bt.backends.grasping.config import GraspConfig, load_config
+from frida_bt.backends.grasping.hand import SIM_HAND, HandGeometry
+from frida_bt.backends.jobs import ComputeJob
+from frida_bt.errors import BackendError
+from frida_bt.types import Cluster, Code, FailureKind, Grasp, Pose
+
+SAMPLES_PER_CHUNK = 64
+TABLE_BAND = 0.008
+"""Scene points this close to the table plane are the table itself; the plane check covers them."""
+
+ReachFn = Callable[[np.ndarray], np.ndarray]
+"""Maps (K, 4, 4) grasp-frame poses in link_base to reachability values in [0, 1] (0: unreachable)."""
+
+
+@dataclass(frozen=True, eq=False)
+class GraspSet:
+    """Every valid grasp of one search, unranked (arrays of length V), plus counters."""
+
+    rotation: np.ndarray
+    position: np.ndarray
+    width: np.ndarray
+    score: np.ndarray
+    terms: dict[str, np.ndarray]
+    stats: dict[str, float] = field(default_factory=dict)
+
+
+class GpdGrasping:
+    """Ranked, collision-free, antipodal grasps of a cluster (implements ``Grasping``)."""
+
+    def __init__(self, config_dir: str | Path | None = None, rng: np.random.Generator | None = None,
+                 time_budget_s: float = 0.3, hand: HandGeometry = SIM_HAND, reach: ReachFn | None = None) -> None:
+        """Create the generator.
+
+        Args:
+            config_dir: folder of ``<config>.yaml`` files (default: the package's configs).
+            rng: the only source of randomness (sample points); default seed 0.
+            time_budget_s: stop sampling new chunks after this many seconds.
+            hand: the gripper geometry (default: the measured sim gripper).
+            reach: optional IK reachability of grasp poses, folded into the score.
+        """
+        self._config_dir = Path(config_dir) if config_dir is not None else None
+        self._rng = rng if rng is not None else np.random.default_rng(0)
+        self._budget = float(time_budget_s)
+        self._hand = hand
+        self._reach = reach
+        self._configs: dict[str, GraspConfig] = {}
+        self.last_stats: dict[str, float] = {}
+
+    def config(self, name: str) -> GraspConfig:
+        """Return the named config, read once."""
+        if name not in self._configs:
+            self._configs[name] = load_config(name, self._config_dir)
+        return self._configs[name]
+
+    def grasps(self, cluster: Cluster, config: str, max_candidates: int) -> ComputeJob[tuple[Grasp, ...]]:
+        """Return a job computing up to ``max_candidates`` grasps, best first."""
+        return ComputeJob(f"grasps[{config}]", lambda: self.compute(cluster, config, max_candidates))
+
+    def compute(self, cluster: Cluster, config: str, max_candidates: int) -> tuple[Grasp, ...]:
+        """Search and rank synchronously.
+
+        Raises:
+            BackendError: PERCEPTION/NO_GRASP when no candidate survives the filters.
+        """
+        cfg = self.config(config)
+        found = self.search(cluster, cfg)
+        self.last_stats = found.stats
+        if len(found.score) == 0:
+            raise BackendError(FailureKind.PERCEPTION, Code.NO_GRASP, _no_grasp_message(cluster, cfg, found.stats))
+        score = found.score
+        if self._reach is not None:
+            score = self._with_reach(found, cfg, max_candidates)
+        keep = scoring.rank(score, found.position, found.rotation, max_candidates, cfg)
+        keep = keep[score[keep] > 0.0]
+        if len(keep) == 0:
+            raise BackendError(FailureKind.PERCEPTION, Code.NO_GRASP,
+                               f"no reachable grasp of '{cluster.label}' with config '{cfg.name}'")
+        return tuple(_grasp(found, i, score[i], cfg.name) for i in keep)
+
+    def search(self, cluster: Cluster, cfg: GraspConfig) -> GraspSet:
+        """Return every valid grasp of ``cluster`` under ``cfg`` with its score terms."""
+        start = time.perf_counter()
+        obj = frames.voxelise(cluster.points, cfg.voxel_size)
+        if len(obj) < 2 * cfg.min_contacts:
+            return _empty({"object_points": float(len(obj))})
+        normals = frames.estimate_normals(obj, cfg.normal_radius)
+        cloud, cloud_normals, is_object = _collision_cloud(obj, normals, cluster, cfg)
+        idx = frames.sample_indices(obj, cluster.plane, cfg.num_samples, cfg.sample_above_plane, self._rng)
+        if len(idx) == 0:
+            return _empty({"object_points": float(len(obj))})
+        surf = frames.darboux_frames(obj, normals, idx, cfg.nn_radius)
+        cands = cand_mod.hand_rotations(surf, cfg)
+        cands = cands.take(cand_mod.approach_filter(cands, surf, cfg))
+        parts, stats = [], {"object_points": float(len(obj)), "cloud_points": float(len(cloud)),
+                            "samples": float(len(idx)), "candidates": float(len(cands.sample)),
+                            "placed": 0.0, "samples_used": 0.0}
+        for lo in range(0, len(idx), SAMPLES_PER_CHUNK):
+            if time.perf_counter() - start > self._budget:
+                break
+            chunk = cands.take((cands.sample >= lo) & (cands.sample < lo + SAMPLES_PER_CHUNK))
+            stats["samples_used"] += float(min(SAMPLES_PER_CHUNK, len(idx) - lo))
+            parts.append(self._chunk(chunk, surf, cloud, cloud_normals, is_object, cluster, cfg, stats))
+        found = _merge(parts, cluster, cfg, self._hand)
+        found.stats.update(stats, valid=float(len(found.score)), search_ms=1e3 * (time.perf_counter() - start))
+        return found
+
+    def _chunk(self, chunk: cand_mod.Candidates, surf: frames.SurfaceFrames, cloud: np.ndarray,
+               cloud_normals: np.ndarray, is_object: np.ndarray, cluster: Cluster, cfg: GraspConfig,
+               stats: dict[str, float]) -> tuple[np.ndarray, np.ndarray, filters.Checked]:
+        origins = surf.points[chunk.sample]
+        placed = cand_mod.hand_search(chunk, origins, cloud, self._hand, cfg)
+        stats["placed"] += float(placed.valid.sum())
+        sel = np.flatnonzero(placed.valid)
+        rot, origins = chunk.rotation[sel], origins[sel]
+        checked = filters.check(rot, origins, placed.centre[sel], placed.depth[sel], cloud, cloud_normals,
+                                is_object, cluster.plane, self._hand, cfg)
+        ok = checked.valid
+        position = origins + rot[:, :, 1] * checked.centre[:, None] + rot[:, :, 2] * placed.depth[sel][:, None]
+        return rot[ok], position[ok], _subset(checked, ok)
+
+    def _with_reach(self, found: GraspSet, cfg: GraspConfig, max_candidates: int) -> np.ndarray:
+        """Replace the reach proxy by the reach function on the best few grasps."""
+        assert self._reach is not None
+        pool = np.argsort(-found.score, kind="stable")[: 4 * max_candidates]
+        poses = np.tile(np.eye(4), (len(pool), 1, 1))
+        poses[:, :3, :3] = found.rotation[pool]
+        poses[:, :3, 3] = found.position[pool]
+        terms = {k: v[pool] for k, v in found.terms.items()}
+        terms["reach"] = np.clip(np.asarray(self._reach(poses), dtype=np.float64), 0.0, 1.0)
+        score = np.zeros_like(found.score)
+        score[pool] = scoring.combine(terms, cfg) * (terms["reach"] > 0.0)
+        return score
+
+
+def _collision_cloud(obj: np.ndarray, normals: np.ndarray, cluster: Cluster, cfg: GraspConfig
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Return obstacle points (object first), their normals (zero for others) and the object mask."""
+    extra = [np.asarray(a, dtype=np.float64).reshape(-1, 3) for a in (cluster.others, cluster.scene_points)
+             if a is not None and len(a)]
+    if not extra:
+        return obj, normals, np.ones(len(obj), dtype=bool)
+    scene = frames.voxelise(np.concatenate(extra), cfg.voxel_size)
+    lo, hi = obj.min(axis=0) - cfg.scene_margin, obj.max(axis=0) + cfg.scene_margin
+    scene = scene[((scene >= lo) & (scene <= hi)).all(axis=1)]
+    scene = scene[frames.signed_height(scene, cluster.plane) > TABLE_BAND]
+    # Scene voxels that the object occupies are the object itself, seen again.
+    obj_keys = {tuple(k) for k in np.floor(obj / cfg.voxel_size).astype(np.int64)}
+    scene_keys = np.floor(scene / cfg.voxel_size).astype(np.int64)
+    foreign = np.fromiter((tuple(k) not in obj_keys for k in scene_keys), dtype=bool, count=len(scene))
+    scene = scene[foreign]
+    cloud = np.concatenate([obj, scene])
+    cloud_normals = np.concatenate([normals, np.zeros_like(scene)])
+    is_object = np.concatenate([np.ones(len(obj), dtype=bool), np.zeros(len(scene), dtype=bool)])
+    return cloud, cloud_normals, is_object
+
+
+def _subset(checked: filters.Checked, ok: np.ndarray) -> filters.Checked:
+    return filters.Checked(**{k: getattr(checked, k)[ok] for k in checked.__dataclass_fields__})
+
+
+def _merge(parts: list, cluster: Cluster, cfg: GraspConfig, hand: HandGeometry) -> GraspSet:
+    """Concatenate chunk results, canonicalise the symmetric closing axis and score."""
+    if not parts or sum(len(p[0]) for p in parts) == 0:
+        return _empty({})
+    rot = np.concatenate([p[0] for p in parts])
+    pos = np.concatenate([p[1] for p in parts])
+    checked = filters.Checked(**{k: np.concatenate([getattr(p[2], k) for p in parts])
+                                 for k in filters.Checked.__dataclass_fields__})
+    rot = _canonical(rot, pos)
+    terms = scoring.score_terms(rot, pos, checked, hand, cfg)
+    return GraspSet(rotation=rot, position=pos, width=checked.width, score=scoring.combine(terms, cfg), terms=terms)
+
+
+def _canonical(rot: np.ndarray, pos: np.ndarray) -> np.ndarray:
+    """Turn each hand by pi about its approach where needed so that equal grasps have one pose.
+
+    The gripper is symmetric about its approach axis.  Keep x pointing up when
+    it is clearly tilted, else pointing away from the arm base (deterministic).
+    """
+    x = rot[:, :, 0]
+    radial = np.zeros_like(pos)
+    radial[:, :2] = pos[:, :2]
+    key = np.where(np.abs(x[:, 2]) > 0.1, x[:, 2], np.einsum("ij,ij->i", x, radial))
+    flip = key < 0.0
+    out = rot.copy()
+    out[flip, :, 0] *= -1.0
+    out[flip, :, 1] *= -1.0
+    return out
+
+
+def _grasp(found: GraspSet, i: int, score: float, config: str) -> Grasp:
+    m = np.eye(4)
+    m[:3, :3] = found.rotation[i]
+    m[:3, 3] = found.position[i]
+    approach = tuple(float(v) for v in found.rotation[i][:, 2])
+    return Grasp(pose=Pose.from_matrix(m), width=float(found.width[i]), score=float(score),
+                 approach=approach, config=config)  # type: ignore[arg-type]
+
+
+def _empty(stats: dict[str, float]) -> GraspSet:
+    z = np.zeros(0)
+    return GraspSet(rotation=np.zeros((0, 3, 3)), position=np.zeros((0, 3)), width=z, score=z,
+                    terms={k: z for k in scoring.TERMS}, stats=dict(stats, valid=0.0))
+
+
+def _no_grasp_message(cluster: Cluster, cfg: GraspConfig, stats: dict[str, float]) -> str:
+    counts = ", ".join(f"{k} {int(v)}" for k, v in stats.items() if k != "search_ms")
+    return (f"no valid grasp of '{cluster.label}' with config '{cfg.name}' ({counts}); try another config"
+            " (top, frontal, shelf), a fresh cloud from closer, or check that the cluster is the object")
