@@ -132,7 +132,7 @@ def _port(p: Any) -> dict[str, Any]:
 def print_catalog(console: Console, catalog: list[dict[str, Any]]) -> None:
     """Print the catalogue as one block per behaviour."""
     for b in catalog:
-        console.print(Text(b["name"], style="bold"), Text(f" ({b['kind']})  {b['doc']}"))
+        console.print(Text.assemble((b["name"], "bold"), f" ({b['kind']})  {b['doc']}"))
         for p in b["params"]:
             default = "required" if p["required"] else f"default {p['default']!r}"
             extra = "".join(f", {k} {p[k]}" for k in ("min", "max", "choices") if k in p)

@@ -257,20 +257,23 @@ class Trace:
         seen = [] if scan_only else self._visitor.seen
         visited = {id(n) for n in seen}
         for node in seen:
-            self._note(node, status, feedback)
+            self._note(node, status, feedback, ticked=True)
         for node in self._nodes:  # stopped without a tick: went INVALID under its parent's stop()
             if id(node) not in visited and self._last.get(id(node), ("INVALID", ""))[0] != node.status.value:
-                self._note(node, status, feedback)
+                self._note(node, status, feedback, ticked=False)
         self._visitor.seen = []
         return status, feedback
 
-    def _note(self, node: py_trees.behaviour.Behaviour, status: dict[str, str], feedback: dict[str, str]) -> None:
+    def _note(self, node: py_trees.behaviour.Behaviour, status: dict[str, str], feedback: dict[str, str],
+              ticked: bool) -> None:
         path = self._paths.get(id(node))
         if path is None:
             return
         old_status, old_fb = self._last.get(id(node), ("INVALID", ""))
         new = (node.status.value, node.feedback_message or "")
-        if new[0] != old_status:
+        # A ticked node that ends (SUCCESS/FAILURE) ran a fresh activation: record it even when it
+        # ends as it did last time (a retry's second failed attempt); RUNNING only when it starts.
+        if new[0] != old_status or (ticked and new[0] in ("SUCCESS", "FAILURE")):
             status[path] = new[0]
         if new[1] != old_fb and new[1]:
             feedback[path] = new[1]

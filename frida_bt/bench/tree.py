@@ -50,15 +50,15 @@ def branches_used(root: Any, records: list[dict[str, Any]]) -> list[str]:
     """Return the recovery nodes a run used, from its trace records and the live tree."""
     import py_trees
 
-    from frida_bt.trace import node_paths
+    from frida_bt.trace import node_paths, preorder
 
     history: dict[str, list[str]] = {}
-    for rec in records:
+    for rec in (r for r in records if r.get("kind") == "tick"):
         for path, status in rec.get("status", {}).items():
             history.setdefault(path, []).append(status)
     paths = node_paths(root)
     used = []
-    for node in root.iterate():
+    for node in preorder(root):
         path = paths[id(node)]
         if isinstance(node, py_trees.composites.Selector):
             used += [paths[id(c)] for c in node.children[1:] if paths[id(c)] in history]

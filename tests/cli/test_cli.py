@@ -1,0 +1,136 @@
+"""frida-bt commands: outputs, JSON and exit codes (0 success, 1 task failed, 2 bad input)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+import pytest
+
+from frida_bt.backends import sim_available
+from frida_bt.cli import main
+
+
+def test_run_json_to_stdout_only(mini_tree: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    code = main(["run", str(mini_tree), "object=bottle", "--backend", "fake", "--json", "-"])
+    captured = capsys.readouterr()
+    data = json.loads(captured.out)  # nothing but the JSON on stdout
+    assert code == 0
+    assert data["status"] == "SUCCESS" and data["failure"] is None
+    assert data["outputs"]["pick_result"]["object_name"] == "bottle"
+    assert set(data["phases"]) == {"move_joints", "retry", "cluster_object", "generate_grasps", "try_each",
+                                   "make_pick_result", "lift"}
+
+
+def test_run_task_failure_exits_1(mini_tree: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "r.json"
+    code = main(["run", str(mini_tree), "object=bottle", "--backend", "fake", "--inject", "detect=miss",
+                 "--json", str(out), "-q"])
+    data = json.loads(out.read_text())
+    assert code == 1
+    assert data["failure"]["code"] == "OBJECT_NOT_FOUND"
+    assert data["failure"]["kind"] == "PERCEPTION"
+    assert data["ticks"] == 3  # retry: three attempts, one per tick
+    assert "FAILURE" in capsys.readouterr().out
+
+
+def test_bad_param_exits_2_with_the_valid_ones(mini_tree: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["run", str(mini_tree), "objet=bottle", "--backend", "fake"]) == 2
+    err = capsys.readouterr().err
+    assert f"{mini_tree}: unknown param 'objet'" in err
+    assert "object: str (required)" in err
+    assert "Traceback" not in err
+
+
+def test_unknown_behaviour_reports_file_line_col(tree_file: Callable[..., Path],
+                                                 capsys: pytest.CaptureFixture[str]) -> None:
+    bad = tree_file("""
+        tree: bad
+        root:
+          sequence:
+            children:
+              - detcet: {label: cup}
+        """)
+    assert main(["run", str(bad), "--backend", "fake"]) == 2
+    err = capsys.readouterr().err
+    assert f"{bad}:5:9: unknown behaviour 'detcet'" in err
+    assert "did you mean 'detect'?" in err
+    assert main(["validate", str(bad)]) == 2
+
+
+def test_validate_ok(mini_tree: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["validate", str(mini_tree)]) == 0
+    assert capsys.readouterr().out.strip() == f"ok: {mini_tree}"
+
+
+@pytest.mark.skipif(sim_available(), reason="the sim backend exists now")
+def test_sim_backend_absent_is_bad_input(mini_tree: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["run", str(mini_tree), "object=bottle", "--backend", "sim"]) == 2
+    assert "backend 'sim' is not available yet" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv", [
+    ["run", "{tree}", "object=bottle", "--backend", "nope"],
+    ["run", "{tree}", "object=bottle", "--seed", "x"],
+    ["run", "no/such.yaml"],
+    ["run"],
+    ["frobnicate"],
+    ["bench", "nope"],
+    ["trace", "show", "no/such.jsonl"],
+])
+def test_bad_input_exits_2(argv: list[str], mini_tree: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main([a.replace("{tree}", str(mini_tree)) for a in argv]) == 2
+    assert "Traceback" not in capsys.readouterr().err
+
+
+def test_console_script_exit_codes(mini_tree: Path) -> None:
+    exe = Path(sys.executable).with_name("frida-bt")
+    ok = subprocess.run([str(exe), "run", str(mini_tree), "object=bottle", "--backend", "fake", "-q"],
+                        capture_output=True, text=True, timeout=120)
+    bad = subprocess.run([str(exe), "run", str(mini_tree), "--backend", "fake"], capture_output=True, text=True,
+                         timeout=120)
+    assert ok.returncode == 0, ok.stderr
+    assert bad.returncode == 2 and "param 'object'" in bad.stderr
+
+
+def test_trace_file_and_trace_show(mini_tree: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    trace = tmp_path / "t.jsonl"
+    assert main(["run", str(mini_tree), "object=bottle", "--backend", "fake", "--trace", str(trace), "-q",
+                 "--inject", "move_joints=ok~0.04"]) == 0
+    capsys.readouterr()
+    assert main(["trace", "show", str(trace)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0] == "mini: SUCCESS after 3 ticks, 0.04 s sim"
+    assert lines[1].split() == ["mini", "R@1", "S@3"]
+    assert lines[2].split() == ["move_joints", "R@1", "S@3"]
+
+
+def test_list_describes_behaviours(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["list", "--json"]) == 0
+    catalog = {b["name"]: b for b in json.loads(capsys.readouterr().out)}
+    detect = catalog["detect"]
+    assert detect["kind"] == "action"
+    assert [p["name"] for p in detect["params"]][0] == "label"
+    assert any(o["key"] == "target" for o in detect["outputs"])
+    assert main(["list"]) == 0
+    assert "detect (action)" in capsys.readouterr().out
+
+
+def test_bench_tick(mini_tree: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["bench", "tick", "--tree", str(mini_tree), "--blocks", "3", "--ticks", "20", "--json", "-"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["visited_per_tick"] == data["py_trees_visited_per_tick"] == 5  # wrapper..try_each..close_gripper
+    assert data["n"] == 60 and data["ratio"] > 0
+
+
+def test_bench_tree_counts_failures_and_branches(mini_tree: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["bench", str(mini_tree), "object=bottle", "--scenes", "4", "--backend", "fake",
+                 "--inject", "detect=miss*3,ok", "--json", "-"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    # One fake world per run: every run sees detect miss three times and fails after three attempts.
+    assert (data["scenes"], data["successes"], data["failures"]) == (4, 0, {"OBJECT_NOT_FOUND": 4})
+    assert data["wilson_low"] == 0.0 and data["wilson_high"] == pytest.approx(0.4899, abs=1e-4)
+    assert data["branches"] == {"mini/retry": 4}
