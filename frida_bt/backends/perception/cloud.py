@@ -68,10 +68,10 @@ def voxel_grid(points: np.ndarray, size: float) -> tuple[np.ndarray, np.ndarray]
     """
     if len(points) == 0:
         return np.zeros((0, 3)), np.zeros(0, dtype=np.int64)
-    cells = np.floor(points / size).astype(np.int64)
-    cells -= cells.min(axis=0)
-    span = cells.max(axis=0) + 1
-    keys = (cells[:, 0] * span[1] + cells[:, 1]) * span[2] + cells[:, 2]
+    # 21 bits per axis around a fixed origin (±6 km at 6 mm) packs a cell into one int64
+    # without the min/max passes over the cloud that a data-dependent origin would need.
+    cells = np.floor(points * (1.0 / size)).astype(np.int64) + (1 << 20)
+    keys = (cells[:, 0] << 42) | (cells[:, 1] << 21) | cells[:, 2]
     _, inverse, counts = np.unique(keys, return_inverse=True, return_counts=True)
     centres = np.empty((len(counts), 3))
     for axis in range(3):
@@ -154,6 +154,7 @@ def deproject(depth: np.ndarray, intrinsics: CameraIntrinsics, camera_pose: Pose
               roi: tuple[int, int, int, int] | None = None, max_depth: float = 3.0) -> np.ndarray:
     """Lift a linear depth image (or its ``roi`` = (u0, v0, u1, v1), inclusive) to link_base points.
 
+    Pixel centres are at integer (u, v), as in OpenCV and ZED intrinsics (cx ~ W/2 - 0.5).
     Invalid pixels (NaN, non-positive, beyond ``max_depth``, the sim's far plane) are dropped.
     """
     h, w = depth.shape
@@ -164,7 +165,17 @@ def deproject(depth: np.ndarray, intrinsics: CameraIntrinsics, camera_pose: Pose
     vv, uu = np.mgrid[v0:v1 + 1, u0:u1 + 1]
     ok = np.isfinite(z) & (z > 0) & (z < max_depth)
     z, uu, vv = z[ok], uu[ok], vv[ok]
-    cam = np.stack([(uu + 0.5 - intrinsics.cx) * z / intrinsics.fx,
-                    (vv + 0.5 - intrinsics.cy) * z / intrinsics.fy, z], axis=1)
+    cam = np.stack([(uu - intrinsics.cx) * z / intrinsics.fx, (vv - intrinsics.cy) * z / intrinsics.fy, z], axis=1)
+    m = camera_pose.matrix()
+    return np.ascontiguousarray(cam @ m[:3, :3].T + m[:3, 3])
+
+
+def organised_points(depth: np.ndarray, intrinsics: CameraIntrinsics, camera_pose: Pose) -> np.ndarray:
+    """Lift a whole depth image to (H*W, 3) link_base points in pixel order; invalid pixels are NaN rows."""
+    h, w = depth.shape
+    vv, uu = np.mgrid[0:h, 0:w]
+    z = np.where(np.isfinite(depth) & (depth > 0), depth, np.nan).astype(np.float64).ravel()
+    cam = np.stack([(uu.ravel() - intrinsics.cx) * z / intrinsics.fx, (vv.ravel() - intrinsics.cy) * z / intrinsics.fy,
+                    z], axis=1)
     m = camera_pose.matrix()
     return np.ascontiguousarray(cam @ m[:3, :3].T + m[:3, 3])

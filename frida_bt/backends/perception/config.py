@@ -19,7 +19,7 @@ class PickConfig:
     """Half-size of the crop box around the detected point in x and y (FRIDA ±0.5 m)."""
     crop_z: float = 0.3
     """Half-size of the crop box in z (FRIDA ±0.3 m)."""
-    max_points: int = 250_000
+    max_points: int = 60_000
     """The plane is fitted on at most this many cropped points, taken by a fixed stride.
 
     A 720p ZED cloud at 0.6 m has ~1 mm point spacing, far finer than the 2 cm plane voxel,
@@ -64,9 +64,11 @@ class PickConfig:
 class PlaceConfig:
     """Place perception: the support plane at a given height."""
 
-    min_height: float = 0.1
-    """Height window when the request gives none (FRIDA: 0.1–1.5 m)."""
-    max_height: float = 1.5
+    min_height: float = -0.4
+    """Height window in link_base when the request gives none.  FRIDA's 0.1–1.5 m is in
+    base_link (floor level); link_base sits ~0.52 m higher, at about table height, and
+    the floor (~-0.6 m) must stay out of the window."""
+    max_height: float = 1.0
     max_range: float = 1.5
     """Points farther than this from the arm base in xy are ignored (FRIDA: 5 m)."""
     voxel: float = 0.01
@@ -95,7 +97,7 @@ class HeatmapConfig:
     """Cells farther than this from the arm base in xy are ignored (PLACE_MAX_DISTANCE)."""
     falloff: float = 0.30
     """close_point and close_by: weight falls to zero this far from the reference, metres."""
-    side_cone: float = math.radians(50.0)
+    side_cone: float = math.radians(45.0)
     """A close_by side request accepts cells within this angle of the named direction."""
     forward_yaw: float = -math.pi / 2
     """Heading of the robot's forward (+x of base_link, REP-103) in the cloud's frame.

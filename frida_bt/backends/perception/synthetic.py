@@ -58,9 +58,9 @@ class Scene:
 
 
 def zed_intrinsics(width: int = 1280, height: int = 720) -> CameraIntrinsics:
-    """ZED 2-like pinhole intrinsics (fx ~ 530 px at 720p), principal point at the centre."""
+    """ZED 2-like pinhole intrinsics (fx ~ 530 px at 720p), principal point at the centre (OpenCV pixels)."""
     f = 530.0 * width / 1280.0
-    return CameraIntrinsics(width, height, f, f, width / 2.0, height / 2.0)
+    return CameraIntrinsics(width, height, f, f, width / 2.0 - 0.5, height / 2.0 - 0.5)
 
 
 def look_at(eye: tuple[float, float, float], target: tuple[float, float, float]) -> Pose:
@@ -119,8 +119,8 @@ def render(scene: Scene, camera: Pose, intrinsics: CameraIntrinsics, rng: np.ran
     """
     h, w = intrinsics.height, intrinsics.width
     vv, uu = np.mgrid[0:h, 0:w]
-    rays = np.stack([(uu.ravel() + 0.5 - intrinsics.cx) / intrinsics.fx,
-                     (vv.ravel() + 0.5 - intrinsics.cy) / intrinsics.fy, np.ones(h * w)], axis=1)
+    rays = np.stack([(uu.ravel() - intrinsics.cx) / intrinsics.fx,
+                     (vv.ravel() - intrinsics.cy) / intrinsics.fy, np.ones(h * w)], axis=1)
     m = camera.matrix()
     d, o = rays @ m[:3, :3].T, m[:3, 3]
     t_table = _plane_hit(o, d, scene.top_z)
