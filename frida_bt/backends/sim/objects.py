@@ -107,9 +107,9 @@ _STEEL = (0.7, 0.7, 0.75, 1.0)
 
 LIBRARY: dict[str, ObjectSpec] = {
     "bottle": ObjectSpec("bottle", "bottle", "cylinder", (0.0325, 0.20), _bottle(0.0325, 0.20), 0.35,
-                         (0.2, 0.5, 0.9, 1.0)),
+                         (0.2, 0.5, 0.9, 1.0), grasp="side"),
     "can": ObjectSpec("can", "can", "cylinder", (0.033, 0.122), _solid("cylinder", (0.033, 0.122)), 0.35,
-                      (0.9, 0.1, 0.1, 1.0)),
+                      (0.9, 0.1, 0.1, 1.0), grasp="side"),
     "cup": ObjectSpec("cup", "cup", "cylinder", (0.036, 0.10), _container(0.036, 0.10), 0.12,
                       (0.95, 0.8, 0.2, 1.0), container=True, grasp="side"),
     "mug": ObjectSpec("mug", "mug", "cylinder", (0.04, 0.095), _mug(0.04, 0.095), 0.30,
@@ -126,8 +126,8 @@ LIBRARY: dict[str, ObjectSpec] = {
                         _STEEL, grasp="flat"),
     "apple": ObjectSpec("apple", "apple", "sphere", (0.037,), _solid("sphere", (0.037,)), 0.18, (0.8, 0.1, 0.1, 1.0)),
     "juice_box": ObjectSpec("juice_box", "juice_box", "box", (0.06, 0.04, 0.11), _solid("box", (0.06, 0.04, 0.11)),
-                            0.22, (1.0, 0.55, 0.1, 1.0)),
-    "sponge": ObjectSpec("sponge", "sponge", "box", (0.09, 0.06, 0.03), _solid("box", (0.09, 0.06, 0.03)), 0.03,
+                            0.22, (1.0, 0.55, 0.1, 1.0), grasp="side"),
+    "sponge": ObjectSpec("sponge", "sponge", "box", (0.09, 0.055, 0.04), _solid("box", (0.09, 0.055, 0.04)), 0.03,
                          (0.95, 0.9, 0.2, 1.0)),
 }
 """Every object a scene may name, by kind."""

@@ -10,8 +10,8 @@ state into the ``oracle`` dict of ``run --json``:
 * ``placed_upright``: upright within 10 deg, at rest, its bottom on the table or
   a shelf board, nobody touching it, inside PLACE_MAX_DISTANCE of the arm base;
 * ``pour_ratio``/``spilled``: particles in the bowl / outside both containers;
-* ``arm_collisions``: 'link:other' pairs that touched (fingers on objects are
-  grasping, not collisions); ``knocked_over``: objects that started upright and
+* ``arm_collisions``: 'link:other' pairs that touched (the fingers on the
+  target or an attached object are grasping, not colliding); ``knocked_over``: objects that started upright and
   now lie tilted by more than 45 deg.
 """
 
@@ -48,9 +48,10 @@ class Monitor:
         w = self._world
         names = w.body_names()
         fingers = set(w.robot.finger_links)
+        grasped = {w.target, *w.attached}
         for c in w.p.getContactPoints(bodyA=w.robot.body, physicsClientId=w.client):
             other = names.get(c[2])
-            if other is None or (c[3] in fingers and other in w.objects) or other.startswith("particle"):
+            if other is None or (c[3] in fingers and other in grasped) or other.startswith("particle"):
                 continue
             self.arm_collisions.add(f"{w.robot_link_name(c[3])}:{other}")
         held = {names.get(b) for b in w.gripper.touching()}

@@ -1,0 +1,208 @@
+"""Helpers for the sim tests: scripted arm motion with a small damped-least-squares IK.
+
+The IK lives here on purpose: the package's IK is the motion backend's
+(pinocchio).  This one runs on a kinematic copy of the robot in a second
+pybullet client, so it never disturbs the world it plans for.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterator
+from typing import Any
+
+import numpy as np
+import pytest
+
+from frida_bt.backends.base import JobStatus
+from frida_bt.constants import GRASP_FRAME_OFFSET
+from frida_bt.types import Trajectory
+
+pytestmark = pytest.mark.sim
+
+
+def _rotvec(r: np.ndarray) -> np.ndarray:
+    angle = math.acos(max(-1.0, min(1.0, (np.trace(r) - 1.0) / 2.0)))
+    if angle < 1e-9:
+        return np.zeros(3)
+    axis = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]]) / (2.0 * math.sin(angle))
+    return axis * angle
+
+
+_SEEDS = [np.radians([-90.0, j2, j3, 0.0, j5, 0.0]) for j2 in (-30.0, 0.0, 30.0) for j3 in (-90.0, -45.0)
+          for j5 in (45.0, 90.0)]
+"""Restart seeds for the IK: the arm facing the table (joint1 = -90 deg), elbow up."""
+
+
+class Scripted:
+    """Drive a SimWorld's arm and gripper with scripted motions (no planner)."""
+
+    def __init__(self, world: Any) -> None:
+        import pybullet as p
+
+        self.world = world
+        self.p = p
+        self._kin = p.connect(p.DIRECT)
+        self._body = p.loadURDF(world.urdf_path, useFixedBase=True, physicsClientId=self._kin)
+        self._movable = [j for j in range(p.getNumJoints(self._body, physicsClientId=self._kin))
+                         if p.getJointInfo(self._body, j, physicsClientId=self._kin)[2] != p.JOINT_FIXED]
+        self._limits = np.array(world.robot.joint_limits)
+
+    def close(self) -> None:
+        """Drop the kinematic copy."""
+        self.p.disconnect(physicsClientId=self._kin)
+
+    # ------------------------------------------------------------------ kinematics
+
+    def fk(self, q: np.ndarray) -> np.ndarray:
+        """Return link_base <- gripper_grasp_frame at joints ``q``."""
+        for j, v in zip(range(1, 7), q):
+            self.p.resetJointState(self._body, j, float(v), physicsClientId=self._kin)
+        s = self.p.getLinkState(self._body, 7, computeForwardKinematics=True, physicsClientId=self._kin)
+        m = np.eye(4)
+        m[:3, :3] = np.array(self.p.getMatrixFromQuaternion(s[5])).reshape(3, 3)
+        m[:3, 3] = s[4]
+        return m @ np.array([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, GRASP_FRAME_OFFSET], [0, 0, 0, 1.0]])
+
+    def ik(self, target: np.ndarray, seed: np.ndarray) -> np.ndarray:
+        """Return joints putting gripper_grasp_frame at ``target``, nearest ``seed`` among a few restarts."""
+        solutions = []
+        for start in [np.asarray(seed, dtype=float), *_SEEDS]:
+            q = self._dls(target, start)
+            if q is not None:
+                solutions.append(q)
+                if np.abs(q - seed).max() < 1.0:
+                    break
+        if not solutions:
+            raise AssertionError(f"scripted IK did not converge for target {target[:3, 3]}")
+        return min(solutions, key=lambda q: float(np.abs(q - seed).max()))
+
+    def _dls(self, target: np.ndarray, start: np.ndarray, iterations: int = 100) -> np.ndarray | None:
+        q = start.copy()
+        for _ in range(iterations):
+            current = self.fk(q)
+            err = np.concatenate([target[:3, 3] - current[:3, 3], current[:3, :3] @ _rotvec(
+                current[:3, :3].T @ target[:3, :3])])
+            if np.linalg.norm(err[:3]) < 1e-4 and np.linalg.norm(err[3:]) < 1e-3:
+                return q
+            full = [float(v) for v in q] + [0.0] * (len(self._movable) - 6)
+            lin, ang = self.p.calculateJacobian(self._body, 7, [0.0, 0.0, GRASP_FRAME_OFFSET], full,
+                                                [0.0] * len(full), [0.0] * len(full), physicsClientId=self._kin)
+            jac = np.vstack([np.array(lin)[:, :6], np.array(ang)[:, :6]])
+            dq = jac.T @ np.linalg.solve(jac @ jac.T + 1e-4 * np.eye(6), err)
+            q = np.clip(q + np.clip(dq, -0.3, 0.3), self._limits[:, 0], self._limits[:, 1])
+        return None
+
+    # ------------------------------------------------------------------ motion
+
+    def run(self, job: Any, timeout: float = 10.0) -> JobStatus:
+        """Step the world until ``job`` finishes; return its status."""
+        end = self.world.now + timeout
+        status = job.poll()
+        while status is JobStatus.RUNNING and self.world.now < end:
+            self.world.step(self.world.control_period)
+            status = job.poll()
+        return status
+
+    def move_joints(self, goal: np.ndarray, duration: float = 2.0) -> JobStatus:
+        """Move in joint space to ``goal`` with a quintic time scaling."""
+        return self.run(self.world.arm.execute(joint_path([np.array(self.world.arm.joints()), goal], duration)))
+
+    def move_pose(self, target: np.ndarray, duration: float = 2.0) -> JobStatus:
+        """Move in joint space to the IK solution of ``target`` seeded from the current joints."""
+        return self.move_joints(self.ik(target, np.array(self.world.arm.joints())), duration)
+
+    def move_line(self, target: np.ndarray, duration: float = 1.5, waypoints: int = 10) -> JobStatus:
+        """Move gripper_grasp_frame on a straight line to ``target`` (orientation kept)."""
+        q = np.array(self.world.arm.joints())
+        start = self.fk(q)
+        path = [q]
+        for s in np.linspace(0.0, 1.0, waypoints + 1)[1:]:
+            pose = target.copy()
+            pose[:3, 3] = (1 - s) * start[:3, 3] + s * target[:3, 3]
+            path.append(self.ik(pose, path[-1]))
+        return self.run(self.world.arm.execute(joint_path(path, duration)))
+
+    # ------------------------------------------------------------------ scripted grasps
+
+    def grasp_pose(self, name: str) -> np.ndarray:
+        """Return a grasp for object ``name`` by its library grasp style ('side', 'top', 'flat', 'rim')."""
+        obj = self.world.objects[name]
+        spec, m = obj.spec, obj.pose().matrix()
+        top = self.world.table.top_z
+        centre = m[:3, 3]
+        radial = np.array([centre[0], centre[1], 0.0]) / math.hypot(centre[0], centre[1])
+        up = np.array([0.0, 0.0, 1.0])
+        # Fingertips reach ~2.5 cm past the grasp frame: keep it 2.8 cm above the table.
+        low = top + 0.028
+        if spec.grasp == "side":
+            return grasp_frame((centre[0], centre[1], top + min(spec.height / 2, 0.09)), radial, np.cross(up, radial))
+        closing = m[:3, 1] if spec.shape == "box" else np.cross(up, radial)
+        if spec.grasp == "top":
+            return grasp_frame((centre[0], centre[1], max(top + spec.height - 0.03, low)), -up, closing)
+        if spec.grasp == "flat":
+            handle = (m @ np.array([*spec.parts[0].position, 1.0]))[:3]
+            return grasp_frame((handle[0], handle[1], low), -up, closing)
+        rim = centre - (spec.dimensions[0] - 0.0025) * radial  # the near rim, fingers across the wall
+        return grasp_frame((rim[0], rim[1], top + spec.height - 0.015), -up, -radial)
+
+    def pick(self, name: str, lift: float = 0.12) -> list[JobStatus]:
+        """Approach from 10 cm back along the approach, close, and lift straight up; return the statuses."""
+        grasp = self.grasp_pose(name)
+        pre = grasp.copy()
+        pre[:3, 3] -= 0.10 * grasp[:3, 2]
+        high = pre.copy()
+        high[2, 3] += 0.15
+        up = grasp.copy()
+        up[2, 3] += lift
+        return [self.move_pose(high, 2.0), self.move_line(pre, 1.0), self.move_line(grasp, 1.5),
+                self.close_gripper(), self.move_line(up, 1.5)]
+
+    def close_gripper(self) -> JobStatus:
+        """Close and wait until the fingers stall."""
+        return self.run(self.world.gripper.close())
+
+    def open_gripper(self) -> JobStatus:
+        """Open and wait."""
+        return self.run(self.world.gripper.open())
+
+
+def joint_path(points: list[np.ndarray], duration: float, rate: float = 240.0) -> Trajectory:
+    """Return a dense trajectory through ``points`` with a quintic time scaling of the path parameter."""
+    pts = np.array(points, dtype=float)
+    seg = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+    seg = seg / seg[-1] if seg[-1] > 0 else np.linspace(0.0, 1.0, len(pts))
+    t = np.linspace(0.0, duration, max(2, int(duration * rate) + 1))
+    tau = t / duration
+    s = 10 * tau**3 - 15 * tau**4 + 6 * tau**5
+    ds = (30 * tau**2 - 60 * tau**3 + 30 * tau**4) / duration
+    pos = np.stack([np.interp(s, seg, pts[:, i]) for i in range(6)], axis=1)
+    slope = np.stack([np.gradient(pts[:, i], seg) if len(pts) > 2 else np.full(len(pts), pts[-1, i] - pts[0, i])
+                      for i in range(6)], axis=1)
+    vel = np.stack([np.interp(s, seg, slope[:, i]) for i in range(6)], axis=1) * ds[:, None]
+    return Trajectory(times=t, positions=pos, velocities=vel)
+
+
+def grasp_frame(position: tuple[float, float, float], approach: np.ndarray, closing: np.ndarray) -> np.ndarray:
+    """Return a grasp-frame transform: +z along ``approach``, +y along ``closing``."""
+    z = approach / np.linalg.norm(approach)
+    y = closing - (closing @ z) * z
+    y = y / np.linalg.norm(y)
+    m = np.eye(4)
+    m[:3, :3] = np.column_stack([np.cross(y, z), y, z])
+    m[:3, 3] = position
+    return m
+
+
+@pytest.fixture
+def scripted() -> Iterator[Callable[[Any], Scripted]]:
+    """Factory: ``scripted(world)`` gives a Scripted driver, closed after the test."""
+    made: list[Scripted] = []
+
+    def make(world: Any) -> Scripted:
+        made.append(Scripted(world))
+        return made[-1]
+
+    yield make
+    for s in made:
+        s.close()

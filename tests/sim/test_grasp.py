@@ -1,0 +1,77 @@
+"""Physics sanity judged by the oracles: scripted grasps hold, drops and knock-overs read as such."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from frida_bt.backends.base import JobStatus
+from frida_bt.backends.sim.objects import LIBRARY
+from frida_bt.backends.sim.world import SimConfig, SimWorld
+
+from .conftest import grasp_frame
+
+pytestmark = pytest.mark.sim
+
+GRASPABLE = sorted(k for k, spec in LIBRARY.items() if spec.graspable)
+
+
+def one_object(kind: str, x: float = 0.05, y: float = -0.45, yaw: float = 0.3) -> SimWorld:
+    spec = {"name": f"only_{kind}", "target": kind, "objects": [{"kind": kind, "x": x, "y": y, "yaw": yaw}]}
+    return SimWorld(SimConfig(scene=spec, seed=0, camera_width=64, camera_height=48))
+
+
+@pytest.mark.parametrize("kind", GRASPABLE)
+def test_scripted_grasp_lifts_and_holds_for_2_s(kind: str, scripted) -> None:
+    with one_object(kind) as world:
+        arm = scripted(world)
+        statuses = arm.pick(kind)
+        assert statuses == [JobStatus.SUCCEEDED] * 5
+        world.step(2.0)
+        verdict = world.oracle(kind)
+        assert verdict["lifted"], verdict
+        assert verdict["held"], verdict
+        assert verdict["held_for_s"] >= 2.0
+        assert verdict["arm_collisions"] == []
+        assert verdict["knocked_over"] == []
+
+
+def test_opening_the_gripper_drops_the_object_and_it_reads_as_not_held(scripted) -> None:
+    with one_object("can") as world:
+        arm = scripted(world)
+        arm.pick("can")
+        assert world.oracle("can")["held"]
+        assert arm.open_gripper() is JobStatus.SUCCEEDED
+        world.step(1.0)
+        verdict = world.oracle("can")
+        assert not verdict["held"]
+        assert not verdict["lifted"]
+        assert verdict["held_for_s"] == 0.0
+        assert world.objects["can"].bottom_z() == pytest.approx(world.table.top_z, abs=0.01)
+
+
+def test_a_pushed_bottle_is_reported_knocked_over(scripted) -> None:
+    with one_object("bottle", yaw=0.0) as world:
+        assert world.oracle("bottle")["knocked_over"] == []
+        arm = scripted(world)
+        side = grasp_frame((0.15, -0.45, 0.15), np.array([0.0, 0.0, -1.0]), np.array([0.0, 1.0, 0.0]))
+        high = side.copy()
+        high[2, 3] += 0.10
+        assert arm.move_pose(high, 2.0) is JobStatus.SUCCEEDED
+        assert arm.move_line(side, 1.0) is JobStatus.SUCCEEDED
+        arm.close_gripper()
+        through = side.copy()
+        through[0, 3] = -0.05  # sweep sideways through the bottle's top half
+        arm.move_line(through, 0.8)
+        world.step(1.5)
+        verdict = world.oracle("bottle")
+        assert verdict["knocked_over"] == ["bottle"]
+        assert not verdict["placed_upright"]
+
+
+def test_an_untouched_object_is_placed_upright_on_the_table() -> None:
+    with one_object("cup") as world:
+        world.step(0.5)
+        verdict = world.oracle("cup")
+        assert verdict["placed_upright"] and verdict["placed_on"] == "table"
+        assert verdict["knocked_over"] == [] and not verdict["lifted"]
