@@ -105,6 +105,8 @@ class RobotModel:
         self.gripper_opening = gripper_opening
         self.joint_names = tuple(JOINT_NAMES)
         self.limits = _planning_limits(model)
+        self.cache: dict[str, object] = {}
+        """Derived data computed once per model by other modules (e.g. the sphere cover)."""
         self._frame_ids = {name: model.getFrameId(name) for name in TARGET_LINKS}
         # Fixed parent-joint placements, for batched numpy FK (see fk_batch).
         self._joint_placements = np.stack([model.jointPlacements[i].homogeneous for i in range(1, 7)])

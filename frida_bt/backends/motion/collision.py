@@ -1,0 +1,258 @@
+"""Collision checking: coal convex hulls, exact, with a vectorised sphere broad phase.
+
+The checker answers "is configuration q free?" for the planner, IK, the
+cartesian mover and path validation.  The model is the robot's convex hulls
+(``RobotModel.geometry``) plus the scene: primitives, attached objects, the
+occupancy map as a coal OcTree.  Pairs checked:
+
+* self: robot x robot, except geometries on the same or adjacent joints (the
+  gripper's parts all sit on joint 6 once the fingers are locked);
+* environment: every moving robot geometry x every scene object (the fixed
+  base is skipped: it stands on the table);
+* attached objects x the environment and x the robot, except what is on the
+  wrist (the fingers hold it).
+
+``allowed`` (MotionOptions.allowed_contacts) switches off every pair that
+involves the named objects: the target during approach and grasp, or the held
+object while it is lifted off the table.
+
+Every batch first goes through the sphere model (``spheres.py``), which can
+only over-report; flagged configurations are then decided by
+``pin.computeCollisions`` on the hulls, so the answer is coal's.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import coal
+import numpy as np
+import pinocchio as pin
+
+from frida_bt.backends.motion import spheres as sph
+from frida_bt.backends.motion.broad_phase import BroadPhase, attached_spheres
+from frida_bt.backends.motion.robot_model import RobotModel
+from frida_bt.backends.motion.scene import PlanningScene
+from frida_bt.types import CollisionObject
+
+NEVER_COLLIDING = frozenset({
+    ("link1_0", "link3_0"), ("link3_0", "link5_0"), ("link3_0", "link6_0"),
+    ("link4_0", "left_finger_0"), ("link4_0", "left_inner_knuckle_0"),
+    ("link4_0", "right_finger_0"), ("link4_0", "right_inner_knuckle_0"),
+})
+"""Robot pairs that never touched in 20,000 uniform configurations within the planning limits
+(MoveIt's "never in collision" SRDF entries); tests/motion re-derive this on a smaller sample."""
+
+_SPHERE_SPACING = 0.006
+"""Grid spacing for covering hulls, metres: adds ~5 mm to each radius."""
+_SPHERES_PER_HULL = 1
+"""One bounding sphere per hull measured fastest (19 us/state vs 25 for 2 and 42 for 3, against
+50-85 us for coal on every pair): the xArm's links are thick, so finer covers still overlap at the
+wrist, and their numpy cost grows with the square of the sphere count while a coal pair costs ~0.5 us."""
+
+
+class CollisionChecker:
+    """Exact (coal) validity of arm configurations against a :class:`PlanningScene`.
+
+    Args:
+        robot: the arm model.
+        scene: the planning scene (read, never modified).
+        broad_phase: use the sphere model to skip coal on clearly free configurations.
+    """
+
+    def __init__(self, robot: RobotModel, scene: PlanningScene, *, broad_phase: bool = True) -> None:
+        self.robot = robot
+        self.scene = scene
+        self.broad_phase = broad_phase
+        self.checks = 0
+        """States evaluated so far (broad phase or exact)."""
+        self.exact_checks = 0
+        if "spheres" not in robot.cache:
+            robot.cache["spheres"] = _robot_spheres(robot)
+        self._robot_spheres: sph.SphereSet = robot.cache["spheres"]  # type: ignore[assignment]
+        self._built: tuple[int, frozenset[str]] | None = None
+        self._allowed: frozenset[str] = frozenset()
+
+    # ------------------------------------------------------------------ configuration
+
+    def configure(self, allowed: Sequence[str] = ()) -> None:
+        """Set the allowed contacts and rebuild the model if the scene changed."""
+        self._allowed = frozenset(allowed)
+        key = (self.scene.version, self._allowed)
+        if self._built != key:
+            self._build()
+            self._built = key
+
+    def _ensure(self) -> None:
+        if self._built != (self.scene.version, self._allowed):
+            self._build()
+            self._built = (self.scene.version, self._allowed)
+
+    # ------------------------------------------------------------------ queries
+
+    def valid(self, q: Sequence[float]) -> bool:
+        """Return True when ``q`` (rad) is within limits and collision-free."""
+        return self.first_invalid(np.asarray(q, dtype=float)[None]) is None
+
+    def first_invalid(self, qs: np.ndarray) -> int | None:
+        """Return the index of the first invalid configuration of ``qs`` (N, 6), or None."""
+        self._ensure()
+        qs = np.atleast_2d(qs)
+        self.checks += len(qs)
+        lim = self.robot.limits
+        out = np.any((qs < lim.lower - 1e-9) | (qs > lim.upper + 1e-9), axis=1)
+        suspects = self._suspect_pairs(qs)
+        for i in np.flatnonzero(out | suspects.any(axis=1)):
+            if out[i] or self._exact(qs[i], suspects[i]):
+                return int(i)
+        return None
+
+    def valid_batch(self, qs: np.ndarray) -> np.ndarray:
+        """Return a (N,) boolean array: True where the configuration is valid."""
+        self._ensure()
+        qs = np.atleast_2d(qs)
+        self.checks += len(qs)
+        lim = self.robot.limits
+        ok = ~np.any((qs < lim.lower - 1e-9) | (qs > lim.upper + 1e-9), axis=1)
+        suspects = self._suspect_pairs(qs)
+        for i in np.flatnonzero(ok & suspects.any(axis=1)):
+            ok[i] = not self._exact(qs[i], suspects[i])
+        return ok
+
+    def motion_valid(self, qa: np.ndarray, qb: np.ndarray, resolution: float) -> bool:
+        """Return True when the straight joint-space segment qa -> qb is free at ``resolution`` rad (L2).
+
+        The end state and every 8th state go first: a blocked edge is usually found there, cheaply.
+        """
+        states = interpolate(qa, qb, resolution, include_start=False)
+        if len(states) > 16:
+            coarse = np.zeros(len(states), dtype=bool)
+            coarse[::8] = True
+            coarse[-1] = True
+            if self.first_invalid(states[coarse]) is not None:
+                return False
+            states = states[~coarse]
+        return self.first_invalid(states) is None
+
+    def path_valid(self, path: np.ndarray, resolution: float) -> bool:
+        """Return True when every segment of ``path`` (M, 6) is free, its first state included."""
+        return self.first_invalid(densify(path, resolution)) is None
+
+    def collisions(self, q: Sequence[float]) -> list[tuple[str, str]]:
+        """Return the colliding (geometry, geometry) name pairs at ``q``: for error messages."""
+        self._ensure()
+        pin.computeCollisions(self.robot.model, self.robot.data, self._gmodel, self._gdata,
+                              np.asarray(q, dtype=float), False)  # all pairs: name every contact
+        names = self._gmodel.geometryObjects
+        out = []
+        for k, res in enumerate(self._gdata.collisionResults):
+            if self._gdata.activeCollisionPairs[k] and res.isCollision():
+                pair = self._gmodel.collisionPairs[k]
+                out.append((names[pair.first].name, names[pair.second].name))
+        return out
+
+    # ------------------------------------------------------------------ exact model
+
+    def _exact(self, q: np.ndarray, pairs: np.ndarray) -> bool:
+        """Decide the suspect pairs (boolean mask over collision pairs) on the hulls."""
+        self.exact_checks += 1
+        gm, gd = self._gmodel, self._gdata
+        pin.updateGeometryPlacements(self.robot.model, self.robot.data, gm, gd, q)
+        for k in np.flatnonzero(pairs):
+            if pin.computeCollision(gm, gd, int(k)):
+                return True
+        return False
+
+    def _suspect_pairs(self, qs: np.ndarray) -> np.ndarray:
+        """Return (N, n_pairs): the pairs coal must decide (all of them without the broad phase)."""
+        n_pairs = len(self._gmodel.collisionPairs)
+        if not self.broad_phase:
+            return np.ones((len(qs), n_pairs), dtype=bool)
+        return self._tables.suspects(self.robot, qs, n_pairs)
+
+    def _build(self) -> None:
+        """Rebuild the coal geometry model, its pairs and the broad-phase tables."""
+        gm = pin.GeometryModel()
+        for go in self.robot.geometry.geometryObjects:
+            gm.addGeometryObject(pin.GeometryObject(go.name, go.parentJoint, go.parentFrame, go.placement, go.geometry))
+        n_robot = gm.ngeoms
+        pad = self.scene.padding
+        env: list[tuple[str, int]] = []  # (object id, geometry index)
+        for obj in self.scene.objects.values():
+            env.append((obj.id, gm.addGeometryObject(_geometry(obj, 0, pad))))
+        octree = self.scene.octomap.coal_geometry()
+        if octree is not None:
+            env.append(("octomap", gm.addGeometryObject(pin.GeometryObject("octomap", 0, 0, pin.SE3.Identity(), octree))))
+        held: list[tuple[str, int]] = []
+        for name, att in self.scene.attached.items():
+            held.append((name, gm.addGeometryObject(_geometry(att.obj, att.joint, pad))))
+        joint = [g.parentJoint for g in gm.geometryObjects]
+        owner_name = {i: name for name, i in env + held}
+        env_set = {i for _, i in env}
+        self._names = [g.name for g in gm.geometryObjects]
+        pairs = []
+        for a in range(gm.ngeoms):
+            for b in range(a + 1, gm.ngeoms):
+                if self._pair_wanted(a, b, env_set, joint, owner_name):
+                    pairs.append((a, b))
+        for a, b in pairs:
+            gm.addCollisionPair(pin.CollisionPair(a, b))
+        self._gmodel, self._gdata = gm, pin.GeometryData(gm)
+        spheres = sph.SphereSet.concat([self._robot_spheres, *attached_spheres(self.scene, held)])
+        self._tables = BroadPhase(spheres, self.scene, pairs, env)
+
+    def _pair_wanted(self, a: int, b: int, env: set[int], joint: list[int], owner: dict[int, str]) -> bool:
+        if owner.get(a) in self._allowed or owner.get(b) in self._allowed:
+            return False
+        if a in env and b in env:
+            return False  # two fixed things never change
+        if a in env or b in env:
+            other = b if a in env else a
+            return joint[other] != 0  # the fixed base stands on the table: skip it
+        if (self._names[a], self._names[b]) in NEVER_COLLIDING:
+            return False
+        return abs(joint[a] - joint[b]) > 1  # same or adjacent joints touch by design
+
+
+def _geometry(obj: CollisionObject, joint: int, pad: float) -> pin.GeometryObject:
+    dims = obj.dimensions
+    if obj.shape == "box":
+        shape = coal.Box(*(d + 2 * pad for d in dims))
+    elif obj.shape == "sphere":
+        shape = coal.Sphere(dims[0] + pad)
+    else:
+        shape = coal.Cylinder(dims[0] + pad, dims[1] + 2 * pad)
+    return pin.GeometryObject(obj.id, joint, 0, pin.SE3(obj.pose.matrix()), shape)
+
+
+def _robot_spheres(robot: RobotModel) -> sph.SphereSet:
+    """Cover every robot hull; placements are folded in so centres are in the joint frame."""
+    joints, owners, centres, radii = [], [], [], []
+    for gi, go in enumerate(robot.geometry.geometryObjects):
+        hull = go.geometry
+        normals = np.array([hull.normal(i) for i in range(hull.num_normals_and_offsets)])
+        offsets = np.array([hull.offset(i) for i in range(hull.num_normals_and_offsets)])
+        pts = np.array([hull.points(i) for i in range(hull.num_points)])
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        c, r = sph.cover_halfspaces(normals, offsets, lo, hi, _SPHERES_PER_HULL, _SPHERE_SPACING)
+        m = go.placement.homogeneous
+        centres.append(c @ m[:3, :3].T + m[:3, 3])
+        radii.append(r)
+        joints.append(np.full(len(r), go.parentJoint))
+        owners.append(np.full(len(r), gi))
+    return sph.SphereSet(np.concatenate(joints), np.concatenate(owners), np.concatenate(centres), np.concatenate(radii))
+
+
+def interpolate(qa: np.ndarray, qb: np.ndarray, resolution: float, include_start: bool = True) -> np.ndarray:
+    """Return states from qa to qb (qb included) no more than ``resolution`` rad apart (L2)."""
+    qa, qb = np.asarray(qa, dtype=float), np.asarray(qb, dtype=float)
+    n = max(1, int(np.ceil(np.linalg.norm(qb - qa) / resolution)))
+    t = np.arange(0 if include_start else 1, n + 1) / n
+    return qa + t[:, None] * (qb - qa)
+
+
+def densify(path: np.ndarray, resolution: float) -> np.ndarray:
+    """Return ``path`` (M, 6) with every segment interpolated at ``resolution`` rad (L2)."""
+    path = np.atleast_2d(path)
+    parts = [path[:1]] + [interpolate(a, b, resolution, include_start=False) for a, b in zip(path[:-1], path[1:])]
+    return np.concatenate(parts)

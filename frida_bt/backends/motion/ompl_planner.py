@@ -1,0 +1,146 @@
+"""OMPL RRTConnect in joint space, checked by our collision checker.
+
+OMPL 2.0.1 (nanobind) lets Python subclass ``MotionValidator``: every edge
+OMPL wants checked comes to :meth:`CollisionChecker.motion_valid` as one
+vectorised batch of states at ``resolution`` rad, instead of one Python
+callback per state.  The state validity checker is used for samples only.
+
+Determinism: OMPL seeds every planner and sampler from a process-wide seed
+generator.  Reseeding it before each plan (from the injected generator) makes
+each plan reproducible whatever ran before; OMPL logs an error line about
+"changing seed" when it is reseeded, so that call runs with logging muted.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from ompl import base as ob
+from ompl import geometric as og
+from ompl import util as ou
+
+from frida_bt.backends.motion.collision import CollisionChecker
+from frida_bt.backends.motion.robot_model import RobotModel
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """A raw joint-space path, or why there is none.
+
+    Attributes:
+        path: (M, 6) waypoints from start to goal, rad; empty on failure.
+        success: an exact solution was found.
+        planning_time: wall seconds spent in ``solve`` over all attempts.
+        attempts: attempts made.
+        status: OMPL's status text of the last attempt.
+    """
+
+    path: np.ndarray
+    success: bool
+    planning_time: float
+    attempts: int
+    status: str
+
+
+class _EdgeValidator(ob.MotionValidator):
+    """OMPL motion validator: the straight segment, checked as one batch."""
+
+    def __init__(self, si: ob.SpaceInformation, checker: CollisionChecker, resolution: float) -> None:
+        super().__init__(si)
+        self._checker = checker
+        self._resolution = resolution
+
+    def checkMotion(self, s1: ob.State, s2: ob.State) -> bool:  # noqa: N802 - OMPL's name
+        return self._checker.motion_valid(_to_array(s1), _to_array(s2), self._resolution)
+
+
+class OMPLPlanner:
+    """RRTConnect over the 6 arm joints within the planning limits.
+
+    Args:
+        robot: the arm model (bounds).
+        checker: the collision checker (configured by the caller for allowed contacts).
+        resolution: edge-check resolution, rad (L2 in joint space).
+        planner_range: RRTConnect's extend step, rad; 0 keeps OMPL's default (0.2 x extent).
+    """
+
+    def __init__(self, robot: RobotModel, checker: CollisionChecker, *, resolution: float = 0.02,
+                 planner_range: float = 0.0) -> None:
+        ou.setLogLevel(ou.LogLevel.LOG_WARN)
+        self.robot = robot
+        self.checker = checker
+        self.resolution = resolution
+        self.planner_range = planner_range
+        self.space = ob.RealVectorStateSpace(6)
+        bounds = ob.RealVectorBounds(6)
+        for i in range(6):
+            bounds.setLow(i, float(robot.limits.lower[i]))
+            bounds.setHigh(i, float(robot.limits.upper[i]))
+        self.space.setBounds(bounds)
+        self.setup = og.SimpleSetup(self.space)
+        self.si = self.setup.getSpaceInformation()
+        self.setup.setStateValidityChecker(lambda s: checker.valid(_to_array(s)))
+        self.si.setStateValidityCheckingResolution(resolution / self.space.getMaximumExtent())
+        self._validator = _EdgeValidator(self.si, checker, resolution)
+        self.si.setMotionValidator(self._validator)
+
+    def plan(self, q_start: np.ndarray, q_goal: np.ndarray, *, rng: np.random.Generator,
+             planning_time: float = 0.5, attempts: int = 1) -> PlanResult:
+        """Plan from ``q_start`` to ``q_goal`` (rad); the first exact solution wins.
+
+        Args:
+            q_start: start configuration, assumed valid (the caller checks it).
+            q_goal: goal configuration, assumed valid.
+            rng: reseeds OMPL before every attempt, so plans repeat exactly.
+            planning_time: seconds allowed per attempt.
+            attempts: attempts before giving up (MoveIt's planning_attempts; run in turn).
+
+        Returns:
+            The raw path (not simplified) or a failed result.
+        """
+        spent, status = 0.0, "not run"
+        for attempt in range(1, max(1, attempts) + 1):
+            _reseed(int(rng.integers(1, 2**31 - 1)))
+            self.setup.clear()
+            planner = og.RRTConnect(self.si)
+            if self.planner_range > 0:
+                planner.setRange(self.planner_range)
+            self.setup.setPlanner(planner)
+            self.setup.setStartAndGoalStates(self._state(q_start), self._state(q_goal))
+            t0 = time.perf_counter()
+            solved = self.setup.solve(planning_time)
+            spent += time.perf_counter() - t0
+            status = solved.asString()
+            if bool(solved) and self.setup.haveExactSolutionPath():
+                states = self.setup.getSolutionPath().getStates()
+                path = np.array([_to_array(s) for s in states])
+                return PlanResult(path, True, spent, attempt, status)
+        return PlanResult(np.zeros((0, 6)), False, spent, max(1, attempts), status)
+
+    def check_with_ompl(self, path: np.ndarray) -> bool:
+        """Return OMPL's ``PathGeometric.check()`` of ``path`` (every edge through our validator)."""
+        geometric = og.PathGeometric(self.si)
+        for q in path:
+            geometric.append(self._state(q))
+        return bool(geometric.check())
+
+    def _state(self, q: np.ndarray) -> ob.State:
+        s = self.si.allocState()
+        for i in range(6):
+            s[i] = float(q[i])
+        return s
+
+
+def _to_array(s: ob.State) -> np.ndarray:
+    return np.array([s[0], s[1], s[2], s[3], s[4], s[5]])
+
+
+def _reseed(seed: int) -> None:
+    """Reseed OMPL's seed generator; its 'changing seed' error line is expected, so mute it."""
+    ou.setLogLevel(ou.LogLevel.LOG_NONE)
+    try:
+        ou.RNG.setSeed(seed)
+    finally:
+        ou.setLogLevel(ou.LogLevel.LOG_WARN)

@@ -1,0 +1,144 @@
+"""A conservative sphere model of the arm: a vectorised broad phase for the coal checker.
+
+The exact collision model is coal convex hulls (``collision.py``); one coal
+check costs 50-100 us from Python, and a plan needs thousands of states checked
+along its edges.  So every convex hull is covered by a few spheres that
+**contain it** and whole batches of configurations are tested at once with
+numpy: batched FK (``RobotModel.fk_batch``), then sphere-sphere (self) and
+sphere-primitive (scene) distances.  A configuration whose spheres touch
+nothing is certainly free under the hull model too; only the others go to
+coal.  The answer is therefore exactly coal's, only faster.
+
+Covering a hull (why it is conservative): a grid of spacing ``h`` over the
+hull's box keeps the points whose half-space violation is at most
+``h*sqrt(3)/2``; every point of the solid hull lies within that distance of a
+kept point.  The kept points are clustered (k-means, deterministic start along
+the principal axis) and each sphere's radius is the farthest member plus
+``h*sqrt(3)/2``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class SphereSet:
+    """Spheres rigidly attached to arm joints.
+
+    Attributes:
+        joint: (S,) index 0..6 of the parent joint (0 = fixed base, i = joint i).
+        owner: (S,) index of the geometry each sphere covers.
+        centres: (S, 3) centres in the parent joint frame, metres.
+        radii: (S,) radii, metres.
+    """
+
+    joint: np.ndarray
+    owner: np.ndarray
+    centres: np.ndarray
+    radii: np.ndarray
+
+    @staticmethod
+    def concat(sets: list[SphereSet]) -> SphereSet:
+        """Join several sets into one (owners are kept as given)."""
+        return SphereSet(
+            np.concatenate([s.joint for s in sets]).astype(int),
+            np.concatenate([s.owner for s in sets]).astype(int),
+            np.concatenate([s.centres for s in sets]).reshape(-1, 3),
+            np.concatenate([s.radii for s in sets]),
+        )
+
+
+def cover_halfspaces(normals: np.ndarray, offsets: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+                     n_spheres: int, spacing: float) -> tuple[np.ndarray, np.ndarray]:
+    """Cover the convex solid ``{x : normals @ x + offsets <= 0}`` (coal's convention) with spheres containing it.
+
+    Args:
+        normals: (F, 3) unit outward normals.
+        offsets: (F,) plane offsets, metres (a point x is inside when n.x + offset <= 0).
+        lo: AABB lower corner, metres.
+        hi: AABB upper corner, metres.
+        n_spheres: how many spheres.
+        spacing: grid spacing h, metres (smaller = tighter and slower to build).
+
+    Returns:
+        ``(centres (K, 3), radii (K,))`` in the hull's frame, metres.
+    """
+    slack = spacing * np.sqrt(3.0) / 2.0
+    axes = [np.arange(lo[i] - spacing, hi[i] + 2 * spacing, spacing) for i in range(3)]
+    grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+    keep = (grid @ normals.T + offsets).max(axis=1) <= slack
+    pts = grid[keep]
+    centres = _kmeans(pts, min(n_spheres, len(pts)))
+    label = np.argmin(((pts[:, None, :] - centres[None]) ** 2).sum(-1), axis=1)
+    radii = np.zeros(len(centres))
+    for k in range(len(centres)):
+        member = pts[label == k]
+        if len(member):
+            radii[k] = np.sqrt(((member - centres[k]) ** 2).sum(-1).max())
+    used = radii > 0
+    return centres[used], radii[used] + slack
+
+
+def cover_box(half: np.ndarray, n_spheres: int, spacing: float) -> tuple[np.ndarray, np.ndarray]:
+    """Cover an axis-aligned box of half sizes ``half`` (metres) centred at the origin."""
+    normals = np.vstack([np.eye(3), -np.eye(3)])
+    offsets = -np.concatenate([half, half])
+    return cover_halfspaces(normals, offsets, -half, half, n_spheres, spacing)
+
+
+def _kmeans(pts: np.ndarray, k: int, iterations: int = 12) -> np.ndarray:
+    """Deterministic k-means: start evenly along the principal axis, then Lloyd steps."""
+    mean = pts.mean(axis=0)
+    _, _, vt = np.linalg.svd(pts - mean, full_matrices=False)
+    t = (pts - mean) @ vt[0]
+    order = np.argsort(t)
+    centres = np.stack([pts[chunk].mean(axis=0) for chunk in np.array_split(order, k)])
+    for _ in range(iterations):
+        label = np.argmin(((pts[:, None, :] - centres[None]) ** 2).sum(-1), axis=1)
+        for j in range(k):
+            member = pts[label == j]
+            if len(member):
+                centres[j] = member.mean(axis=0)
+    return centres
+
+
+def world_centres(placements: np.ndarray, spheres: SphereSet) -> np.ndarray:
+    """Place sphere centres in link_base for a batch of joint placements.
+
+    Args:
+        placements: (N, 7, 4, 4) link_base <- joint frame, index 0 the identity (fixed base).
+        spheres: the spheres to place.
+
+    Returns:
+        (N, S, 3) centres, metres.
+    """
+    per_sphere = placements[:, spheres.joint]
+    rot, trans = per_sphere[..., :3, :3], per_sphere[..., :3, 3]
+    return (rot @ spheres.centres[:, :, None])[..., 0] + trans
+
+
+def box_distance(centres: np.ndarray, inv_pose: np.ndarray, half: np.ndarray) -> np.ndarray:
+    """Distance from points to a solid oriented box (0 inside).
+
+    Args:
+        centres: (..., 3) points in link_base, metres.
+        inv_pose: 4x4 box <- link_base.
+        half: (3,) half sizes, metres.
+
+    Returns:
+        (...) distances, metres.
+    """
+    local = centres @ inv_pose[:3, :3].T + inv_pose[:3, 3]
+    excess = np.maximum(np.abs(local) - half, 0.0)
+    return np.sqrt((excess**2).sum(-1))
+
+
+def cylinder_distance(centres: np.ndarray, inv_pose: np.ndarray, radius: float, half_height: float) -> np.ndarray:
+    """Distance from points to a solid z-axis cylinder (0 inside), metres."""
+    local = centres @ inv_pose[:3, :3].T + inv_pose[:3, 3]
+    radial = np.maximum(np.hypot(local[..., 0], local[..., 1]) - radius, 0.0)
+    axial = np.maximum(np.abs(local[..., 2]) - half_height, 0.0)
+    return np.hypot(radial, axial)
