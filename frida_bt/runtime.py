@@ -12,13 +12,14 @@ clock is sim time and moves only between ticks, so runs are deterministic and
 faster than real time; ``realtime=True`` paces them to the wall clock.  With
 any other clock (a robot) the loop sleeps one period between ticks.
 
-**Phases** (``RunResult.phases``): wall milliseconds spent in each top-level
-phase, where the phases are the children of the tree's top composite (the
-first node from the root with more than one child; a tree without one is a
-single phase named after its root).  A node's time is the time from the
-previous node's tick to its own, as a visitor sees them, so a leaf's first
-poll (where sim compute jobs run) counts in its phase.  With a world,
-``world.step`` holds the physics time between ticks.
+**Phases** (``RunResult.phases``): wall milliseconds per behaviour type, summed
+over every leaf of that type (``detect``, ``cluster_object``,
+``generate_grasps``, ``move_to_grasp``, ...), so the keys are the same for
+every tree and every run; ``tree`` is the time in composites and decorators
+(frida's and py_trees' own overhead).  A node's time is the time from the
+previous node's tick to its own, as a visitor sees them, so a leaf's first poll
+(where sim compute jobs run) counts in its type.  With a world, ``world.step``
+holds the physics time between ticks.
 """
 
 from __future__ import annotations
@@ -41,6 +42,9 @@ __all__ = ["RunResult", "TickView", "load_tree", "run"]
 
 CONTROL_PERIOD = 0.02
 """Seconds of sim time per tick when the world does not say (50 Hz, the arm's control rate)."""
+
+TREE_PHASE = "tree"
+"""The phase of composites, decorators and the TreeRoot: the tree's own overhead."""
 
 MAX_SIM_TIME = 600.0
 """Default limit on a run's clock time, seconds; the run fails with TIMEOUT past it."""
@@ -81,16 +85,14 @@ class TickView:
 
 
 class _Phases(py_trees.visitors.VisitorBase):
-    """Attribute each tick's wall time to the top-level phase of the node that just ticked."""
+    """Attribute each tick's wall time to the behaviour type of the node that just ticked."""
 
     def __init__(self, root: py_trees.behaviour.Behaviour) -> None:
         super().__init__(full=False)
-        top = root
-        while len(top.children) == 1:
-            top = top.children[0]
-        groups = top.children or [top]
-        self.phase_of = {id(n): g.name for g in groups for n in g.iterate()}
-        self.ms: dict[str, float] = {g.name: 0.0 for g in groups}
+        names = _behaviour_names()
+        self.phase_of = {id(n): (names.get(type(n), type(n).__name__) if not n.children else TREE_PHASE)
+                         for n in root.iterate()}
+        self.ms: dict[str, float] = dict.fromkeys(sorted(set(self.phase_of.values())), 0.0)
         self.last = 0.0
         self.changed = False
         self._status: dict[int, Status] = {}
@@ -100,6 +102,24 @@ class _Phases(py_trees.visitors.VisitorBase):
         self.changed = False
 
     def run(self, behaviour: py_trees.behaviour.Behaviour) -> None:
+        now = time.perf_counter()
+        phase = self.phase_of.get(id(behaviour))
+        if phase is not None:
+            self.ms[phase] += (now - self.last) * 1e3
+        self.last = now
+        if self._status.get(id(behaviour)) is not behaviour.status:
+            self._status[id(behaviour)] = behaviour.status
+            self.changed = True
+
+
+def _behaviour_names() -> dict[type, str]:
+    """Leaf class -> the short name trees use for it."""
+    from frida_bt.behaviours.base import BEHAVIOURS
+
+    return {cls: name for name, cls in BEHAVIOURS.items()}
+
+
+def run(self, behaviour: py_trees.behaviour.Behaviour) -> None:
         now = time.perf_counter()
         phase = self.phase_of.get(id(behaviour))
         if phase is not None:

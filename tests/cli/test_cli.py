@@ -21,8 +21,8 @@ def test_run_json_to_stdout_only(mini_tree: Path, capsys: pytest.CaptureFixture[
     assert code == 0
     assert data["status"] == "SUCCESS" and data["failure"] is None
     assert data["outputs"]["pick_result"]["object_name"] == "bottle"
-    assert set(data["phases"]) == {"move_joints", "retry", "cluster_object", "generate_grasps", "try_each",
-                                   "make_pick_result", "lift"}
+    assert set(data["phases"]) == {"move_joints", "detect", "cluster_object", "generate_grasps", "move_to_grasp",
+                                   "close_gripper", "make_pick_result", "lift", "tree"}
 
 
 def test_run_task_failure_exits_1(mini_tree: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -20,7 +20,7 @@ def test_success_counts_ticks_and_sim_time(make_tree: Any, backends: dict[str, A
     assert result.outputs == {"count": 3}
     assert result.seed == 7
     assert motion.log == ["move 2", "move 3", "stop"]  # the run ends with the arm stopped
-    assert set(result.phases) == {"move", "move_2"}
+    assert set(result.phases) == {"Move", "tree"}  # by behaviour type; unregistered leaves by class name
     assert result.exit_code == 0
 
 
