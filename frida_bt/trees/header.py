@@ -46,11 +46,11 @@ def closest(name: str, known: Iterable[str]) -> str:
     return close[0] if close else ""
 
 
-def unknown(what: str, name: str, known: tuple[str, ...] | list[str]) -> tuple[str, str]:
-    """Return (message, hint) for an unknown name with a guess and the known list."""
+def unknown(what: str, name: str, known: tuple[str, ...] | list[str], owner: str = "") -> tuple[str, str]:
+    """Return (message, hint) for an unknown name: "unknown field 'x' of 'y' (did you mean 'z'?)", "known: ..."."""
     guess = suggest(name, list(known))
-    message = f"unknown {what} '{name}'" + (f" ({guess})" if guess else "")
-    return message, f"known: {', '.join(known)}"
+    message = f"unknown {what} '{name}'" + (f" of {owner}" if owner else "") + (f" ({guess})" if guess else "")
+    return message, f"known: {', '.join(known) or 'none'}"
 
 
 def items(node: yaml.Node, file: str, problems: list[Problem], what: str) -> list[tuple[str, yaml.Node, yaml.Node]]:
@@ -162,7 +162,7 @@ def _param(name: str, mark: SourceMark, node: yaml.Node, file: str, problems: li
     marks: dict[str, SourceMark] = {}
     for key, knode, vnode in items(node, file, problems, f"param '{name}'"):
         if key not in PARAM_KEYS:
-            message, hint = unknown(f"field of param '{name}'", key, PARAM_KEYS)
+            message, hint = unknown("field", key, PARAM_KEYS, f"param '{name}'")
             problems.append(Problem(mark_of(file, knode.start_mark), message, hint))
             continue
         raw[key], marks[key] = plain(vnode, file), mark_of(file, vnode.start_mark)

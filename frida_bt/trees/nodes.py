@@ -120,11 +120,7 @@ class NodeReader:
                 self._problem(mark, f"'{ntype}' needs children", f"write '{ntype}: [node, ...]'")
                 return None
             kids = slots["children"]
-            if kids is None:
-                return None
-            if not kids:
-                self._problem(mark, f"'{ntype}' has no children")
-            return self._named(kids)
+            return None if kids is None else self._named(kids)
         if ntype in DECORATORS:
             wanted = ("when", "child") if ntype == "guard" else ("child",)
             missing = [w for w in wanted if w not in slots]
@@ -141,6 +137,9 @@ class NodeReader:
             return self.node(vnode)
         if not isinstance(vnode, yaml.SequenceNode):
             self._problem(mark_of(self.file, vnode.start_mark), "'children' must be a list of nodes")
+            return None
+        if not vnode.value:
+            self._problem(mark_of(self.file, vnode.start_mark), "a composite needs at least one child")
             return None
         # A bad child is dropped (its problem is recorded) so that its siblings are still checked.
         kids = [self.node(n) for n in vnode.value]

@@ -18,7 +18,7 @@ from frida_bt.errors import Problem, SourceMark
 from frida_bt.trees.header import closest, unknown
 from frida_bt.trees.scope import BAD, Scope, Unbound, check_value, params_hint
 from frida_bt.trees.settings import structural_settings
-from frida_bt.trees.spec import COMMON_FIELDS, INCLUDE, NodeSpec, TreeSpec
+from frida_bt.trees.spec import COMMON_FIELDS, INCLUDE, STRUCTURAL, NodeSpec, TreeSpec
 from frida_bt.trees.values import FieldInfo, Mismatch, check_range, coerce_field, coerce_param, params_fields, type_name
 
 
@@ -58,8 +58,10 @@ class PlanNode:
 class Planner:
     """Plans a whole tree, collecting every problem."""
 
-    def __init__(self) -> None:
+    def __init__(self, *, require: bool = False) -> None:
+        """``require``: plan for building (every param has its value; an optional one without default is null)."""
         self.problems: list[Problem] = []
+        self.require = require
 
     def tree(self, tree: TreeSpec, values: dict[str, Any]) -> PlanNode | None:
         """Plan ``tree`` with its params' ``values`` (Unbound where not yet known)."""
@@ -87,7 +89,7 @@ class Planner:
         assert tree is not None, "the loader resolves every include it keeps"
         for f in spec.fields.values():
             if f.name not in ("tree", "params", "remap"):
-                message, hint = unknown("field of 'include'", f.name, ("tree", "params", "remap") + COMMON_FIELDS)
+                message, hint = unknown("field", f.name, ("tree", "params", "remap") + COMMON_FIELDS, "'include'")
                 self.problems.append(Problem(f.key_mark, message, hint))
         inner = Scope(tree, self._bind(spec, tree, scope), self._remap(spec), parent=scope)
         root = dataclasses.replace(tree.root, name=spec.name)
@@ -102,9 +104,11 @@ class Planner:
         for name, f in bound.items():
             pspec = tree.params.get(name)
             if pspec is None:
-                message, _ = unknown(f"param of '{tree.path}'", name, list(tree.params))
+                message, _ = unknown("param", name, list(tree.params), f"'{tree.path}'")
                 self.problems.append(Problem(f.key_mark, message, params_hint(tree)))
                 continue
+            # A bad binding stands in as Unbound so the included tree's $refs do not cascade.
+            values[name] = Unbound(pspec.type)
             value, exact = scope.resolve(f.value, self.problems)
             if value is BAD:
                 continue
@@ -112,17 +116,18 @@ class Planner:
             if why:
                 self.problems.append(Problem(f.mark, f"param '{name}' of '{tree.path}': {why}", params_hint(tree)))
                 continue
-            values[name] = checked if exact else Unbound(pspec.type)
+            if exact:
+                values[name] = checked
         for name, pspec in tree.params.items():
             if name in values or name in bound:
                 continue
             if pspec.has_default:
                 values[name] = pspec.default
-            elif pspec.required:
-                self.problems.append(Problem(spec.mark, f"include of '{tree.path}' does not bind its required "
-                                             f"param '{name}'", f"add params: {{{name}: ...}}"))
             else:
-                values[name] = Unbound(pspec.type)
+                if pspec.required:
+                    self.problems.append(Problem(spec.mark, f"include of '{tree.path}' does not bind its required "
+                                                 f"param '{name}'", f"add params: {{{name}: ...}}"))
+                values[name] = Unbound(pspec.type) if pspec.required or not self.require else None
         return values
 
     def _remap(self, spec: NodeSpec) -> dict[str, str]:
@@ -162,12 +167,9 @@ class Planner:
         return True
 
     def _unknown_behaviour(self, spec: NodeSpec) -> None:
-        from frida_bt.trees.spec import STRUCTURAL
-
         names = BEHAVIOURS.names()
         guess = closest(spec.type, names + list(STRUCTURAL))
-        what = "behaviour"
-        message = f"unknown {what} '{spec.type}'" + (f" (did you mean '{guess}'?)" if guess else "")
+        message = f"unknown behaviour '{spec.type}'" + (f" (did you mean '{guess}'?)" if guess else "")
         hint = "known behaviours: " + (", ".join(names) or "(none registered)")
         self.problems.append(Problem(spec.mark, message, hint + "; node types: " + ", ".join(STRUCTURAL)))
 
@@ -178,8 +180,8 @@ class Planner:
         for name, f in spec.fields.items():
             fi = info.get(name)
             if fi is None:
-                message, _ = unknown(f"field of '{spec.type}'", name, list(info))
-                self.problems.append(Problem(f.key_mark, message.replace("unknown field", "unknown field", 1), hint))
+                message, _ = unknown("field", name, list(info), f"'{spec.type}'")
+                self.problems.append(Problem(f.key_mark, message, hint))
                 continue
             value, ok = scope.resolve(f.value, self.problems)
             if value is BAD:
@@ -205,7 +207,7 @@ class Planner:
             by_name = {p.name: p for p in ports}
             for name, f in given.items():
                 if name not in by_name:
-                    message, _ = unknown(f"{direction} port of '{spec.type}'", name, list(by_name))
+                    message, _ = unknown(f"{direction} port", name, list(by_name), f"'{spec.type}'")
                     known = ", ".join(f"{p.name} ({p.key.type_name})" for p in ports) or "none"
                     self.problems.append(Problem(f.key_mark, message, f"{direction}s of '{spec.type}': {known}"))
             for p in ports:

@@ -118,11 +118,14 @@ def bind_params(tree: TreeSpec, given: Mapping[str, Any] | None, *, require: boo
             continue
         if spec.has_default:
             values[name] = spec.default
-        elif spec.required and require:
+        elif not require:
+            values[name] = Unbound(spec.type)
+        elif spec.required:
             problems.append(Problem(where, f"required param '{name}' has no value",
                                     f"pass {name}=<{spec.type}>; " + params_hint(tree)))
-        else:
             values[name] = Unbound(spec.type)
+        else:
+            values[name] = None  # optional without a default: $name is null
     return values, problems
 
 

@@ -63,7 +63,7 @@ def structural_settings(spec: NodeSpec, scope: Scope, problems: list[Problem]) -
     for name, f in spec.fields.items():
         rule = rules.get(name)
         if rule is None:
-            message, hint = unknown(f"field of '{spec.type}'", name, allowed)
+            message, hint = unknown("field", name, allowed, f"'{spec.type}'")
             problems.append(Problem(f.key_mark, message, hint))
             continue
         value, exact = scope.resolve(f.value, problems)

@@ -43,7 +43,7 @@ def check_spec(tree: TreeSpec, params: Mapping[str, Any] | None = None, *, requi
     """
     register_behaviours()
     values, problems = bind_params(tree, params, require=require)
-    planner = Planner()
+    planner = Planner(require=require)
     plan = planner.tree(tree, values)
     problems += planner.problems
     if plan is not None and flow:
