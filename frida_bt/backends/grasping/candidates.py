@@ -29,6 +29,7 @@ from frida_bt.backends.grasping.hand import HandGeometry
 BIN = 0.0025
 """Bin width along the closing axis, metres (the hand-search resolution)."""
 CHUNK_POINTS = 1_500_000
+Plane = tuple[float, float, float, float]
 """Candidates are processed in chunks of at most this many candidate-point pairs (memory bound)."""
 
 
@@ -87,7 +88,7 @@ class Placement:
     depth: np.ndarray
 
 
-def hand_search(cands: Candidates, origins: np.ndarray, cloud: np.ndarray, hand: HandGeometry,
+def hand_search(cands: Candidates, origins: np.ndarray, cloud: np.ndarray, plane: Plane, hand: HandGeometry,
                 config: GraspConfig) -> Placement:
     """Find, per candidate, a collision-free finger placement and the deepest safe depth.
 
@@ -95,6 +96,7 @@ def hand_search(cands: Candidates, origins: np.ndarray, cloud: np.ndarray, hand:
         cands: the candidate rotations.
         origins: (C, 3) sample point of each candidate, link_base.
         cloud: (N, 3) every point the hand must not touch (object and other objects; no table).
+        plane: the table plane (a, b, c, d); the hand stops ``table_clearance`` above it.
         hand: the hand geometry.
         config: placements, margins.
     """
@@ -107,7 +109,7 @@ def hand_search(cands: Candidates, origins: np.ndarray, cloud: np.ndarray, hand:
     step = max(1, CHUNK_POINTS // max(1, len(cloud)))
     for lo in range(0, count, step):
         sl = slice(lo, min(count, lo + step))
-        valid[sl], centre[sl], depth[sl] = _search_chunk(cands.rotation[sl], origins[sl], cloud, hand, config)
+        valid[sl], centre[sl], depth[sl] = _search_chunk(cands.rotation[sl], origins[sl], cloud, plane, hand, config)
     return Placement(valid=valid, centre=centre, depth=depth)
 
 
@@ -131,7 +133,7 @@ def local_coords(cloud: np.ndarray, origins: np.ndarray, rot: np.ndarray) -> tup
     return tuple(out)
 
 
-def _search_chunk(rot: np.ndarray, origins: np.ndarray, cloud: np.ndarray, hand: HandGeometry,
+def _search_chunk(rot: np.ndarray, origins: np.ndarray, cloud: np.ndarray, plane: Plane, hand: HandGeometry,
                   config: GraspConfig) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     local = local_coords(cloud, origins, rot)
     offsets = _placements(hand, config)
@@ -145,10 +147,32 @@ def _search_chunk(rot: np.ndarray, origins: np.ndarray, cloud: np.ndarray, hand:
         m = _band_min(zmin[:, s], offsets, y_lo, y_hi, reach)
         bounds.append(m - front)
     bounds = np.stack(bounds, axis=0)  # (R, C, P)
-    d = bounds.min(axis=0) - config.depth_margin
+    d = np.minimum(bounds.min(axis=0) - config.depth_margin, _plane_bound(rot, origins, offsets, plane, hand,
+                                                                           config.table_clearance))
     gap = bounds[1] + hand.palm_z  # nearest point between the fingers, z in the sample frame
     ok = np.isfinite(d) & (gap - d <= hand.tip_open - config.min_bite)
     return _middle_placement(ok, offsets, d)
+
+
+def _plane_bound(rot: np.ndarray, origins: np.ndarray, offsets: np.ndarray, plane: Plane, hand: HandGeometry,
+                 clearance: float) -> np.ndarray:
+    """Return (C, P) the deepest push that keeps every hand corner ``clearance`` above the plane.
+
+    A corner's height is linear in the placement c and the depth d, so the bound
+    is closed-form; the tips are taken fully closed (the farthest they reach).
+    """
+    normal = np.asarray(plane[:3], dtype=np.float64)
+    scale = float(np.linalg.norm(normal))
+    normal = normal / scale
+    corners = hand.box_corners()
+    h0 = origins @ normal + plane[3] / scale
+    up = np.einsum("cij,i->cj", rot, normal)  # the plane normal in each hand frame
+    lowest = (corners @ up.T).min(axis=0)  # (C,)
+    base = (h0 + lowest)[:, None] + offsets[None, :] * up[:, 1:2] - clearance
+    down = -up[:, 2:3]  # how fast pushing along the approach lowers the hand
+    with np.errstate(divide="ignore", invalid="ignore"):
+        bound = np.where(down > 1e-6, base / down, np.where(base >= 0.0, np.inf, -np.inf))
+    return bound
 
 
 def _placements(hand: HandGeometry, config: GraspConfig) -> np.ndarray:

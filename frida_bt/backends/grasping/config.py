@@ -56,9 +56,14 @@ class GraspConfig:
     """Stand-off kept from the knuckle stop, the finger tips' obstacles and the base."""
     min_bite: float = 0.008
     """At least this much of the object (along the approach) must lie between the pads."""
-    friction_cone: float = math.radians(20.0)
-    min_contacts: int = 6
-    contact_band: float = 0.004
+    friction_cone: float = 0.60
+    """Half-angle of the friction cone, rad.  GPD labels with 20 deg on full multi-view
+    clouds; a single view shows the contact sides at grazing angles with tilted
+    normals, and the sim's pads and objects have mu = 1 (a 45 deg cone)."""
+    min_contacts: int = 4
+    contact_band: float = 0.005
+    one_sided: bool = True
+    """Accept a far side seen only as an edge (single views hide one face); see filters.py."""
     """Points within this of the extreme along the closing axis count as contacts."""
     table_clearance: float = 0.004
     # scoring

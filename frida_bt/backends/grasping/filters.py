@@ -100,28 +100,50 @@ def _collides(x: np.ndarray, y: np.ndarray, z: np.ndarray, hand: HandGeometry) -
 
 def _antipodal(closing: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray, n_y: np.ndarray,
                width: np.ndarray, config: GraspConfig) -> tuple[np.ndarray, ...]:
-    """Count viable contacts per side; return (quality, contact z, contact x, enough)."""
+    """Count viable contacts per side; return (quality, contact z, contact x, enough).
+
+    Two-sided (GPD): both bands hold ``min_contacts`` points whose outward
+    normals lie in the friction cone about -y (left) and +y (right).  With
+    ``one_sided``, a band may instead hold ``min_contacts`` points of any normal
+    (a single view sees a box's far face only as the edge of its top face),
+    provided the other band is viable and the patches face each other; such
+    grasps get half the antipodal quality, so two-sided ones rank first.
+    """
     cone = np.cos(config.friction_cone)
     half = width[:, None] / 2.0
     # Signed: the normals are outward, so the left patch must face -y and the
     # right one +y (with |cos| a single noisy face would pass as both sides).
-    left = closing & (y <= -half + config.contact_band) & (n_y <= -cone)
-    right = closing & (y >= half - config.contact_band) & (n_y >= cone)
+    band_l = closing & (y <= -half + config.contact_band)
+    band_r = closing & (y >= half - config.contact_band)
+    left, right = band_l & (n_y <= -cone), band_r & (n_y >= cone)
     n_left, n_right = left.sum(axis=1), right.sum(axis=1)
+    two = (n_left >= config.min_contacts) & (n_right >= config.min_contacts)
+    enough = two
+    if config.one_sided:
+        inward = 0.0  # a far-side point whose normal faces into the grasp contradicts the face
+        seen_l = (band_l & (n_y <= inward)).sum(axis=1) >= config.min_contacts
+        seen_r = (band_r & (n_y >= -inward)).sum(axis=1) >= config.min_contacts
+        enough = two | ((n_left >= config.min_contacts) & seen_r) | ((n_right >= config.min_contacts) & seen_l)
+        left = np.where(((n_left >= config.min_contacts) | ~seen_l)[:, None], left, band_l)
+        right = np.where(((n_right >= config.min_contacts) | ~seen_r)[:, None], right, band_r)
     contacts = left | right
     total = np.maximum(contacts.sum(axis=1), 1)
-    quality = np.where(contacts, np.abs(n_y), 0.0).sum(axis=1) / total
+    aligned = (np.abs(n_y) - cone) / (1.0 - cone)
+    quality = np.where(contacts, np.clip(aligned, 0.0, 1.0), 0.0).sum(axis=1) / total
+    quality = np.where(two, quality, 0.5 * quality)
     cz = np.where(contacts, z, 0.0).sum(axis=1) / total
     cx = np.where(contacts, x, 0.0).sum(axis=1) / total
-    # The two patches must face each other: their centroids differ mostly along y.
-    lz = np.where(left, z, 0.0).sum(axis=1) / np.maximum(n_left, 1)
-    rz = np.where(right, z, 0.0).sum(axis=1) / np.maximum(n_right, 1)
-    lx = np.where(left, x, 0.0).sum(axis=1) / np.maximum(n_left, 1)
-    rx = np.where(right, x, 0.0).sum(axis=1) / np.maximum(n_right, 1)
-    facing = np.hypot(lz - rz, lx - rx) <= np.tan(config.friction_cone) * np.maximum(width, 0.01)
-    enough = (n_left >= config.min_contacts) & (n_right >= config.min_contacts) & facing
-    quality = np.clip((quality - cone) / (1.0 - cone), 0.0, 1.0)
+    enough &= _facing(left, right, x, z, width, config.friction_cone)
     return quality, cz, cx, enough
+
+
+def _facing(left: np.ndarray, right: np.ndarray, x: np.ndarray, z: np.ndarray, width: np.ndarray,
+            cone: float) -> np.ndarray:
+    """Return whether the two contact patches face each other: their centroids differ mostly along y."""
+    n_l, n_r = np.maximum(left.sum(axis=1), 1), np.maximum(right.sum(axis=1), 1)
+    dz = np.where(left, z, 0.0).sum(axis=1) / n_l - np.where(right, z, 0.0).sum(axis=1) / n_r
+    dx = np.where(left, x, 0.0).sum(axis=1) / n_l - np.where(right, x, 0.0).sum(axis=1) / n_r
+    return np.hypot(dz, dx) <= np.tan(cone) * np.maximum(width, 0.01)
 
 
 def _table_gap(rot: np.ndarray, origins: np.ndarray, centre: np.ndarray, depth: np.ndarray,

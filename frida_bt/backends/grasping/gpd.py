@@ -31,6 +31,9 @@ from frida_bt.errors import BackendError
 from frida_bt.types import Cluster, Code, FailureKind, Grasp, Pose
 
 SAMPLES_PER_CHUNK = 64
+OBJECT_RADIUS = 0.006
+"""Scene points within about this of an object point are the object seen again (other
+voxelisation, noise), not an obstacle, metres."""
 TABLE_BAND = 0.008
 """Scene points this close to the table plane are the table itself; the plane check covers them."""
 
@@ -134,7 +137,7 @@ class GpdGrasping:
                cloud_normals: np.ndarray, is_object: np.ndarray, cluster: Cluster, cfg: GraspConfig,
                stats: dict[str, float]) -> tuple[np.ndarray, np.ndarray, filters.Checked]:
         origins = surf.points[chunk.sample]
-        placed = cand_mod.hand_search(chunk, origins, cloud, self._hand, cfg)
+        placed = cand_mod.hand_search(chunk, origins, cloud, cluster.plane, self._hand, cfg)
         stats["placed"] += float(placed.valid.sum())
         sel = np.flatnonzero(placed.valid)
         rot, origins = chunk.rotation[sel], origins[sel]
@@ -169,15 +172,24 @@ def _collision_cloud(obj: np.ndarray, normals: np.ndarray, cluster: Cluster, cfg
     lo, hi = obj.min(axis=0) - cfg.scene_margin, obj.max(axis=0) + cfg.scene_margin
     scene = scene[((scene >= lo) & (scene <= hi)).all(axis=1)]
     scene = scene[frames.signed_height(scene, cluster.plane) > TABLE_BAND]
-    # Scene voxels that the object occupies are the object itself, seen again.
-    obj_keys = {tuple(k) for k in np.floor(obj / cfg.voxel_size).astype(np.int64)}
-    scene_keys = np.floor(scene / cfg.voxel_size).astype(np.int64)
-    foreign = np.fromiter((tuple(k) not in obj_keys for k in scene_keys), dtype=bool, count=len(scene))
-    scene = scene[foreign]
+    scene = scene[~_near(scene, obj, OBJECT_RADIUS)]
     cloud = np.concatenate([obj, scene])
     cloud_normals = np.concatenate([normals, np.zeros_like(scene)])
     is_object = np.concatenate([np.ones(len(obj), dtype=bool), np.zeros(len(scene), dtype=bool)])
     return cloud, cloud_normals, is_object
+
+
+def _near(points: np.ndarray, ref: np.ndarray, radius: float) -> np.ndarray:
+    """Return which ``points`` lie in a ``radius`` cell of ``ref`` or one next to it (a hash, no KD-tree)."""
+    if len(points) == 0 or len(ref) == 0:
+        return np.zeros(len(points), dtype=bool)
+    offsets = np.array([[i, j, k] for i in (-1, 0, 1) for j in (-1, 0, 1) for k in (-1, 0, 1)])
+    ref_keys = (np.floor(ref / radius).astype(np.int64)[:, None, :] + offsets[None]).reshape(-1, 3)
+    return np.isin(_encode(np.floor(points / radius).astype(np.int64)), _encode(ref_keys))
+
+
+def _encode(keys: np.ndarray) -> np.ndarray:
+    return (keys[:, 0] + 2**20) * 2**42 + (keys[:, 1] + 2**20) * 2**21 + (keys[:, 2] + 2**20)
 
 
 def _subset(checked: filters.Checked, ok: np.ndarray) -> filters.Checked:

@@ -13,8 +13,8 @@ sampling:
   num_finger_placements: 10
 filters:
   max_aperture: 0.078
-  friction_cone: 0.349
-  min_contacts: 6
+  friction_cone: 0.60
+  min_contacts: 4
   table_clearance: 0.006
 scoring:
   weights: {antipodal: 0.30, centring: 0.20, approach: 0.30, clearance: 0.10, reach: 0.10}

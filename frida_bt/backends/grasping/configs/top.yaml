@@ -12,8 +12,8 @@ sampling:
   num_finger_placements: 10
 filters:
   max_aperture: 0.078
-  friction_cone: 0.349   # 20 deg, GPD's antipodal test
-  min_contacts: 6
+  friction_cone: 0.60    # 34 deg: sim friction mu = 1 gives 45 deg; GPD labels with 20 deg on full clouds
+  min_contacts: 4
   table_clearance: 0.004
 scoring:
   weights: {antipodal: 0.30, centring: 0.20, approach: 0.20, clearance: 0.15, reach: 0.15}
