@@ -10,8 +10,11 @@ and 35 deg down at the table.  Mounting the ZED directly on link_eef (without
 the gripper's yaw) would make it look at the ceiling.
 
 Intrinsics are ZED-like: square pixels with fx = fy = 527 px at 1280 px
-width (ZED 2 HD720), scaled with the width; the principal point is the image
-centre in the pixel-centre convention (cx = W/2 - 0.5).  Depth is linear along
+width (ZED 2 HD720), scaled with the width.  The principal point is where
+TinyRenderer really puts it, measured against ray casts through each pixel:
+cx = W/2, cy = H/2 - 1 in the convention that pixel (u, v) looks along
+((u - cx)/fx, (v - cy)/fy, 1).  The textbook centre (W/2 - 0.5, H/2 - 0.5)
+is half a pixel off in each axis, which costs 3 mm p95 on the table at 1 m.  Depth is linear along
 the optical axis in metres, NaN where nothing was hit (the far plane, which
 pybullet reports as d = 0.9999999 rather than 1: stack notes section 2) or
 closer than ``min_depth``.  Optional noise grows with depth squared, as on a
@@ -55,7 +58,7 @@ class CameraNoise:
 def zed_intrinsics(width: int, height: int) -> CameraIntrinsics:
     """Return ZED-like pinhole intrinsics for a ``width`` x ``height`` image."""
     f = ZED_FOCAL_PER_WIDTH * width
-    return CameraIntrinsics(width, height, f, f, width / 2.0 - 0.5, height / 2.0 - 0.5)
+    return CameraIntrinsics(width, height, f, f, width / 2.0, height / 2.0 - 1.0)
 
 
 class SimCamera:

@@ -42,7 +42,9 @@ CLUTTER_GAP = {"low": 0.05, "medium": 0.03, "high": 0.012}
 DEFAULT_TABLE = {"centre": [0.0, -0.535], "size": [1.2, 0.83], "top_z": 0.0}
 DEFAULT_AREA = {"x": [-0.22, 0.22], "y": [-0.58, -0.32]}
 """Where objects go by default: inside the xArm6's reach and the camera's view at table_stare."""
-MAX_TRIES = 300
+MAX_TRIES = 200
+"""Samples per object before a layout attempt gives up."""
+LAYOUT_ATTEMPTS = 10
 
 _NO_ROOM = (
     "scene '{scene}': could not place '{name}' after {tries} tries (seed {seed}).\n"
@@ -115,13 +117,27 @@ def generate(scene: str | dict[str, Any] | Path, seed: int) -> Layout:
         raise UsageError(f"scene '{spec.get('name')}': clutter must be one of {', '.join(CLUTTER_GAP)}")
     entries = [dict(e) for e in spec.get("objects") or []]
     entries += _distractors(spec.get("distractors"), rng)
-    placed: list[Placed] = []
-    used: dict[str, int] = {}
-    for entry in entries:
-        placed.append(_place(spec, entry, table, shelf, placed, used, gap, rng, seed))
+    placed = _place_all(spec, entries, table, shelf, gap, rng, seed)
     return Layout(name=str(spec.get("name", "scene")), seed=seed, table=table, shelf=shelf,
                   objects=tuple(placed), particles=spec.get("particles"), robot=_robot(spec.get("robot")),
                   target=spec.get("target"), spec=spec)
+
+
+def _place_all(spec: dict[str, Any], entries: list[dict[str, Any]], table: dict[str, Any],
+               shelf: dict[str, Any] | None, gap: float, rng: np.random.Generator, seed: int) -> list[Placed]:
+    # Sequential sampling can paint itself into a corner; start the whole layout
+    # over a few times (still deterministic: the generator just moves on).
+    for attempt in range(LAYOUT_ATTEMPTS):
+        placed: list[Placed] = []
+        used: dict[str, int] = {}
+        try:
+            for entry in entries:
+                placed.append(_place(spec, entry, table, shelf, placed, used, gap, rng, seed))
+            return placed
+        except UsageError:
+            if attempt == LAYOUT_ATTEMPTS - 1:
+                raise
+    raise AssertionError("unreachable")
 
 
 def _distractors(spec: dict[str, Any] | None, rng: np.random.Generator) -> list[dict[str, Any]]:
@@ -150,7 +166,7 @@ def _place(spec: dict[str, Any], entry: dict[str, Any], table: dict[str, Any], s
         if all(math.dist((x, y), o.position[:2]) >= radius + footprint_radius(o.spec) + gap
                for o in placed if o.support == support):
             return Placed(name, obj, (x, y, base_z + obj.height / 2), yaw, support)
-    raise UsageError(_NO_ROOM.format(scene=spec.get("name"), name=name, tries=MAX_TRIES, seed=seed))
+    raise UsageError(_NO_ROOM.format(scene=spec.get("name"), name=name, tries=MAX_TRIES * LAYOUT_ATTEMPTS, seed=seed))
 
 
 def _support(spec: dict[str, Any], entry: dict[str, Any], table: dict[str, Any],
