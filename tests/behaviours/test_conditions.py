@@ -1,0 +1,127 @@
+"""Conditions: postconditions ask the backends; branch choices never overwrite last_failure."""
+
+from __future__ import annotations
+
+import py_trees
+from py_trees.common import Status
+
+from frida_bt.types import Code, Failure, FailureKind
+
+
+def _pick_sequence(kit, *extra):
+    return py_trees.composites.Sequence("pick", memory=True, children=[
+        kit.leaf("detect", label="bottle"), kit.leaf("cluster_object"), kit.leaf("add_collision_objects"),
+        kit.leaf("generate_grasps"), kit.leaf("approach"), kit.leaf("move_to_grasp"), kit.leaf("close_gripper"),
+        kit.leaf("object_in_gripper"), *extra,
+    ])
+
+
+def _first_grasp(kit, kw):
+    kit.tick(py_trees.composites.Sequence("prep", memory=True, children=[
+        kit.leaf("detect", label="bottle"), kit.leaf("cluster_object"), kit.leaf("generate_grasps")]), kw)
+    kit.put("grasp", kit.get("grasps")[0])
+
+
+def test_closing_after_a_successful_approach_holds_the_object(kit) -> None:
+    kw = kit.fakes()
+    _first_grasp(kit, kw)
+    root = _pick_sequence(kit, kit.leaf("attach_object"), kit.leaf("lift"),
+                          kit.leaf("object_in_gripper", "still_holding", code=Code.GRASP_SLIPPED))
+    assert kit.tick(root, kw)[0] is Status.SUCCESS
+    world = kw["motion"].world
+    assert world.held == "bottle" and "bottle" in world.attached
+    assert kw["gripper"].state().contact and kw["gripper"].state().width == 0.065
+
+
+def test_a_slipping_close_reports_no_contact(kit) -> None:
+    kw = kit.fakes("close=slip")
+    _first_grasp(kit, kw)
+    root = _pick_sequence(kit)
+    assert kit.tick(root, kw)[0] is Status.FAILURE
+    failure = kit.get("last_failure")
+    assert (failure.kind, failure.code, failure.node) == (FailureKind.POSTCONDITION, Code.GRASP_FAILED,
+                                                          "pick/object_in_gripper")
+    assert "no contact" in failure.message
+
+
+def test_a_slip_during_the_lift_is_grasp_slipped(kit) -> None:
+    kw = kit.fakes("state=ok,slip")
+    _first_grasp(kit, kw)
+    root = _pick_sequence(kit, kit.leaf("lift"), kit.leaf("object_in_gripper", "still_holding",
+                                                          code=Code.GRASP_SLIPPED))
+    assert kit.tick(root, kw)[0] is Status.FAILURE
+    assert kit.get("last_failure").code == Code.GRASP_SLIPPED
+    assert kw["motion"].world.held is None
+
+
+def test_closing_on_nothing_is_grasp_failed(kit) -> None:
+    kw = kit.fakes()
+    node = py_trees.composites.Sequence("s", memory=True, children=[
+        kit.leaf("close_gripper"), kit.leaf("object_in_gripper")])
+    assert kit.tick(node, kw)[0] is Status.FAILURE
+    assert kit.get("last_failure").code == Code.GRASP_FAILED
+
+
+def test_is_one_of_chooses_without_recording(kit) -> None:
+    kw = kit.fakes()
+    yes = kit.leaf("is_one_of", "yes", value="fork", options=("fork", "knife"))
+    no = kit.leaf("is_one_of", "no", value="bottle", options=("fork", "knife"))
+    assert kit.tick(yes, kw)[0] is Status.SUCCESS
+    assert kit.tick(no, kw)[0] is Status.FAILURE
+    assert not kit.has("last_failure") and no.failure is None
+    assert "not in" in no.feedback_message
+
+
+def test_failure_is_matches_the_last_failure_code(kit) -> None:
+    kw = kit.fakes()
+    kit.put("last_failure", Failure(FailureKind.POSTCONDITION, Code.GRASP_SLIPPED, "slipped", "pick/x"))
+    match = kit.leaf("failure_is", "match", codes=(Code.GRASP_SLIPPED, Code.NO_CONTACT))
+    other = kit.leaf("failure_is", "other", codes=(Code.PLAN_FAILED,))
+    assert kit.tick(match, kw)[0] is Status.SUCCESS
+    assert kit.tick(other, kw)[0] is Status.FAILURE
+    assert kit.get("last_failure").code == Code.GRASP_SLIPPED  # untouched by the failed choice
+
+
+def test_failure_is_without_a_failure_is_false(kit) -> None:
+    assert kit.tick(kit.leaf("failure_is", codes=(Code.PLAN_FAILED,)), kit.fakes())[0] is Status.FAILURE
+    assert not kit.has("last_failure")
+
+
+def test_recovery_by_code_in_a_selector(kit) -> None:
+    kw = kit.fakes("move_to_pose=fail:PLAN_FAILED")
+    kit.put("ee_target", kit_pose())
+    root = py_trees.composites.Selector("recover", memory=True, children=[
+        kit.leaf("lift"),
+        py_trees.composites.Sequence("replan", memory=True, children=[
+            kit.leaf("failure_is", codes=(Code.PLAN_FAILED,)), kit.leaf("move_joints", pose="nav_pose")]),
+    ])
+    assert kit.tick(root, kw)[0] is Status.SUCCESS
+    assert kw["motion"].world.calls == ["move_to_pose", "move_joints"]
+
+
+def kit_pose():
+    from frida_bt.types import Pose
+
+    return Pose((0.0, -0.45, 0.3), (0.0, 1.0, 0.0, 0.0))
+
+
+def test_is_tall_and_is_true(kit, values) -> None:
+    kw = kit.fakes()
+    kit.put("cluster", values["cluster"])  # the 20 cm bottle
+    assert kit.tick(kit.leaf("is_tall", min_height=0.06), kw)[0] is Status.SUCCESS
+    assert kit.tick(kit.leaf("is_tall", "taller", min_height=0.30), kw)[0] is Status.FAILURE
+    assert kit.tick(kit.leaf("is_true", value=True), kw)[0] is Status.SUCCESS
+    assert kit.tick(kit.leaf("is_true", "false", value=False), kw)[0] is Status.FAILURE
+    assert not kit.has("last_failure")
+
+
+def test_object_on_table_after_a_place(kit, values) -> None:
+    kw = kit.fakes()
+    kit.put("plane", values["plane"])
+    kit.put("pick_result", values["pick_result"])
+    kit.put("place_point", values["place_point"])
+    # the bottle still stands where it was: far from the place point
+    assert kit.tick(kit.leaf("object_on_table"), kw)[0] is Status.FAILURE
+    assert kit.get("last_failure").code == Code.NOT_PLACED
+    kit.put("place_point", type(values["place_point"])((0.0, -0.45, 0.0)))
+    assert kit.tick(kit.leaf("object_on_table", "again"), kw)[0] is Status.SUCCESS

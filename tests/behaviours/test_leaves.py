@@ -1,0 +1,239 @@
+"""Every leaf on the fakes: success writes its output, failures are recorded with kind and code,
+preemption cancels the Job exactly once, and a raising backend never escapes tick()."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from py_trees.common import Status
+
+from frida_bt.constants import NAMED_POSES, SAFETY_HEIGHT
+from frida_bt.types import Code, Failure, FailureKind, Grasp, PickResult, Pose
+
+# leaf, params, input keys, backend, call, output key
+ACTIONS = [
+    ("detect", {"label": "bottle"}, [], "perception", "detect", "target"),
+    ("cluster_object", {}, ["target"], "perception", "pick_cloud", "cluster"),
+    ("place_perception", {}, [], "perception", "place_cloud", "plane"),
+    ("flat_grasp", {"label": "fork"}, [], "perception", "flat_grasp", "flat_pose"),
+    ("rim_grasp", {"label": "bowl"}, [], "perception", "rim_grasp", "flat_pose"),
+    ("generate_grasps", {"config": "top"}, ["cluster"], "grasping", "grasps", "grasps"),
+    ("heatmap_place", {}, ["plane"], "placing", "place_points", "place_points"),
+    ("snap_to_plane", {}, ["place_point", "plane"], "placing", "snap_to_plane", "place_point"),
+    ("move_joints", {"pose": "table_stare"}, [], "motion", "move_joints", None),
+    ("approach", {}, ["grasp"], "motion", "move_to_pose", "ee_target"),
+    ("move_to_grasp", {}, ["grasp"], "motion", "move_to_pose", "ee_target"),
+    ("move_above", {}, ["flat_pose"], "motion", "move_to_pose", "ee_target"),
+    ("lift", {}, ["ee_target"], "motion", "move_to_pose", "ee_target"),
+    ("move_to_place", {"above": 0.1}, ["place_point", "pick_result"], "motion", "move_to_pose", "ee_target"),
+    ("go_to_hand", {}, ["hand_point"], "motion", "move_to_pose", "ee_target"),
+    ("move_above_bowl", {}, ["bowl_cluster", "pick_result"], "motion", "move_to_pose", "ee_target"),
+    ("pour", {"hold": 0.1}, ["ee_target", "bowl_cluster"], "motion", "move_joints", None),
+    ("open_gripper", {}, [], "gripper", "open", None),
+    ("close_gripper", {}, [], "gripper", "close", None),
+    ("add_collision_objects", {}, ["cluster"], "motion", "add_objects", None),
+    ("remove_collision_objects", {"ids": ("table",)}, [], "motion", "remove_objects", None),
+    ("clear_scene", {}, [], "motion", "remove_objects", None),
+    ("clear_octomap", {}, [], "motion", "clear_octomap", None),
+    ("scan_environment", {}, [], "motion", "update_octomap", None),
+    ("detach_object", {}, ["target"], "motion", "detach", None),
+    ("object_on_table", {}, ["plane", "pick_result"], "perception", "detect", None),
+]
+IDS = [a[0] for a in ACTIONS]
+
+
+def _prepare(kit, values, inputs):
+    for key in inputs:
+        kit.put(key, values[key])
+
+
+@pytest.mark.parametrize("name, params, inputs, backend, call, output", ACTIONS, ids=IDS)
+def test_action_succeeds_and_writes_its_output(kit, values, name, params, inputs, backend, call, output) -> None:
+    _prepare(kit, values, inputs)
+    kw = kit.fakes()
+    node = kit.leaf(name, **params)
+    status, _ = kit.tick(node, kw)
+    assert status is Status.SUCCESS, node.feedback_message
+    assert call in kw["motion"].world.calls
+    if output is not None:
+        assert kit.has(output)
+    assert not kit.has("last_failure")
+
+
+@pytest.mark.parametrize("name, params, inputs, backend, call, output", ACTIONS, ids=IDS)
+def test_preempting_a_running_action_cancels_its_job_once(kit, values, name, params, inputs, backend, call,
+                                                          output) -> None:
+    _prepare(kit, values, inputs)
+    kw = kit.fakes(f"{call}=hang")
+    spy = kit.CancelCounter(kw[backend])
+    kw[backend] = spy
+    node = kit.leaf(name, **params)
+    status, ticks = kit.tick(node, kw, max_ticks=3)
+    assert status is Status.RUNNING and ticks == 3
+    node.stop(Status.INVALID)
+    node.stop(Status.INVALID)  # a second terminate is harmless
+    node.terminate(Status.INVALID)
+    assert spy.jobs and sum(j.cancels for j in spy.jobs) == 1
+
+
+@pytest.mark.parametrize("name, params, inputs, backend, call, output", ACTIONS, ids=IDS)
+def test_a_raising_backend_fails_the_leaf_not_the_tree(kit, values, name, params, inputs, backend, call,
+                                                       output) -> None:
+    _prepare(kit, values, inputs)
+    node = kit.leaf(name, **params)
+    status, ticks = kit.tick(node, kit.fakes(f"{call}=raise"))
+    assert (status, ticks) == (Status.FAILURE, 1)
+    failure = kit.get("last_failure")
+    assert (failure.kind, failure.code) == (FailureKind.EXECUTION, Code.BACKEND_ERROR)
+    assert "scripted exception" in failure.message and failure.node == name
+
+
+FAILURES = [
+    ("detect", {"label": "bottle"}, [], "detect=miss", FailureKind.PERCEPTION, Code.OBJECT_NOT_FOUND),
+    ("detect", {"label": "banana"}, [], None, FailureKind.PERCEPTION, Code.OBJECT_NOT_FOUND),
+    ("detect", {"label": "bottle"}, [], "detect=far", FailureKind.PERCEPTION, Code.OUT_OF_REACH),
+    ("cluster_object", {}, [], None, FailureKind.PRECONDITION, Code.MISSING_INPUT),
+    ("cluster_object", {}, ["target"], "pick_cloud=miss", FailureKind.PERCEPTION, Code.NO_CLUSTER),
+    ("place_perception", {}, [], "place_cloud=miss", FailureKind.PERCEPTION, Code.NO_PLANE),
+    ("flat_grasp", {"label": "bottle"}, [], None, FailureKind.PERCEPTION, Code.NOT_ELONGATED),
+    ("generate_grasps", {}, ["cluster"], "grasps=miss", FailureKind.PLANNING, Code.NO_GRASP),
+    ("heatmap_place", {}, ["plane"], "place_points=miss", FailureKind.PLANNING, Code.NO_PLACE_POINT),
+    ("heatmap_place", {"close_to": "can"}, ["plane"], None, FailureKind.PRECONDITION, Code.MISSING_INPUT),
+    ("move_joints", {"pose": "nav_pose"}, [], "move_joints=fail:PLAN_FAILED", FailureKind.PLANNING,
+     Code.PLAN_FAILED),
+    ("approach", {}, ["grasp"], "move_to_pose=fail:IK_FAILED", FailureKind.PLANNING, Code.IK_FAILED),
+    ("move_to_grasp", {}, ["grasp"], "move_to_pose=fail:COLLISION", FailureKind.PLANNING, Code.COLLISION),
+    ("lift", {}, [], None, FailureKind.PRECONDITION, Code.MISSING_INPUT),
+    ("guarded_descent", {}, ["ee_target"], "guarded_descent=miss", FailureKind.EXECUTION, Code.NO_CONTACT),
+    ("close_gripper", {}, [], "close=fail:GRASP_FAILED", FailureKind.EXECUTION, Code.GRASP_FAILED),
+    ("attach_object", {"object_id": "ghost"}, [], None, FailureKind.EXECUTION, Code.BACKEND_ERROR),
+    ("object_in_gripper", {}, [], None, FailureKind.POSTCONDITION, Code.GRASP_FAILED),
+    ("object_on_table", {"label": "ghost"}, ["plane", "pick_result"], None, FailureKind.PERCEPTION,
+     Code.OBJECT_NOT_FOUND),
+]
+
+
+@pytest.mark.parametrize("name, params, inputs, script, kind, code", FAILURES,
+                         ids=[f"{f[0]}-{f[5]}" for f in FAILURES])
+def test_failure_is_recorded_with_kind_and_code(kit, values, name, params, inputs, script, kind, code) -> None:
+    _prepare(kit, values, inputs)
+    node = kit.leaf(name, **params)
+    status, _ = kit.tick(node, kit.fakes(script))
+    assert status is Status.FAILURE
+    failure = kit.get("last_failure")
+    assert isinstance(failure, Failure)
+    assert (failure.kind, failure.code, failure.node) == (kind, code, name)
+    assert node.failure == failure
+
+
+def test_latency_keeps_the_leaf_running_on_the_sim_clock(kit) -> None:
+    node = kit.leaf("close_gripper")
+    status, ticks = kit.tick(node, kit.fakes("close=ok~0.5"))
+    # 0.5 s at 0.02 s per tick: done on the tick at t = 0.50 s, the 26th.
+    assert (status, ticks) == (Status.SUCCESS, 26)
+
+
+def test_detect_writes_the_target_point(kit) -> None:
+    kit.tick(kit.leaf("detect", label="can"), kit.fakes())
+    assert kit.get("target").point.xyz == (0.15, -0.40, 0.06)
+
+
+def test_approach_backs_off_along_the_approach_axis_and_allows_the_target(kit, values) -> None:
+    grasp = values["grasp"]
+    kit.put("grasp", grasp)
+    kit.put("target", values["target"])
+    kw = kit.fakes()
+    node = kit.leaf("approach", offset=0.1)
+    assert kit.tick(node, kw)[0] is Status.SUCCESS
+    pre = kit.get("ee_target")
+    assert pre.position[2] == pytest.approx(grasp.pose.position[2] + 0.1)  # top-down: back off = up
+    assert pre.orientation == grasp.pose.orientation
+    assert node.allowed() == ("bottle",)
+
+
+def test_lift_raises_the_last_commanded_pose(kit, values) -> None:
+    start = values["ee_target"]
+    kit.put("ee_target", start)
+    assert kit.tick(kit.leaf("lift"), kit.fakes())[0] is Status.SUCCESS
+    assert kit.get("ee_target").position[2] == pytest.approx(start.position[2] + SAFETY_HEIGHT)
+
+
+def test_guarded_descent_stops_on_the_surface_and_updates_the_pose(kit) -> None:
+    kw = kit.fakes()
+    above = Pose((0.0, -0.45, 0.35), (0.0, 1.0, 0.0, 0.0))
+    kit.put("ee_target", above)
+    kw["motion"].world.move_tcp(above)
+    assert kit.tick(kit.leaf("guarded_descent", max_distance=0.2), kw)[0] is Status.SUCCESS
+    descent = kit.get("descent")
+    assert descent.contact and descent.descended == pytest.approx(0.15)  # the bottle's top is at 0.20 m
+    assert kit.get("ee_target").position[2] == pytest.approx(0.20)
+
+
+def test_move_to_place_holds_the_pick_orientation_at_the_pick_height(kit, values) -> None:
+    kit.put("place_point", values["place_point"])
+    held = PickResult("bottle", Pose((0, 0, 0), (0.0, 1.0, 0.0, 0.0)), 0.9, 0.18, 0.2)
+    kit.put("pick_result", held)
+    assert kit.tick(kit.leaf("move_to_place", above=0.05, clearance=0.01), kit.fakes())[0] is Status.SUCCESS
+    pose = kit.get("ee_target")
+    assert pose.position[2] == pytest.approx(values["place_point"].xyz[2] + 0.18 + 0.01 + 0.05)
+    assert pose.orientation == held.pick_pose.orientation
+
+
+def test_make_pick_result_measures_the_grasp_above_the_lowest_point(kit, values) -> None:
+    for key in ("target", "grasp", "cluster"):
+        kit.put(key, values[key])
+    assert kit.tick(kit.leaf("make_pick_result"), kit.fakes())[0] is Status.SUCCESS
+    result = kit.get("pick_result")
+    lowest = float(values["cluster"].points[:, 2].min())
+    assert result.object_pick_height == pytest.approx(values["grasp"].pose.position[2] - lowest)
+    assert result.object_pick_height > 0 and result.grasp_score == values["grasp"].score
+    assert result.object_height == pytest.approx(values["cluster"].height)
+
+
+def test_make_pick_result_is_never_zero(kit, values) -> None:
+    g = values["grasp"]
+    low = float(values["cluster"].points[:, 2].min())
+    kit.put("grasp", Grasp(Pose((0.0, -0.45, low - 0.01), g.pose.orientation), g.width, g.score, g.approach))
+    kit.put("target", values["target"])
+    kit.put("cluster", values["cluster"])
+    kit.tick(kit.leaf("make_pick_result"), kit.fakes())
+    assert kit.get("pick_result").object_pick_height > 0
+
+
+def test_move_joints_reaches_the_named_pose(kit) -> None:
+    kw = kit.fakes()
+    kit.tick(kit.leaf("move_joints", pose="cutlery_stare"), kw)
+    assert kw["motion"].joints() == NAMED_POSES["cutlery_stare"]
+
+
+def test_pour_tilts_joint6_holds_and_rights_again(kit, values) -> None:
+    kit.put("ee_target", Pose((0.0, -0.5, 0.3), (0.5, 0.5, -0.5, 0.5)))  # frontal hold, approach -y
+    kit.put("bowl_cluster", values["bowl_cluster"])
+    kw = kit.fakes()
+    start = kw["motion"].joints()
+    targets = []
+    real = kw["motion"].move_joints
+    kw["motion"].move_joints = lambda q, o: targets.append(tuple(q)) or real(q, o)
+    status, ticks = kit.tick(kit.leaf("pour", hold=1.0), kw)
+    assert status is Status.SUCCESS and ticks == 51  # 1.0 s hold at 0.02 s per tick
+    tilted, upright = targets
+    assert abs(tilted[5] - start[5]) >= 1.0 and abs(tilted[5]) <= 0.99 * math.pi + 1e-9
+    assert upright == start and kw["motion"].joints() == start
+
+
+def test_wait_uses_the_injected_clock(kit) -> None:
+    status, ticks = kit.tick(kit.leaf("wait", seconds=0.2), kit.fakes())
+    assert (status, ticks) == (Status.SUCCESS, 11)
+
+
+def test_set_point_and_held_pick_result(kit, values) -> None:
+    kw = kit.fakes()
+    kit.tick(kit.leaf("set_point", xyz=(0.1, -0.4, 0.3)), kw)
+    assert kit.get("hand_point").xyz == (0.1, -0.4, 0.3)
+    kit.tick(kit.leaf("held_pick_result", label="cup"), kw)
+    assumed = kit.get("pick_result")
+    assert (assumed.object_name, assumed.object_pick_height) == ("cup", 0.10)
+    kit.put("pick_result", values["pick_result"])
+    kit.tick(kit.leaf("held_pick_result", "again", label="cup"), kw)
+    assert kit.get("pick_result") == values["pick_result"]  # the caller's result passes through

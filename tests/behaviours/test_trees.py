@@ -1,0 +1,243 @@
+"""The task trees on the fake backends: loaded from trees/*.yaml, ticked with the clock advanced 0.02 s per tick."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import py_trees
+import pytest
+from py_trees.common import Status
+
+from frida_bt.backends.fake import make_fake_backends
+from frida_bt.constants import NAMED_POSES
+from frida_bt.trees import load_tree, validate_file
+from frida_bt.types import Code, FailureKind, PickResult
+
+TREES = Path(__file__).resolve().parents[2] / "trees"
+DT = 0.02
+
+
+def _path(node: py_trees.behaviour.Behaviour) -> str:
+    names = []
+    while node is not None and not getattr(node, "is_tree_root", False):
+        names.append(node.name)
+        node = node.parent
+    return "/".join(reversed(names))
+
+
+class _Visits(py_trees.visitors.VisitorBase):
+    """Collects the path of every node that ran, with its last status."""
+
+    def __init__(self) -> None:
+        super().__init__(full=False)
+        self.status: dict[str, Status] = {}
+
+    def run(self, behaviour: py_trees.behaviour.Behaviour) -> None:
+        self.status[_path(behaviour)] = behaviour.status
+
+
+def run_tree(name: str, params: dict | None = None, script=None, kw=None, inputs=None, max_ticks: int = 3000):
+    """Load and tick a tree to its end; return (root, status, visits, kw, ticks)."""
+    kw = kw or make_fake_backends(script)
+    root = load_tree(TREES / name, params or {})
+    tree = py_trees.trees.BehaviourTree(root)
+    visits = _Visits()
+    tree.add_visitor(visits)
+    tree.setup(**kw)
+    if inputs:
+        root.set_inputs(inputs)
+    for ticks in range(1, max_ticks + 1):
+        tree.tick()
+        if root.status in (Status.SUCCESS, Status.FAILURE):
+            break
+        kw["clock"].advance(DT)
+    return root, root.status, visits.status, kw, ticks
+
+
+def ran(visits: dict[str, Status], suffix: str) -> list[str]:
+    """Return the visited paths ending in ``suffix``."""
+    return [p for p in visits if p.endswith(suffix)]
+
+
+@pytest.mark.parametrize("name", sorted(p.name for p in TREES.glob("*.yaml")))
+def test_every_tree_validates(name: str) -> None:
+    assert validate_file(TREES / name) == []
+
+
+def test_pick_bottle_succeeds_with_a_pick_result() -> None:
+    root, status, visits, kw, _ = run_tree("pick.yaml", {"object": "bottle"}, "close=ok~0.3;move_to_pose=ok~0.1")
+    assert status is Status.SUCCESS
+    result = root.outputs()["pick_result"]
+    assert result.object_name == "bottle" and result.object_pick_height > 0.05 and result.grasp_score == 0.9
+    world = kw["motion"].world
+    assert world.held == "bottle" and world.joints == NAMED_POSES["nav_pose"]
+    # the bottle is tall: the frontal config is tried first, and its best grasp holds
+    assert visits["pick/pick_or_recover/gpd_pick/grasp_configs/frontal/frontal_grasps"] is Status.SUCCESS
+    assert not ran(visits, "cutlery/estimate")
+
+
+def test_pick_of_a_short_object_skips_frontal_grasps() -> None:
+    _, status, visits, kw, _ = run_tree("pick.yaml", {"object": "bottle"}, None,
+                                        kw=make_fake_backends({"objects": {"bottle": {"xy": [0.0, -0.45],
+                                                                                      "size": [0.06, 0.06, 0.05]}}}))
+    assert status is Status.SUCCESS
+    assert visits["pick/pick_or_recover/gpd_pick/grasp_configs/frontal/is_tall"] is Status.FAILURE
+    assert visits["pick/pick_or_recover/gpd_pick/grasp_configs/top/top_grasps"] is Status.SUCCESS
+
+
+def test_pick_fork_takes_the_cutlery_path() -> None:
+    root, status, visits, kw, _ = run_tree("pick.yaml", {"object": "fork"}, "guarded_descent=ok~0.5")
+    assert status is Status.SUCCESS
+    assert ran(visits, "pick_or_recover/cutlery/cutlery/estimate/flat_grasp")
+    assert ran(visits, "flat_attempt/flat_grasp/guarded_descent")
+    assert not ran(visits, "gpd_pick/find_object")
+    world = kw["motion"].world
+    assert world.held == "fork" and "flat_grasp" in world.calls and "grasps" not in world.calls
+    assert root.outputs()["pick_result"].object_name == "fork"
+
+
+def test_cutlery_falls_back_to_the_turned_grasp() -> None:
+    _, status, visits, kw, _ = run_tree("pick.yaml", {"object": "knife"}, "close=slip,ok")
+    assert status is Status.SUCCESS
+    attempts = [p for p in ran(visits, "/flat_grasp/holding") if "/flat_attempts/" in p]
+    # the first include failed at the check, the second (turned 180 deg) held
+    assert [visits[p] for p in attempts] == [Status.FAILURE, Status.SUCCESS]
+    assert kw["motion"].world.held == "knife"
+
+
+def test_detection_misses_are_retried() -> None:
+    _, status, visits, kw, _ = run_tree("pick.yaml", {"object": "bottle"}, "detect=miss*2,ok")
+    assert status is Status.SUCCESS
+    assert kw["motion"].world.calls.count("detect") == 3
+
+
+def test_an_absent_object_fails_not_found_in_a_safe_pose() -> None:
+    root, status, visits, kw, _ = run_tree("pick.yaml", {"object": "banana"})
+    assert status is Status.FAILURE
+    failure = root.last_failure()
+    assert (failure.kind, failure.code) == (FailureKind.PERCEPTION, Code.OBJECT_NOT_FOUND)
+    assert failure.node.endswith("find_object/detect_and_cluster/detect")
+    world = kw["motion"].world
+    assert world.calls.count("detect") == 3
+    assert world.joints == NAMED_POSES["nav_pose"] and world.held is None and not world.scene
+    assert visits["pick/pick_or_recover/on_failure"] is Status.FAILURE
+
+
+def test_exhausted_grasp_candidates_fail_with_a_code() -> None:
+    root, status, visits, kw, _ = run_tree("pick.yaml", {"object": "bottle"}, "close=slip")
+    assert status is Status.FAILURE
+    assert root.last_failure().code == Code.CANDIDATES_EXHAUSTED
+    world = kw["motion"].world
+    assert world.calls.count("close") == 10  # 5 frontal + 5 top-down candidates, each recovered
+    assert world.joints == NAMED_POSES["nav_pose"] and not world.attached
+
+
+def test_no_grasp_at_all_fails_no_grasp() -> None:
+    root, status, *_ = run_tree("pick.yaml", {"object": "bottle"}, "grasps=miss")
+    assert status is Status.FAILURE and root.last_failure().code == Code.NO_GRASP
+
+
+def test_a_failed_return_does_not_fail_the_pick() -> None:
+    _, status, visits, kw, _ = run_tree("pick.yaml", {"object": "bottle"}, "move_joints=ok,fail:PLAN_FAILED")
+    assert status is Status.SUCCESS
+    assert kw["motion"].world.calls.count("move_joints") == 1 + 5  # table_stare, then 5 return tries
+
+
+def _picked(obj: str = "bottle"):
+    kw = make_fake_backends()
+    root, status, *_ = run_tree("pick.yaml", {"object": obj}, kw=kw)
+    assert status is Status.SUCCESS
+    return kw, root.outputs()["pick_result"]
+
+
+def test_place_puts_the_held_object_on_the_table() -> None:
+    kw, held = _picked()
+    root, status, visits, _, _ = run_tree("place.yaml", {}, kw=kw, inputs={"pick_result": held})
+    assert status is Status.SUCCESS, root.last_failure()
+    world = kw["motion"].world
+    bottle = world.objects["bottle"]
+    assert world.held is None and bottle.centroid[2] == pytest.approx(0.10)  # standing on the table
+    assert visits["place/object_on_table"] is Status.SUCCESS
+
+
+def test_place_close_to_an_object_on_a_side() -> None:
+    kw, held = _picked()
+    _, status, _, _, _ = run_tree("place.yaml", {"close_to": "can", "side": "left"}, kw=kw,
+                                  inputs={"pick_result": held})
+    assert status is Status.SUCCESS
+    world = kw["motion"].world
+    can, bottle = world.objects["can"].centroid, world.objects["bottle"].centroid
+    assert bottle[0] > can[0] + 0.05  # the robot faces -y, so its left is +x
+
+
+def test_place_walks_the_points_and_the_heights() -> None:
+    kw, held = _picked()
+    # place point 1: above ok, both descents fail; point 2: above ok, first descent ok
+    script = "move_to_pose=ok,fail:IK_FAILED,fail:IK_FAILED,ok"
+    kw["motion"].world.script = make_fake_backends(script)["motion"].world.script
+    _, status, visits, _, _ = run_tree("place.yaml", {}, kw=kw, inputs={"pick_result": held})
+    assert status is Status.SUCCESS
+    assert kw["motion"].world.calls.count("snap_to_plane") == 2
+
+
+def test_place_without_a_reachable_point_fails_no_place_point() -> None:
+    kw, held = _picked()
+    kw["motion"].world.script = make_fake_backends("move_to_pose=fail:IK_FAILED")["motion"].world.script
+    root, status, *_ = run_tree("place.yaml", {}, kw=kw, inputs={"pick_result": held})
+    assert status is Status.FAILURE and root.last_failure().code == Code.NO_PLACE_POINT
+
+
+def test_pour_picks_then_pours_and_rights_the_container() -> None:
+    root, status, visits, kw, ticks = run_tree("pour.yaml", {"object": "cup", "hold": 1.0})
+    assert status is Status.SUCCESS, root.last_failure()
+    assert ran(visits, "get_container/pick/pick_or_recover/gpd_pick/make_pick_result")
+    world = kw["motion"].world
+    assert world.held == "cup" and world.joints == NAMED_POSES["table_stare"]
+    assert ticks >= 50  # the 1 s hold on the sim clock
+
+
+def test_pour_with_the_object_already_grasped_skips_the_pick() -> None:
+    kw, _ = _picked("cup")
+    picks = kw["motion"].world.calls.count("grasps")
+    _, status, visits, _, _ = run_tree("pour.yaml", {"object": "cup", "object_already_grasped": True}, kw=kw)
+    assert status is Status.SUCCESS
+    assert kw["motion"].world.calls.count("grasps") == picks
+    assert visits["pour/get_container/already_held"] is Status.SUCCESS
+
+
+def test_manipulation_pick_and_place_passes_the_pick_result_by_key() -> None:
+    root, status, visits, kw, _ = run_tree("manipulation.yaml", {"task_type": "pick_and_place", "object": "can"})
+    assert status is Status.SUCCESS, root.last_failure()
+    result = root.outputs()["pick_result"]
+    assert isinstance(result, PickResult) and result.object_name == "can"
+    assert kw["motion"].world.held is None and kw["motion"].world.objects["can"].centroid[2] == pytest.approx(0.06)
+
+
+@pytest.mark.parametrize("task, params", [("pick", {"object": "bottle"}), ("pour", {"object": "mug"})])
+def test_manipulation_dispatches_on_task_type(task: str, params: dict) -> None:
+    root, status, visits, kw, _ = run_tree("manipulation.yaml", {"task_type": task, **params})
+    assert status is Status.SUCCESS, root.last_failure()
+    assert visits[f"manipulation/{task}_task"] is Status.SUCCESS
+    assert not ran(visits, "pick_and_place_task/is_pick_and_place") or task != "pick"
+
+
+def test_manipulation_reports_the_failing_branch_code() -> None:
+    root, status, *_ = run_tree("manipulation.yaml", {"task_type": "pick", "object": "banana"})
+    assert status is Status.FAILURE and root.last_failure().code == Code.OBJECT_NOT_FOUND
+
+
+def test_go_to_hand_tries_stand_off_directions() -> None:
+    # the first two directions are unreachable: the third wins
+    root, status, visits, kw, _ = run_tree("go_to_hand.yaml", {"point": [0.1, -0.5, 0.35]},
+                                           "move_to_pose=fail:IK_FAILED*2,ok")
+    assert status is Status.SUCCESS
+    assert visits["go_to_hand/reach_hand/right_20"] is Status.SUCCESS
+    tcp = kw["motion"].world.tcp
+    assert tcp is not None and tcp.position[2] == pytest.approx(0.35)
+
+
+def test_same_seed_same_run() -> None:
+    a = run_tree("pick.yaml", {"object": "bottle"}, kw=make_fake_backends(None, seed=3))
+    b = run_tree("pick.yaml", {"object": "bottle"}, kw=make_fake_backends(None, seed=3))
+    assert a[0].outputs()["pick_result"] == b[0].outputs()["pick_result"]
+    assert a[3]["motion"].world.calls == b[3]["motion"].world.calls
