@@ -7,8 +7,8 @@ that installs frida-bt can write::
         tree_render_snapshot("trees/pick.yaml", fmt="mermaid")
 
     def test_pick_trace(tree_trace_snapshot):
-        result = tree_trace_snapshot("trees/pick.yaml", {"object": "bottle"}, inject="grasps:fail=NO_GRASP")
-        assert result.status == "FAILURE"
+        run = tree_trace_snapshot("trees/pick.yaml", {"object": "bottle"}, inject="detect=miss", name="no_object")
+        assert run.status == "FAILURE" and run.ticked("on_failure")
 
 Goldens live in ``__goldens__/`` beside the test file; ``pytest
 --update-goldens`` writes or rewrites them.  Traces are recorded without
@@ -19,6 +19,7 @@ backend.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -62,15 +63,39 @@ def tree_render_snapshot(goldens: Goldens) -> Callable[..., str]:
     return check
 
 
+@dataclass(frozen=True)
+class SnapshotRun:
+    """A traced run: its result and its trace records."""
+
+    result: Any
+    records: list[dict[str, Any]]
+
+    @property
+    def status(self) -> str:
+        """'SUCCESS' or 'FAILURE'."""
+        return str(self.result.status)
+
+    def ticked(self, path: str) -> bool:
+        """Whether the node at ``path`` (or whose path ends with '/' + ``path``) ever changed status."""
+        for rec in self.records:
+            for p in rec.get("status", {}) if rec.get("kind") == "tick" else ():
+                if p == path or p.endswith("/" + path):
+                    return True
+        return False
+
+
 @pytest.fixture
-def tree_trace_snapshot(goldens: Goldens) -> Callable[..., Any]:
+def tree_trace_snapshot(goldens: Goldens) -> Callable[..., SnapshotRun]:
     """``check(path, params=None, backend='fake', inject=None, seed=0, name=None, **run_kwargs)``.
 
     Runs the tree, records its trace without timings and compares it with
-    ``__goldens__/<tree stem>[.<name>].trace.jsonl``.  Returns the RunResult.
+    ``__goldens__/<tree stem>[.<name>].trace.jsonl``.  ``backend`` is a bundle
+    name or ready setup kwargs (e.g. fakes a previous run already used);
+    ``run_kwargs`` go to :func:`frida_bt.runtime.run` (``inputs=``, ...).
+    Returns a :class:`SnapshotRun` (``.result``, ``.records``, ``.ticked(path)``).
     """
     def check(path: str | Path, params: Mapping[str, Any] | None = None, backend: str | Mapping[str, Any] = "fake",
-              inject: str | None = None, seed: int = 0, name: str | None = None, **run_kwargs: Any) -> Any:
+              inject: str | None = None, seed: int = 0, name: str | None = None, **run_kwargs: Any) -> SnapshotRun:
         from frida_bt.runtime import run
         from frida_bt.trace import Trace
 
@@ -79,6 +104,6 @@ def tree_trace_snapshot(goldens: Goldens) -> Callable[..., Any]:
                      **run_kwargs)
         label = f"{_stem(path)}.{name}" if name else _stem(path)
         goldens.check(f"{label}.trace.jsonl", trace_text(trace.records))
-        return result
+        return SnapshotRun(result, trace.records)
 
     return check
