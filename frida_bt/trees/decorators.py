@@ -115,12 +115,13 @@ class TryEach(_Records, py_trees.decorators.Decorator):
         self.max_tries, self.budget, self.exhausted_code = max_tries, budget, exhausted_code
         self._items: tuple[Any, ...] = ()
         self._index = 0
+        self._started = 0
         self._start = 0.0
         self._early: Failure | None = None
 
     def initialise(self) -> None:
         """Read the candidates and offer the first one."""
-        self.failure, self._early, self._index, self._items = None, None, 0, ()
+        self.failure, self._early, self._index, self._items, self._started = None, None, 0, (), 0
         self._start = self.clock.now()
         try:
             items = self.ports.get("candidates")
@@ -146,6 +147,8 @@ class TryEach(_Records, py_trees.decorators.Decorator):
             yield self
             return
         if self._early is None:
+            if self.decorated.status != Status.RUNNING:
+                self._started += 1
             yield from self.decorated.tick()
         status = self.update()
         if status != Status.RUNNING:
@@ -184,7 +187,7 @@ class TryEach(_Records, py_trees.decorators.Decorator):
 
     def _budget_spent(self) -> Status:
         return self.record(Failure(FailureKind.TIMEOUT, Code.TIMEOUT,
-                                   f"budget of {self.budget:g} s spent after {self._index + 1} of "
+                                   f"budget of {self.budget:g} s spent after {self._started} of "
                                    f"{len(self._items)} candidates"))
 
 

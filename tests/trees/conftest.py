@@ -1,4 +1,4 @@
-"""Small registered leaves for the tree-language tests.
+"""Small registered leaves and fixtures for the tree-language tests.
 
 They are registered under ``t_*`` names so they never collide with the
 project's behaviours, and they run without any backend:
@@ -17,7 +17,6 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-import py_trees
 import pytest
 from py_trees.common import Status
 
@@ -47,7 +46,7 @@ class Scripted(Leaf):
 
     @dataclass(frozen=True)
     class Params:
-        ticks: tuple[str, ...] = param(("S",), doc="statuses, one per tick: S, F, R")
+        ticks: tuple[str, ...] = param((), doc="statuses, one per tick: S, F, R; then `eventually`")
         eventually: str = param("S", choices=("S", "F", "R"))
 
     def __init__(self, *args, **kwargs) -> None:
@@ -135,11 +134,3 @@ def write(tmp_path: Path) -> Callable[..., Path]:
         return path
 
     return make
-
-
-def find(root: py_trees.behaviour.Behaviour, name: str) -> py_trees.behaviour.Behaviour:
-    """Return the node called ``name`` under ``root``."""
-    for node in root.iterate():
-        if node.name == name:
-            return node
-    raise KeyError(name)
