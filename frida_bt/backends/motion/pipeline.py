@@ -1,0 +1,120 @@
+"""From a goal to a validated, smoothed, timed joint path: the planning pipeline.
+
+``PlannedMotion`` (planner.py) and the plan bench both call this, so the bench
+measures exactly what a pick runs.  Steps for a joint-space goal:
+
+1. the start state: if it is in collision only with the scene (the fingers
+   resting on the table after a place), a nearby free state is sampled, as
+   MoveIt's FixStartStateCollision adapter does; a self-collision fails;
+2. the straight segment start -> goal, if free, is the plan (no sampling);
+3. otherwise OMPL RRTConnect; its raw path is smoothed within a budget and the
+   result is validated with OMPL's ``PathGeometric.check()`` (every edge
+   through the batched validator); if that fails, the raw path is used.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from frida_bt.backends.motion.collision import CollisionChecker
+from frida_bt.backends.motion.ompl_planner import OMPLPlanner
+from frida_bt.backends.motion.smoothing import shortcut
+from frida_bt.errors import BackendError
+from frida_bt.types import Code, FailureKind
+
+START_IN_COLLISION = (
+    "start state in collision ({pairs}); free the arm first, or allow the contact with "
+    "MotionOptions.allowed_contacts if it is the object being grasped"
+)
+GOAL_IN_COLLISION = "goal state in collision ({pairs}); pick another goal or allow the contact"
+NO_PLAN = (
+    "RRTConnect found no path in {attempts} attempt(s) of {time:.2f} s ({status}); "
+    "raise planning_time or planning_attempts, or clear the octomap if it hides the goal"
+)
+
+
+@dataclass(frozen=True)
+class PlannedPath:
+    """A path ready to time and execute, with what it cost.
+
+    Attributes:
+        path: (M, 6) waypoints, rad; path[0] is the (possibly nudged) start.
+        raw: the planner's path before smoothing ((2, 6) for a straight segment).
+        plan_time: seconds in the planner (0 when the straight segment was free).
+        total_time: seconds for the whole pipeline.
+        smoothed: the smoothed path passed validation (False: the raw path is used).
+        straight: the straight segment was free.
+    """
+
+    path: np.ndarray
+    raw: np.ndarray
+    plan_time: float
+    total_time: float
+    smoothed: bool
+    straight: bool
+
+
+def plan_joint_path(planner: OMPLPlanner, checker: CollisionChecker, q_start: np.ndarray, q_goal: np.ndarray, *,
+                    rng: np.random.Generator, planning_time: float, attempts: int,
+                    smoothing_budget: float = 0.015) -> PlannedPath:
+    """Run the pipeline for a joint goal; the checker must already be configured.
+
+    Raises:
+        BackendError: PLANNING/COLLISION for a start or goal in collision, PLANNING/PLAN_FAILED
+            when no path is found.
+    """
+    t0 = time.perf_counter()
+    res = planner.resolution
+    start = fix_start(checker, np.asarray(q_start, dtype=float), rng)
+    q_goal = np.asarray(q_goal, dtype=float)
+    if not checker.valid(q_goal):
+        raise BackendError(FailureKind.PLANNING, Code.COLLISION, GOAL_IN_COLLISION.format(pairs=_pairs(checker, q_goal)))
+    prefix = [] if start is None else [np.asarray(q_start, dtype=float)]
+    q0 = np.asarray(q_start, dtype=float) if start is None else start
+    if checker.motion_valid(q0, q_goal, res):
+        path = np.array([*prefix, q0, q_goal])
+        return PlannedPath(path, path, 0.0, time.perf_counter() - t0, True, True)
+    result = planner.plan(q0, q_goal, rng=rng, planning_time=planning_time, attempts=attempts)
+    if not result.success:
+        raise BackendError(FailureKind.PLANNING, Code.PLAN_FAILED, NO_PLAN.format(
+            attempts=result.attempts, time=planning_time, status=result.status))
+    smooth = shortcut(result.path, checker, rng=rng, resolution=res, budget=smoothing_budget)
+    ok = planner.check_with_ompl(smooth)
+    path = smooth if ok else result.path
+    full = np.vstack([*prefix, path]) if prefix else path
+    return PlannedPath(full, result.path, result.planning_time, time.perf_counter() - t0, ok, False)
+
+
+def fix_start(checker: CollisionChecker, q: np.ndarray, rng: np.random.Generator,
+              radius: float = 0.05, tries: int = 50) -> np.ndarray | None:
+    """Return None when ``q`` is free, else a free state within ``radius`` rad (scene contacts only).
+
+    Raises:
+        BackendError: PLANNING/COLLISION when ``q`` self-collides or no free state is near.
+    """
+    if checker.valid(q):
+        return None
+    pairs = checker.collisions(q)
+    robot_names = {g.name for g in checker.robot.geometry.geometryObjects}
+    self_hit = any(a in robot_names and b in robot_names for a, b in pairs)
+    if not self_hit:
+        for scale in np.linspace(radius / 5, radius, 5):
+            for _ in range(tries // 5):
+                cand = checker.robot.limits.clip(q + rng.uniform(-scale, scale, size=6))
+                if checker.valid(cand):
+                    return cand
+    raise BackendError(FailureKind.PLANNING, Code.COLLISION, START_IN_COLLISION.format(pairs=_pairs(checker, q)))
+
+
+def _pairs(checker: CollisionChecker, q: np.ndarray) -> str:
+    pairs = checker.collisions(q)
+    if not pairs:
+        return "outside the joint limits"
+    return ", ".join(f"{_short(a)} vs {_short(b)}" for a, b in pairs[:4])
+
+
+def _short(name: str) -> str:
+    return name[:-2] if name.endswith("_0") else name

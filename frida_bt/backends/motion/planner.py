@@ -1,0 +1,301 @@
+"""PlannedMotion: the ``Motion`` backend (FRIDA's motion_planning_server) over an ArmDriver.
+
+Composes the model, IK, the planning scene and collision checker, OMPL, the
+cartesian mover, ruckig timing and the guarded descent.  Its protocol is what
+a ROS 2 backend would implement over MoveToPose / MoveJoints: the request
+fields are ``MotionOptions`` and zero means FRIDA's default (velocity and
+acceleration scaling 0.15, planning time 0.5 s, 5 attempts, tolerances
+0.01 m / 0.05 rad).
+
+Every move is one :class:`StepJob`: its first poll plans, times and starts the
+driver's execution (so planning finishes on the first poll, deterministically
+on the sim clock); later polls, one per tick, poll the driver's job.  A
+cancel cancels the driver's job and stops the arm.  Scene edits apply at once
+and return finished jobs.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from frida_bt.backends.base import ArmDriver, FrameSource, Job, JobStatus
+from frida_bt.backends.jobs import StepJob, done, failed
+from frida_bt.backends.motion.cartesian import cartesian_path
+from frida_bt.backends.motion.collision import CollisionChecker
+from frida_bt.backends.motion.guarded_descent import DescentConfig, GuardedDescent
+from frida_bt.backends.motion.ik import IKSolver
+from frida_bt.backends.motion.ompl_planner import OMPLPlanner
+from frida_bt.backends.motion.pipeline import plan_joint_path
+from frida_bt.backends.motion.robot_model import RobotModel
+from frida_bt.backends.motion.ruckig_timing import TimingLimits, time_dense_path, time_joint_path
+from frida_bt.backends.motion.scene import PlanningScene
+from frida_bt.constants import PICK_ACCELERATION, PICK_VELOCITY
+from frida_bt.errors import BackendError
+from frida_bt.types import Code, CollisionObject, DescentResult, FailureKind, MotionOptions, Pose, Trajectory
+
+IK_UNREACHABLE = ("no collision-free IK for {link} at {pose} within {pos:.3f} m / {rot:.3f} rad "
+                  "(best {ep:.3f} m / {eo:.3f} rad); the pose may be out of reach or blocked")
+CARTESIAN_SHORT = "straight line reached {fraction:.0%} < {minimum:.0%} ({reason})"
+UNKNOWN_PLANNER = "unknown planner_id '{planner}'; known: '', 'RRTConnect', 'cartesian'"
+
+
+@dataclass(frozen=True)
+class MotionConfig:
+    """Defaults of :class:`PlannedMotion` (FRIDA's motion_planning_server defaults where it had them).
+
+    Attributes:
+        velocity: joint velocity scaling when a request says 0.
+        acceleration: joint acceleration scaling when a request says 0.
+        planning_time: seconds per attempt when a request says 0.
+        planning_attempts: attempts when a request says 0.
+        tolerance_position: pose goal tolerance, metres.
+        tolerance_orientation: pose goal tolerance, rad.
+        joint_tolerance: a joint goal this close (max abs, rad) succeeds without moving.
+        resolution: collision-check resolution along edges, rad.
+        smoothing_budget: seconds for shortcutting a planned path.
+        padding: growth of scene primitives, metres.
+        octomap_resolution: voxel edge, metres.
+        tcp_velocity: grasp-frame speed limit, m/s.
+        tcp_acceleration: grasp-frame acceleration limit, m/s^2.
+        dt: trajectory sample period, seconds.
+    """
+
+    velocity: float = 0.15
+    acceleration: float = 0.15
+    planning_time: float = 0.5
+    planning_attempts: int = 5
+    tolerance_position: float = 0.01
+    tolerance_orientation: float = 0.05
+    joint_tolerance: float = 0.01
+    resolution: float = 0.02
+    smoothing_budget: float = 0.015
+    padding: float = 0.005
+    octomap_resolution: float = 0.02
+    tcp_velocity: float = PICK_VELOCITY
+    tcp_acceleration: float = PICK_ACCELERATION
+    dt: float = 0.01
+
+
+class PlannedMotion:
+    """The Motion backend: plan with pinocchio/coal/OMPL, time with ruckig, execute on ``driver``.
+
+    Args:
+        model: the arm model.
+        driver: executes trajectories and velocity commands (the sim arm, or a real driver).
+        rng: every random choice (IK restarts, OMPL seeds, smoothing) comes from here.
+        frames: camera for ``update_octomap`` (optional).
+        now: sim-clock seconds (the guarded descent's time base); default counts driver polls.
+        objects: initial scene objects (the table).
+        config: defaults and tuning.
+        descent: guarded-descent tuning.
+    """
+
+    def __init__(self, model: RobotModel, driver: ArmDriver, *, rng: np.random.Generator,
+                 frames: FrameSource | None = None, now: Callable[[], float] | None = None,
+                 objects: Sequence[CollisionObject] = (), config: MotionConfig | None = None,
+                 descent: DescentConfig | None = None) -> None:
+        self.model, self.driver, self.rng, self.frames = model, driver, rng, frames
+        self.config = config or MotionConfig()
+        self.descent_config = descent or DescentConfig()
+        self._now = now if now is not None else _TickClock().now
+        self.scene = PlanningScene(self.config.padding, self.config.octomap_resolution)
+        self.scene.add(objects)
+        self.checker = CollisionChecker(model, self.scene)
+        self.ik = IKSolver(model)
+        self.planner = OMPLPlanner(model, self.checker, resolution=self.config.resolution)
+        self.last_plan: Any = None
+        """The last PlannedPath / CartesianPath (for recording and tests)."""
+
+    # ------------------------------------------------------------------ state
+
+    def joints(self) -> tuple[float, ...]:
+        """Current arm joints joint1..joint6, rad."""
+        return tuple(float(v) for v in self.driver.joints())
+
+    def stop(self) -> None:
+        """Hold the arm where it is."""
+        self.driver.stop()
+
+    # ------------------------------------------------------------------ moves
+
+    def move_joints(self, target: Sequence[float], options: MotionOptions) -> Job[Trajectory]:
+        """Plan (straight segment or RRTConnect) to a joint goal and execute it."""
+        return self._move("move_joints", lambda: self.plan_joints(target, options))
+
+    def move_to_pose(self, pose: Pose, options: MotionOptions) -> Job[Trajectory]:
+        """Plan to a pose of ``options.target_link`` (RRTConnect or a cartesian line) and execute it."""
+        return self._move("move_to_pose", lambda: self.plan_pose(pose, options))
+
+    def plan_joints(self, target: Sequence[float], options: MotionOptions) -> Trajectory:
+        """Return the timed trajectory to a joint goal (no execution).
+
+        Raises:
+            BackendError: PLANNING failures (PLAN_FAILED, COLLISION).
+        """
+        goal = np.asarray(target, dtype=float)
+        if goal.shape != (6,) or not self.model.limits.contains(goal, 1e-6):
+            raise BackendError(FailureKind.PLANNING, Code.PLAN_FAILED,
+                               f"joint goal {np.round(goal, 3).tolist()} is outside the planning limits")
+        q = self.model.limits.clip(np.asarray(self.driver.joints(), dtype=float))
+        if float(np.abs(goal - q).max()) < self.config.joint_tolerance:
+            return Trajectory(np.zeros(1), q[None].copy(), np.zeros((1, 6)))
+        self.checker.configure(options.allowed_contacts)
+        planned = plan_joint_path(
+            self.planner, self.checker, q, goal, rng=self.rng,
+            planning_time=options.planning_time or self.config.planning_time,
+            attempts=options.planning_attempts or self.config.planning_attempts,
+            smoothing_budget=self.config.smoothing_budget)
+        self.last_plan = planned
+        return time_joint_path(self.model, planned.path, self._limits(options), self.config.dt)
+
+    def plan_pose(self, pose: Pose, options: MotionOptions) -> Trajectory:
+        """Return the timed trajectory to a pose goal (no execution).
+
+        Raises:
+            BackendError: PLANNING failures (IK_FAILED, PLAN_FAILED, CARTESIAN_INCOMPLETE, COLLISION).
+        """
+        link = options.target_link or "gripper_grasp_frame"
+        self.model.frame_id(link)  # unknown link -> ValueError -> BACKEND_ERROR with the known names
+        target = pose.matrix()
+        if options.planner_id == "cartesian":
+            return self._cartesian(target, link, options)
+        if options.planner_id not in ("", "RRTConnect"):
+            raise BackendError(FailureKind.PLANNING, Code.PLAN_FAILED, UNKNOWN_PLANNER.format(planner=options.planner_id))
+        self.checker.configure(options.allowed_contacts)
+        q = self.model.limits.clip(np.asarray(self.driver.joints(), dtype=float))
+        goal = self._ik(target, q, link, options)
+        return self.plan_joints(goal, options)
+
+    def _ik(self, target: np.ndarray, seed: np.ndarray, link: str, options: MotionOptions) -> np.ndarray:
+        tol_p = options.tolerance_position or self.config.tolerance_position
+        tol_o = options.tolerance_orientation or self.config.tolerance_orientation
+        result = self.ik.solve(target, seed, rng=self.rng, target_link=link, valid=self.checker.valid)
+        if result.success or (result.position_error <= tol_p and result.orientation_error <= tol_o
+                              and self.checker.valid(result.q)):
+            return result.q
+        raise BackendError(FailureKind.PLANNING, Code.IK_FAILED, IK_UNREACHABLE.format(
+            link=link, pose=np.round(target[:3, 3], 3).tolist(), pos=tol_p, rot=tol_o,
+            ep=result.position_error, eo=result.orientation_error))
+
+    def _cartesian(self, target: np.ndarray, link: str, options: MotionOptions) -> Trajectory:
+        self.checker.configure(options.allowed_contacts)
+        q = self.model.limits.clip(np.asarray(self.driver.joints(), dtype=float))
+        line = cartesian_path(self.ik, self.checker, q, target, rng=self.rng, target_link=link,
+                              resolution=self.config.resolution)
+        self.last_plan = line
+        if line.fraction < options.min_fraction:
+            raise BackendError(FailureKind.PLANNING, Code.CARTESIAN_INCOMPLETE, CARTESIAN_SHORT.format(
+                fraction=line.fraction, minimum=options.min_fraction, reason=line.reason or "complete"))
+        return time_dense_path(self.model, line.path, self._limits(options), self.config.dt)
+
+    def _limits(self, options: MotionOptions) -> TimingLimits:
+        return TimingLimits.scaled(self.model, options.velocity or self.config.velocity,
+                                   options.acceleration or self.config.acceleration,
+                                   self.config.tcp_velocity, self.config.tcp_acceleration)
+
+    def _move(self, name: str, plan: Callable[[], Trajectory]) -> StepJob[Trajectory]:
+        return _MoveJob(name, plan, self.driver).job
+
+    def guarded_descent(self, speed: float, max_distance: float) -> Job[DescentResult]:
+        """Descend the grasp frame at ``speed`` m/s until contact or ``max_distance`` metres."""
+        return GuardedDescent(self.model, self.driver, self._now, speed, max_distance, self.descent_config).job()
+
+    # ------------------------------------------------------------------ scene
+
+    def add_objects(self, objects: Sequence[CollisionObject]) -> Job[None]:
+        """Add or replace collision objects by id."""
+        try:
+            self.scene.add(objects)
+        except ValueError as e:
+            return failed("add_objects", FailureKind.PRECONDITION, Code.BACKEND_ERROR, str(e))
+        return done("add_objects", None)
+
+    def remove_objects(self, ids: Sequence[str] | None, include_attached: bool = False) -> Job[None]:
+        """Remove the named objects (all when None)."""
+        self.scene.remove(ids, include_attached)
+        return done("remove_objects", None)
+
+    def attach(self, object_id: str, link: str = "gripper_grasp_frame") -> Job[None]:
+        """Carry a scene object with the wrist from now on (it must be in the scene)."""
+        if object_id not in self.scene.objects:
+            return failed("attach", FailureKind.PRECONDITION, Code.BACKEND_ERROR,
+                          f"cannot attach '{object_id}': not in the planning scene (known: "
+                          f"{', '.join(sorted(self.scene.objects)) or 'none'})")
+        self.scene.attach(object_id, self._wrist())
+        return done("attach", None)
+
+    def detach(self, object_id: str) -> Job[None]:
+        """Leave an attached object in the scene where it is now."""
+        if object_id not in self.scene.attached:
+            return failed("detach", FailureKind.PRECONDITION, Code.BACKEND_ERROR, f"'{object_id}' is not attached")
+        self.scene.detach(object_id, self._wrist())
+        return done("detach", None)
+
+    def clear_octomap(self) -> Job[None]:
+        """Empty the occupancy map."""
+        self.scene.octomap.clear()
+        return done("clear_octomap", None)
+
+    def update_octomap(self) -> Job[None]:
+        """Insert the camera's current cloud, minus the known objects, into the occupancy map."""
+        if self.frames is None:
+            return failed("update_octomap", FailureKind.PRECONDITION, Code.BACKEND_ERROR,
+                          "update_octomap needs a camera: build PlannedMotion with frames=<FrameSource>")
+        frames = self.frames
+
+        def insert() -> None:
+            points = frames.point_cloud(frames.capture())
+            self.scene.octomap.insert(np.asarray(points, dtype=float), self.scene.carve_boxes())
+
+        return StepJob("update_octomap", insert)
+
+    def _wrist(self) -> np.ndarray:
+        """link_base <- joint 6 at the measured joints."""
+        placements = self.model.fk_batch(np.asarray(self.driver.joints(), dtype=float)[None])
+        return placements[0, 5]
+
+
+class _MoveJob:
+    """Plan on the first poll, then follow the driver's execution job."""
+
+    def __init__(self, name: str, plan: Callable[[], Trajectory], driver: ArmDriver) -> None:
+        self._plan, self._driver = plan, driver
+        self._trajectory: Trajectory | None = None
+        self._exec: Job[None] | None = None
+        self.job: StepJob[Trajectory] = StepJob(name, self._step, on_cancel=self._cancel)
+
+    def _step(self) -> object:
+        if self._trajectory is None:
+            self._trajectory = self._plan()
+            if len(self._trajectory.times) < 2:
+                return self._trajectory  # already there
+            self._exec = self._driver.execute(self._trajectory)
+        assert self._exec is not None
+        status = self._exec.poll()
+        if status is JobStatus.SUCCEEDED:
+            return self._trajectory
+        if status is JobStatus.RUNNING:
+            return StepJob.PENDING
+        f = self._exec.failure
+        kind = FailureKind.CANCELED if status is JobStatus.CANCELED else FailureKind.EXECUTION
+        raise BackendError(kind, f.code if f else Code.BACKEND_ERROR, f.message if f else "execution failed")
+
+    def _cancel(self) -> None:
+        if self._exec is not None:
+            self._exec.cancel()
+        self._driver.stop()
+
+
+class _TickClock:
+    """Fallback time base: counts calls at an assumed 50 Hz tick (use the sim clock instead)."""
+
+    def __init__(self, period: float = 0.02) -> None:
+        self._calls, self._period = 0, period
+
+    def now(self) -> float:
+        self._calls += 1
+        return self._calls * self._period
