@@ -23,6 +23,6 @@ root:
       - selector:
           name: flat_attempts
           children:
-            - include: {tree: flat_attempt.yaml, params: {turn: 0.0}}
-            - include: {tree: flat_attempt.yaml, params: {turn: 180.0}}
+            - include: {name: as_estimated, tree: flat_attempt.yaml, params: {turn: 0.0}}
+            - include: {name: turned_180, tree: flat_attempt.yaml, params: {turn: 180.0}}
       - make_flat_pick_result: {label: $object}

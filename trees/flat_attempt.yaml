@@ -2,7 +2,7 @@ tree: flat_attempt
 description: >
   One force-guarded flat grasp from the averaged pose (FRIDA's pick_server flat
   path): pre-grasp 15 cm above, descend at GUARDED_DESCENT_SPEED until contact,
-  ease off 4 mm, close, check, lift back to the pre-grasp height and check
+  (FRIDA's 16 s limit, on the run's clock), ease off 4 mm, close, check, lift back to the pre-grasp height and check
   again.  On failure open and back off to the pre-grasp before failing.
 params:
   turn: {type: float, default: 0.0, min: -180.0, max: 180.0, doc: "turn of the pose about the vertical, deg"}
@@ -17,11 +17,15 @@ root:
           name: flat_grasp
           children:
             - move_above: {name: pre_grasp, offset: $pre_grasp, turn: $turn}
-            - guarded_descent: {speed: $GUARDED_DESCENT_SPEED, max_distance: $max_descent}
-            - lift: {name: ease_off, height: 0.004}
+            - timeout:
+                name: descent_limit
+                seconds: 16.0
+                child:
+                  guarded_descent: {speed: $GUARDED_DESCENT_SPEED, max_distance: $max_descent}
+            - lift: {name: ease_off, height: 0.004, allow: [table]}
             - close_gripper
             - object_in_gripper: {name: holding}
-            - lift: {height: $pre_grasp}
+            - lift: {height: $pre_grasp, allow: [table]}
             - object_in_gripper: {name: still_holding, code: GRASP_SLIPPED}
       - force_failure:
           name: recover

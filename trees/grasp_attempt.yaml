@@ -3,7 +3,7 @@ description: >
   One ranked grasp candidate, as FRIDA's pick_server but with a pre-grasp and a
   straight descent: approach 10 cm back along the approach axis, descend in a
   line, close, check the fingers hold something, attach, lift SAFETY_HEIGHT and
-  check again.  A failed attempt opens, detaches and backs off before failing,
+  check again (the lift may touch the table the object stands on).  A failed attempt opens, detaches and backs off before failing,
   so the next candidate starts clear of the object.
 inputs: [grasp, target]
 root:
@@ -18,7 +18,7 @@ root:
             - close_gripper
             - object_in_gripper: {name: holding}
             - attach_object
-            - lift: {height: $SAFETY_HEIGHT}
+            - lift: {height: $SAFETY_HEIGHT, allow: [table]}
             - object_in_gripper: {name: still_holding, code: GRASP_SLIPPED}
       - force_failure:
           name: recover

@@ -4,20 +4,30 @@ description: >
   pick_server).  Cutlery takes the flat-grasp path (cutlery.yaml); anything else
   is detected and clustered (3 tries), its primitives go into the planning scene,
   and ranked grasps are tried in order, frontal first for tall objects, then
-  top-down.  A failure leaves the arm in nav_pose with the failure's code.
+  top-down.  With scan_environment the camera sweeps the scene into the
+  occupancy map first (FRIDA cleared it or, for shelves, kept a stale one).  A failure leaves the arm in nav_pose with the failure's code.
 params:
   object: {type: str, required: true, doc: label of the object to pick}
   detect_attempts: {type: int, default: 3, min: 1, max: 10, doc: detect-and-cluster tries}
   max_grasps: {type: int, default: 5, min: 1, max: 20, doc: grasp candidates tried per approach config}
   grasp_budget: {type: float, default: 60.0, min: 1.0, doc: sim seconds for the candidates of one config}
   return_attempts: {type: int, default: 5, min: 1, max: 10, doc: tries to return to nav_pose}
+  scan_environment: {type: bool, default: false, doc: sweep the camera into the occupancy map instead of clearing it}
 outputs: [pick_result]
 root:
   sequence:
     name: pick
     children:
       - clear_scene
-      - clear_octomap
+      - selector:
+          name: occupancy
+          children:
+            - sequence:
+                name: scan
+                children:
+                  - is_true: {value: $scan_environment}
+                  - scan_environment
+            - clear_octomap
       - selector:
           name: pick_or_recover
           children:

@@ -34,7 +34,11 @@ root:
                 - detect: {label: $bowl, outputs: {target: bowl}}
                 - cluster_object: {inputs: {target: bowl}, outputs: {cluster: bowl_cluster}}
       - move_above_bowl
-      - pour: {hold: $hold}
+      - timeout:
+          name: pour_limit
+          seconds: 120.0
+          child:
+            pour: {hold: $hold}
       - force_success:
           name: return
           child:

@@ -65,7 +65,8 @@ class _PoseMove(Action):
         """Derive the target and start the move."""
         self._target = self.target()
         p = self.params
-        options = MotionOptions(velocity=p.velocity, planner_id=p.planner, allowed_contacts=self.allowed())
+        allowed = self.allowed() + tuple(getattr(p, "allow", ()))
+        options = MotionOptions(velocity=p.velocity, planner_id=p.planner, allowed_contacts=allowed)
         return self.backends["motion"].move_to_pose(self._target, options)
 
     def finish(self, value: object) -> Failure | None:
@@ -102,6 +103,7 @@ class Approach(_GraspMove):
     class Params:
         offset: float = param(APPROACH_DISTANCE, doc="stand-off along the approach axis, m", min=0.0, max=0.5)
         planner: str = param("RRTConnect", doc="planner", choices=PLANNERS)
+        allow: tuple[str, ...] = param((), doc="more scene ids the arm may touch, e.g. [table] when lifting off it")
         velocity: float = param(0.0, doc="velocity scaling 0..1 (0 = default)", min=0.0, max=1.0)
 
 
@@ -113,6 +115,7 @@ class MoveToGrasp(_GraspMove):
     class Params:
         offset: float = param(0.0, doc="stop this far short along the approach axis, m", min=0.0, max=0.5)
         planner: str = param("cartesian", doc="planner", choices=PLANNERS)
+        allow: tuple[str, ...] = param((), doc="more scene ids the arm may touch, e.g. [table] when lifting off it")
         velocity: float = param(0.0, doc="velocity scaling 0..1 (0 = default)", min=0.0, max=1.0)
 
 
@@ -126,6 +129,7 @@ class MoveAbove(_PoseMove):
         turn: float = param(0.0, doc="turn about the approach axis, deg (180: the symmetric grasp)",
                             min=-180.0, max=180.0)
         planner: str = param("RRTConnect", doc="planner", choices=PLANNERS)
+        allow: tuple[str, ...] = param((), doc="more scene ids the arm may touch, e.g. [table] when lifting off it")
         velocity: float = param(0.0, doc="velocity scaling 0..1 (0 = default)", min=0.0, max=1.0)
 
     inputs = (Port("pose", keys.FLAT_POSE, doc="the grasp pose to stand off from"),)
@@ -144,6 +148,7 @@ class Lift(_PoseMove):
     class Params:
         height: float = param(SAFETY_HEIGHT, doc="rise, m", min=0.0, max=0.5)
         planner: str = param("cartesian", doc="planner", choices=PLANNERS)
+        allow: tuple[str, ...] = param((), doc="more scene ids the arm may touch, e.g. [table] when lifting off it")
         velocity: float = param(0.0, doc="velocity scaling 0..1 (0 = default)", min=0.0, max=1.0)
 
     inputs = (Port("ee_target", keys.EE_TARGET, doc="where the arm was last sent"),)
@@ -163,6 +168,7 @@ class MoveToPlace(_PoseMove):
         above: float = param(0.0, doc="extra height over the resting pose, m", min=0.0, max=0.5)
         clearance: float = param(0.01, doc="gap left under the object at above=0, m", min=0.0, max=0.1)
         planner: str = param("RRTConnect", doc="planner", choices=PLANNERS)
+        allow: tuple[str, ...] = param((), doc="more scene ids the arm may touch, e.g. [table] when lifting off it")
         velocity: float = param(0.0, doc="velocity scaling 0..1 (0 = default)", min=0.0, max=1.0)
 
     inputs = (
@@ -223,6 +229,7 @@ class GoToHand(_PoseMove):
         angle: float = param(0.0, doc="stand-off direction about the vertical, deg from the robot side",
                              min=-180.0, max=180.0)
         planner: str = param("RRTConnect", doc="planner", choices=PLANNERS)
+        allow: tuple[str, ...] = param((), doc="more scene ids the arm may touch, e.g. [table] when lifting off it")
         velocity: float = param(0.0, doc="velocity scaling 0..1 (0 = default)", min=0.0, max=1.0)
 
     inputs = (Port("hand_point", keys.HAND_POINT, doc="the hand, in link_base"),)

@@ -34,6 +34,7 @@ class MoveAboveBowl(_PoseMove):
     class Params:
         height: float = param(POUR_HEIGHT, doc="container bottom above the bowl rim, m", min=0.0, max=0.5)
         planner: str = param("RRTConnect", doc="planner", choices=PLANNERS)
+        allow: tuple[str, ...] = param((), doc="more scene ids the arm may touch")
         velocity: float = param(0.0, doc="velocity scaling 0..1 (0 = default)", min=0.0, max=1.0)
 
     inputs = (

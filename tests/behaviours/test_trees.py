@@ -89,7 +89,8 @@ def test_pick_fork_takes_the_cutlery_path() -> None:
     root, status, visits, kw, _ = run_tree("pick.yaml", {"object": "fork"}, "guarded_descent=ok~0.5")
     assert status is Status.SUCCESS
     assert ran(visits, "pick_or_recover/cutlery/cutlery/estimate/flat_grasp")
-    assert ran(visits, "flat_attempt/flat_grasp/guarded_descent")
+    assert visits["pick/pick_or_recover/cutlery/cutlery/flat_attempts/as_estimated/flat_grasp/descent_limit/"
+                  "guarded_descent"] is Status.SUCCESS
     assert not ran(visits, "gpd_pick/find_object")
     world = kw["motion"].world
     assert world.held == "fork" and "flat_grasp" in world.calls and "grasps" not in world.calls
@@ -99,9 +100,10 @@ def test_pick_fork_takes_the_cutlery_path() -> None:
 def test_cutlery_falls_back_to_the_turned_grasp() -> None:
     _, status, visits, kw, _ = run_tree("pick.yaml", {"object": "knife"}, "close=slip,ok")
     assert status is Status.SUCCESS
-    attempts = [p for p in ran(visits, "/flat_grasp/holding") if "/flat_attempts/" in p]
+    attempts = "pick/pick_or_recover/cutlery/cutlery/flat_attempts/{}/flat_grasp/holding"
     # the first include failed at the check, the second (turned 180 deg) held
-    assert [visits[p] for p in attempts] == [Status.FAILURE, Status.SUCCESS]
+    assert visits[attempts.format("as_estimated")] is Status.FAILURE
+    assert visits[attempts.format("turned_180")] is Status.SUCCESS
     assert kw["motion"].world.held == "knife"
 
 
@@ -135,6 +137,13 @@ def test_exhausted_grasp_candidates_fail_with_a_code() -> None:
 def test_no_grasp_at_all_fails_no_grasp() -> None:
     root, status, *_ = run_tree("pick.yaml", {"object": "bottle"}, "grasps=miss")
     assert status is Status.FAILURE and root.last_failure().code == Code.NO_GRASP
+
+
+def test_scan_environment_sweeps_instead_of_clearing() -> None:
+    _, status, visits, kw, _ = run_tree("pick.yaml", {"object": "can", "scan_environment": True})
+    assert status is Status.SUCCESS
+    calls = kw["motion"].world.calls
+    assert calls.count("update_octomap") == 4 and "clear_octomap" not in calls
 
 
 def test_a_failed_return_does_not_fail_the_pick() -> None:
@@ -241,3 +250,29 @@ def test_same_seed_same_run() -> None:
     b = run_tree("pick.yaml", {"object": "bottle"}, kw=make_fake_backends(None, seed=3))
     assert a[0].outputs()["pick_result"] == b[0].outputs()["pick_result"]
     assert a[3]["motion"].world.calls == b[3]["motion"].world.calls
+
+
+def test_a_stuck_guarded_descent_times_out_on_the_run_clock() -> None:
+    root, status, visits, kw, ticks = run_tree("pick.yaml", {"object": "spoon"}, "guarded_descent=hang")
+    assert status is Status.FAILURE
+    failure = root.last_failure()
+    assert (failure.kind, failure.code) == (FailureKind.TIMEOUT, Code.TIMEOUT)
+    assert ticks >= 2 * 16.0 / DT  # both flat attempts waited their 16 s
+    assert kw["motion"].world.joints == NAMED_POSES["nav_pose"]
+
+
+def test_stopping_a_running_pick_cancels_the_running_job() -> None:
+    kw = make_fake_backends("move_to_pose=hang")
+    root = load_tree(TREES / "pick.yaml", {"object": "bottle"})
+    tree = py_trees.trees.BehaviourTree(root)
+    tree.setup(**kw)
+    jobs = []
+    real = kw["motion"].move_to_pose
+    kw["motion"].move_to_pose = lambda pose, options: jobs.append(real(pose, options)) or jobs[-1]
+    for _ in range(5):
+        tree.tick()
+        kw["clock"].advance(DT)
+    assert root.status is Status.RUNNING and len(jobs) == 1
+    root.stop(Status.INVALID)
+    root.stop(Status.INVALID)
+    assert jobs[0].poll().value == "CANCELED"

@@ -155,7 +155,9 @@ class FakePlacing:
             ranked = sorted(free, key=key)[:max_candidates]
             if not ranked:
                 raise BackendError(FailureKind.PLANNING, Code.NO_PLACE_POINT, "no free cell on the table")
-            return tuple(Point((round(float(x), 3) + 0.0, round(float(y), 3) + 0.0, float(plane.height))) for x, y in ranked)
+            # + 0.0 turns a rounded -0.0 into 0.0, so points print and compare cleanly
+            return tuple(Point((round(float(x), 3) + 0.0, round(float(y), 3) + 0.0, float(plane.height)))
+                         for x, y in ranked)
         return self.world.job("place_points", effect)
 
     def snap_to_plane(self, point: Point, plane: PlaneCloud):  # noqa: ANN201 - Job[Point]
