@@ -180,6 +180,8 @@ def run(tree: str | Path | Any, params: Mapping[str, Any] | None = None, *,
     if clock is not None:
         kwargs["clock"] = clock
     tracer = Trace(trace) if isinstance(trace, (str, Path)) else trace
+    if tracer is None and record is not None:
+        tracer = Trace(None, timings=False)  # the recording's tree status comes from the trace's visitor
     try:
         result = _run_loop(root, kwargs, tracer, cancel=cancel, inputs=inputs, max_sim_time=max_sim_time,
                            realtime=realtime, seed=seed, on_tick=on_tick,
@@ -251,6 +253,9 @@ def _run_loop(root: Any, kwargs: dict[str, Any], tracer: Any, *, cancel: Cancel,
     )
     if tracer is not None:
         tracer.end(**result.to_json(timings=tracer.timings))
+    recorder.set_time(result.sim_time_s)
+    recorder.log_text("run", f"{result.status}" + (f" {result.failure.code} at {result.failure.node}: "
+                                                   f"{result.failure.message}" if result.failure else ""))
     return result
 
 
