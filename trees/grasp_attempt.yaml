@@ -27,7 +27,9 @@ root:
               name: back_off
               children:
                 - open_gripper
-                - detach_object
+                - force_success:
+                    name: detach_if_attached
+                    child: detach_object
                 - force_success:
                     child:
                       approach: {name: retreat, offset: $APPROACH_DISTANCE, planner: cartesian}

@@ -49,7 +49,10 @@ root:
                       - move_to_place: {name: down, planner: cartesian}
                       - move_to_place: {name: down_5cm, above: 0.05, planner: cartesian}
       - open_gripper
-      - detach_object
+      - force_success:
+          name: detach_if_attached
+          doc: a flat (cutlery) pick or an assumed hold attached nothing
+          child: detach_object
       - lift: {name: retreat, height: 0.10}
       - object_on_table
       - force_success:

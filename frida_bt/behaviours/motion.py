@@ -84,11 +84,13 @@ class _GraspMove(_PoseMove):
     outputs = (_EE_OUT,)
 
     def target(self) -> Pose:
+        """Return the grasp pose moved ``offset`` back against the approach direction."""
         grasp: Grasp = self.ports.get("grasp")  # type: ignore[assignment]
         back = geo.scale(geo.normalised(grasp.approach), -self.params.offset)
         return Pose(geo.add(grasp.pose.position, back), grasp.pose.orientation, grasp.pose.frame)
 
     def allowed(self) -> tuple[str, ...]:
+        """Return the target's id: the fingers touch it when grasping (FRIDA's touch links)."""
         if not self.ports.has("target"):
             return ()
         target: Detection = self.ports.get("target")  # type: ignore[assignment]
@@ -136,6 +138,7 @@ class MoveAbove(_PoseMove):
     outputs = (_EE_OUT,)
 
     def target(self) -> Pose:
+        """Return the (turned) pose backed off along its approach axis."""
         pose: Pose = self.ports.get("pose")  # type: ignore[assignment]
         return geo.offset_along_approach(geo.turned(pose, math.radians(self.params.turn)), self.params.offset)
 
@@ -155,6 +158,7 @@ class Lift(_PoseMove):
     outputs = (_EE_OUT,)
 
     def target(self) -> Pose:
+        """Return the last commanded pose raised by ``height``."""
         start: Pose = self.ports.get("ee_target")  # type: ignore[assignment]
         return geo.raised(start, self.params.height)
 
@@ -178,6 +182,7 @@ class MoveToPlace(_PoseMove):
     outputs = (_EE_OUT,)
 
     def target(self) -> Pose:
+        """Return the pose that rests the held object ``clearance`` (+ ``above``) over the point."""
         point: Point = self.ports.get("place_point")  # type: ignore[assignment]
         held: PickResult = self.ports.get("pick_result")  # type: ignore[assignment]
         rise = held.object_pick_height + self.params.clearance + self.params.above
@@ -236,6 +241,7 @@ class GoToHand(_PoseMove):
     outputs = (_EE_OUT,)
 
     def target(self) -> Pose:
+        """Return the stand-off pose facing the hand."""
         hand: Point = self.ports.get("hand_point")  # type: ignore[assignment]
         x, y, _ = hand.xyz
         toward_robot = geo.normalised((-x, -y, 0.0))

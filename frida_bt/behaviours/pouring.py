@@ -44,6 +44,7 @@ class MoveAboveBowl(_PoseMove):
     outputs = (Port("ee_target", keys.EE_TARGET, doc="the pour pose"),)
 
     def target(self) -> Pose:
+        """Return the pour pose over the bowl's centroid."""
         bowl: Cluster = self.ports.get("bowl")  # type: ignore[assignment]
         held: PickResult = self.ports.get("pick_result")  # type: ignore[assignment]
         cx, cy, _ = bowl.centroid

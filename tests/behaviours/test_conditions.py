@@ -5,7 +5,7 @@ from __future__ import annotations
 import py_trees
 from py_trees.common import Status
 
-from frida_bt.types import Code, Failure, FailureKind
+from frida_bt.types import Code, Failure, FailureKind, Pose
 
 
 def _pick_sequence(kit, *extra):
@@ -89,7 +89,7 @@ def test_failure_is_without_a_failure_is_false(kit) -> None:
 
 def test_recovery_by_code_in_a_selector(kit) -> None:
     kw = kit.fakes("move_to_pose=fail:PLAN_FAILED")
-    kit.put("ee_target", kit_pose())
+    kit.put("ee_target", Pose((0.0, -0.45, 0.3), (0.0, 1.0, 0.0, 0.0)))
     root = py_trees.composites.Selector("recover", memory=True, children=[
         kit.leaf("lift"),
         py_trees.composites.Sequence("replan", memory=True, children=[
@@ -97,12 +97,6 @@ def test_recovery_by_code_in_a_selector(kit) -> None:
     ])
     assert kit.tick(root, kw)[0] is Status.SUCCESS
     assert kw["motion"].world.calls == ["move_to_pose", "move_joints"]
-
-
-def kit_pose():
-    from frida_bt.types import Pose
-
-    return Pose((0.0, -0.45, 0.3), (0.0, 1.0, 0.0, 0.0))
 
 
 def test_is_tall_and_is_true(kit, values) -> None:

@@ -41,6 +41,8 @@ ACTIONS = [
     ("object_on_table", {}, ["plane", "pick_result"], "perception", "detect", None),
 ]
 IDS = [a[0] for a in ACTIONS]
+WORLD_PREP = {"detach_object": lambda world: world.attached.add("bottle")}
+"""World state a leaf's success needs beyond its inputs."""
 
 
 def _prepare(kit, values, inputs):
@@ -52,6 +54,7 @@ def _prepare(kit, values, inputs):
 def test_action_succeeds_and_writes_its_output(kit, values, name, params, inputs, backend, call, output) -> None:
     _prepare(kit, values, inputs)
     kw = kit.fakes()
+    WORLD_PREP.get(name, lambda world: None)(kw["motion"].world)
     node = kit.leaf(name, **params)
     status, _ = kit.tick(node, kw)
     assert status is Status.SUCCESS, node.feedback_message
@@ -108,6 +111,7 @@ FAILURES = [
     ("guarded_descent", {}, ["ee_target"], "guarded_descent=miss", FailureKind.EXECUTION, Code.NO_CONTACT),
     ("close_gripper", {}, [], "close=fail:GRASP_FAILED", FailureKind.EXECUTION, Code.GRASP_FAILED),
     ("attach_object", {"object_id": "ghost"}, [], None, FailureKind.EXECUTION, Code.BACKEND_ERROR),
+    ("detach_object", {}, ["target"], None, FailureKind.PRECONDITION, Code.BACKEND_ERROR),
     ("object_in_gripper", {}, [], None, FailureKind.POSTCONDITION, Code.GRASP_FAILED),
     ("object_on_table", {"label": "ghost"}, ["plane", "pick_result"], None, FailureKind.PERCEPTION,
      Code.OBJECT_NOT_FOUND),

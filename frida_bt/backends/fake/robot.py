@@ -92,8 +92,12 @@ class FakeMotion:
         return self.world.job("attach", effect)
 
     def detach(self, object_id: str):  # noqa: ANN201
-        """Return a job detaching; detaching what is not attached is a no-op."""
-        return self.world.job("detach", lambda _: self.world.attached.discard(object_id))
+        """Return a job detaching; what is not attached fails, as in the motion backend."""
+        def effect(_):  # noqa: ANN001, ANN202
+            if object_id not in self.world.attached:
+                raise BackendError(FailureKind.PRECONDITION, Code.BACKEND_ERROR, f"'{object_id}' is not attached")
+            self.world.attached.discard(object_id)
+        return self.world.job("detach", effect)
 
     def clear_octomap(self):  # noqa: ANN201
         """Return a job clearing the (absent) occupancy map."""
