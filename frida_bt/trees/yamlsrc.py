@@ -54,9 +54,11 @@ class _PlainLoader(yaml.SafeLoader):
 
 def compose(text: str, file: str) -> yaml.Node | None:
     """Compose ``text`` into one YAML node tree; YamlRejected on any syntax or safety problem."""
-    loader = _PlainLoader(text)
-    loader.file = file
+    loader = None
     try:
+        # The reader checks the whole text for unprintable characters as it is built.
+        loader = _PlainLoader(text)
+        loader.file = file
         return loader.get_single_node()
     except YamlRejected:
         raise
@@ -64,12 +66,16 @@ def compose(text: str, file: str) -> yaml.Node | None:
         where = mark_of(file, e.problem_mark or e.context_mark)
         message = " ".join(p for p in (e.context, e.problem) if p) or "invalid YAML"
         raise YamlRejected(Problem(where, f"YAML syntax error: {message}")) from None
+    except yaml.reader.ReaderError as e:
+        raise YamlRejected(Problem(SourceMark(file), f"YAML error: {e.reason} (character #x{e.character:04x}, "
+                                                     f"offset {e.position})")) from None
     except yaml.YAMLError as e:
         raise YamlRejected(Problem(SourceMark(file), f"YAML error: {e}")) from None
     except RecursionError:
         raise YamlRejected(Problem(SourceMark(file), "YAML nesting is too deep")) from None
     finally:
-        loader.dispose()
+        if loader is not None:
+            loader.dispose()
 
 
 _CONSTRUCTOR = yaml.constructor.SafeConstructor()
