@@ -1,0 +1,231 @@
+"""Grasp-quality trials for ``bench grasp``: sim clusters and a scripted IK executor (no planner).
+
+One trial: a SimWorld holding one library object at a seeded pose, the arm
+at ``table_stare``; the sim camera and the open3d perception give the
+cluster; a grasping backend proposes grasps; the top-1 is carried out by IK
+alone -- joint-space move to a pre-grasp ``APPROACH_DISTANCE`` back along the
+approach, a straight approach in IK waypoints, close, a straight lift of
+``LIFT`` m, a hold of ``HOLD`` s -- and the world's oracle decides (lifted by
+at least SAFETY_HEIGHT and still touching the fingers after the hold).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from frida_bt.constants import APPROACH_DISTANCE
+from frida_bt.errors import BackendError
+from frida_bt.types import Cluster, Grasp, Trajectory
+
+LIFT = 0.10
+HOVER = 0.10
+"""The transfer ends this far above the pre-grasp, then drops onto it, metres."""
+HOLD = 2.0
+JOINT_SPEED = 0.8
+"""Scripted moves run at this joint speed, rad/s."""
+WAYPOINTS = 8
+"""IK waypoints per straight segment (approach, lift)."""
+MAX_JUMP = 0.5
+"""A joint step between consecutive straight-line waypoints larger than this is a wrist flip, rad."""
+PERIODIC = (0, 3, 5)
+AREA = {"x": (-0.12, 0.12), "y": (-0.50, -0.40)}
+"""Where trial objects stand: in reach and in view of the camera at table_stare, metres."""
+
+
+@dataclass
+class Trial:
+    """What one trial found."""
+
+    kind: str
+    cluster: Cluster | None
+    grasp: Grasp | None
+    held: bool
+    reason: str
+    grasp_ms: float = 0.0
+
+
+def scene(kind: str, rng: np.random.Generator) -> dict[str, Any]:
+    """Return a one-object scene spec at a seeded pose."""
+    x, y = (float(rng.uniform(*AREA["x"])), float(rng.uniform(*AREA["y"])))
+    yaw = float(rng.uniform(0.0, 2.0 * math.pi))
+    return {"name": f"grasp_{kind}", "objects": [{"kind": kind, "x": x, "y": y, "yaw": yaw}],
+            "distractors": {"count": [0, 0]}, "target": kind}
+
+
+class HoldTrials:
+    """Runs trials; keeps the robot model and IK solver across trials (they cost ~1 s to build)."""
+
+    def __init__(self) -> None:
+        from frida_bt.backends.motion.ik import IKSolver
+        from frida_bt.backends.motion.robot_model import RobotModel
+
+        self.robot = RobotModel.load()
+        self.ik = IKSolver(self.robot)
+
+    def cluster(self, world: Any, kind: str, seed: int) -> Cluster:
+        """Detect ``kind`` and cluster it with the open3d perception backend."""
+        from frida_bt.backends.perception.camera_perception import CameraPerception
+
+        per = CameraPerception(world.camera, world.detector, rng=np.random.default_rng(seed))
+        detection = _run(world, per.detect(kind))
+        return _run(world, per.pick_cloud(kind, detection.point))
+
+    def trial(self, kind: str, seed: int, propose: Any) -> Trial:
+        """Run one trial; ``propose(cluster) -> tuple[Grasp, ...]`` is the grasping under test."""
+        from frida_bt.backends.sim.world import SimConfig, SimWorld
+
+        rng = np.random.default_rng(seed)
+        with SimWorld(SimConfig(scene=scene(kind, rng), seed=seed)) as world:
+            try:
+                cluster = self.cluster(world, kind, seed)
+            except BackendError as e:
+                return Trial(kind, None, None, False, f"perception: {e.failure.code}")
+            start = time.perf_counter()
+            try:
+                grasps = propose(cluster)
+            except BackendError as e:
+                return Trial(kind, cluster, None, False, f"grasping: {e.failure.code}")
+            ms = 1e3 * (time.perf_counter() - start)
+            reason = self.execute(world, grasps[0], rng)
+            held = reason == "held"
+            return Trial(kind, cluster, grasps[0], held, reason, ms)
+
+    def execute(self, world: Any, grasp: Grasp, rng: np.random.Generator) -> str:
+        """Carry out ``grasp`` by IK; return 'held' or why not."""
+        target = grasp.pose.matrix()
+        approach = target[:3, 2]
+        pre = target.copy()
+        pre[:3, 3] -= APPROACH_DISTANCE * approach
+        q_now = np.asarray(world.arm.joints())
+        hover = pre.copy()
+        hover[2, 3] += HOVER
+        # Joint space to a hover pose high above the object (clear of it and the
+        # table), then straight lines: hover -> pre-grasp -> grasp.
+        q_hover = self._solve(hover, q_now, rng)
+        if q_hover is None:
+            return "ik: hover"
+        transfer = [q_now, q_hover]
+        drop = self._line(hover, pre, transfer[-1], rng)
+        if drop is None:
+            return "ik: pre-grasp"
+        transfer += drop[1:]
+        q_pre = transfer[-1]
+        down = self._line(pre, target, q_pre, rng)
+        if down is None:
+            return "ik: approach"
+        lifted = target.copy()
+        lifted[2, 3] += LIFT
+        up = self._line(target, lifted, down[-1], rng)
+        if up is None:
+            return "ik: lift"
+        for what, path in (("transfer", transfer), ("approach", down)):
+            error = self._move(world, np.asarray(path))
+            if error:
+                return f"{what}: {error}"
+        _run(world, world.gripper.close())
+        self._move(world, np.asarray(up))  # a blocked lift still leaves the oracle to judge
+        world.run_for(HOLD)
+        oracle = world.oracle()
+        if oracle["lifted"] and oracle["held"] and oracle["held_for_s"] >= HOLD - 0.05:
+            return "held"
+        return "dropped" if oracle["lift_height"] > 0.01 else "not lifted"
+
+    def _solve(self, pose: np.ndarray, seed: np.ndarray, rng: np.random.Generator) -> np.ndarray | None:
+        result = self.ik.solve(pose, seed, rng=rng)
+        return _unwrap(result.q, seed) if result.success else None
+
+    def _line(self, a: np.ndarray, b: np.ndarray, seed: np.ndarray, rng: np.random.Generator,
+              steps: int = WAYPOINTS) -> list[np.ndarray] | None:
+        """IK waypoints along the straight line a -> b (orientation slerped), each seeded by the last."""
+        qa, qb = _quat(a[:3, :3]), _quat(b[:3, :3])
+        path, q = [seed], seed
+        for s in np.linspace(0.0, 1.0, steps + 1)[1:]:
+            pose = np.eye(4)
+            pose[:3, :3] = _rot(_slerp(qa, qb, s))
+            pose[:3, 3] = (1.0 - s) * a[:3, 3] + s * b[:3, 3]
+            nxt = self._solve(pose, q, rng)
+            if nxt is None or np.abs(nxt - q).max() > MAX_JUMP:
+                return None
+            path.append(nxt)
+            q = nxt
+        return path
+
+    def _move(self, world: Any, path: np.ndarray) -> str:
+        """Track a joint path at JOINT_SPEED (linear segments, rest at the ends); return '' or the error code."""
+        traj = _trajectory(path, world.arm.joints())
+        try:
+            _run(world, world.arm.execute(traj))
+        except BackendError as e:
+            return f"{e.failure.code} ({e.failure.message})"
+        return ""
+
+
+def _quat(r: np.ndarray) -> np.ndarray:
+    from frida_bt.types import Pose
+
+    m = np.eye(4)
+    m[:3, :3] = r
+    return np.asarray(Pose.from_matrix(m).orientation)
+
+
+def _rot(q: np.ndarray) -> np.ndarray:
+    from frida_bt.types import Pose
+
+    return Pose((0.0, 0.0, 0.0), tuple(q)).matrix()[:3, :3]  # type: ignore[arg-type]
+
+
+def _slerp(a: np.ndarray, b: np.ndarray, s: float) -> np.ndarray:
+    """Spherical interpolation of unit xyzw quaternions."""
+    dot = float(a @ b)
+    if dot < 0.0:
+        b, dot = -b, -dot
+    if dot > 0.9995:
+        out = a + s * (b - a)
+        return out / np.linalg.norm(out)
+    theta = math.acos(dot)
+    return (math.sin((1 - s) * theta) * a + math.sin(s * theta) * b) / math.sin(theta)
+
+
+def _unwrap(q: np.ndarray, near: np.ndarray) -> np.ndarray:
+    """Shift the +-2 pi joints (1, 4, 6) by whole turns to the value nearest ``near`` (IK wraps to +-pi)."""
+    out = np.asarray(q, dtype=float).copy()
+    for j in PERIODIC:
+        out[j] += 2.0 * math.pi * round((near[j] - out[j]) / (2.0 * math.pi))
+        out[j] = float(np.clip(out[j], -2.0 * math.pi, 2.0 * math.pi))
+    return out
+
+
+def _trajectory(path: np.ndarray, start: Any, dt: float = 1.0 / 120.0) -> Trajectory:
+    """Linear joint path through ``path`` (first waypoint replaced by the measured start)."""
+    path = np.asarray(path, dtype=float).copy()
+    path[0] = np.asarray(start, dtype=float)
+    seg = np.maximum(np.abs(np.diff(path, axis=0)).max(axis=1) / JOINT_SPEED, 0.05)
+    knots = np.concatenate([[0.0], np.cumsum(seg)])
+    times = np.arange(0.0, knots[-1] + dt, dt)
+    positions = np.stack([np.interp(times, knots, path[:, j]) for j in range(6)], axis=1)
+    velocities = np.gradient(positions, times, axis=0) if len(times) > 1 else np.zeros_like(positions)
+    velocities[-1] = 0.0
+    return Trajectory(times=times, positions=positions, velocities=velocities)
+
+
+def _run(world: Any, job: Any, limit: float = 30.0) -> Any:
+    """Poll ``job`` once per control period while stepping the world; return its value or raise."""
+    waited = 0.0
+    while True:
+        status = job.poll()
+        if status.value == "SUCCEEDED":
+            return job.result()
+        if status.value in ("FAILED", "CANCELED"):
+            raise BackendError(job.failure.kind, job.failure.code, job.failure.message)
+        if waited > limit:
+            job.cancel()
+            raise BackendError(job.failure.kind, job.failure.code, "bench step timed out")
+        waited += world.step(world.control_period)
+
+
+__all__ = ["HoldTrials", "Trial", "scene"]
