@@ -92,7 +92,7 @@ def test_renders_are_identical_across_loads(write, fmt) -> None:
 def test_text_and_dot_renders_show_the_file_names(write) -> None:
     root = load_tree(write(TREE), {"object": "cup"})
     assert render(root, "unicode").splitlines()[:3] == ["{-} demo", "    --> t_probe", "    [o] selector"]  # [o]: a reactive selector
-    assert render(root, "ascii").splitlines()[0] == "[-] demo"
+    assert render(root, "ascii").splitlines()[0] == "{-} demo"  # {-}: a sequence with memory
     dot = render(root, "dot")
     assert dot.startswith("digraph demo {")
     assert 'try_each -> t_use;' in dot and '"say \\"hi\\""' in dot
