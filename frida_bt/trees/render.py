@@ -205,7 +205,7 @@ def _key_params(node: Behaviour) -> str:
         value = getattr(params, f.name)
         if f.default is not dataclasses.MISSING and value == f.default:
             continue
-        text = repr(value) if not isinstance(value, str) else value
+        text = value if isinstance(value, str) and value else repr(value)
         shown.append(f"{f.name}: {text if len(text) <= 24 else text[:21] + '...'}")
     return ", ".join(shown[:3]) + (", ..." if len(shown) > 3 else "")
 
