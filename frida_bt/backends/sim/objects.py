@@ -67,7 +67,7 @@ BASE = 0.006
 """Container base thickness, metres."""
 
 
-def _container(radius: float, height: float, segments: int = 16) -> tuple[Part, ...]:
+def _container(radius: float, height: float, segments: int = 15) -> tuple[Part, ...]:
     # A base disc and a ring of boxes whose chords overlap so nothing leaks through.
     parts = [Part("cylinder", (radius, BASE), (0.0, 0.0, -height / 2 + BASE / 2))]
     chord = 2.0 * radius * math.tan(math.pi / segments) + 0.002
@@ -96,7 +96,7 @@ def _mug(radius: float, height: float) -> tuple[Part, ...]:
     x = -(radius + 0.012)
     handle = (Part("box", (0.03, 0.012, 0.012), (x, 0, 0.03)), Part("box", (0.03, 0.012, 0.012), (x, 0, -0.03)),
               Part("box", (0.012, 0.012, 0.072), (x - 0.012, 0, 0.0)))
-    return _container(radius, height) + handle
+    return _container(radius, height, 12) + handle
 
 
 def _solid(shape: str, size: tuple[float, ...]) -> tuple[Part, ...]:
@@ -114,7 +114,7 @@ LIBRARY: dict[str, ObjectSpec] = {
                       (0.95, 0.8, 0.2, 1.0), container=True, grasp="side"),
     "mug": ObjectSpec("mug", "mug", "cylinder", (0.04, 0.095), _mug(0.04, 0.095), 0.30,
                       (0.8, 0.25, 0.5, 1.0), container=True, grasp="side"),
-    "bowl": ObjectSpec("bowl", "bowl", "cylinder", (0.08, 0.065), _container(0.08, 0.065, 24), 0.25,
+    "bowl": ObjectSpec("bowl", "bowl", "cylinder", (0.08, 0.065), _container(0.08, 0.065), 0.25,
                        (0.3, 0.7, 0.4, 1.0), container=True, grasp="rim"),
     "plate": ObjectSpec("plate", "plate", "cylinder", (0.11, 0.015), _solid("cylinder", (0.11, 0.015)), 0.40,
                         (0.95, 0.95, 0.9, 1.0), graspable=False),
@@ -193,7 +193,13 @@ def spawn(p: Any, client: int, name: str, spec: ObjectSpec, pose: Pose) -> SimOb
     return SimObject(name, spec, body, p, client)
 
 
+MAX_PARTS = 16
+"""pybullet keeps only the first 16 shapes of a shape array (silently), so no object may have more."""
+
+
 def _shape(p: Any, client: int, parts: tuple[Part, ...], collision: bool) -> int:
+    if len(parts) > MAX_PARTS:
+        raise ValueError(f"a body may have at most {MAX_PARTS} convex parts, got {len(parts)}")
     kinds = {"box": p.GEOM_BOX, "cylinder": p.GEOM_CYLINDER, "sphere": p.GEOM_SPHERE}
     args: dict[str, list[Any]] = {"shapeTypes": [], "radii": [], "halfExtents": [], "lengths": [],
                                   "frame_positions": [], "frame_orientations": []}

@@ -12,7 +12,7 @@ from an already parsed mapping.  A spec::
     area: {x: [-0.22, 0.22], y: [-0.58, -0.32]}
     objects:
       - {kind: bottle, x: [-0.1, 0.1], y: [-0.5, -0.4], yaw: [0, 6.28]}
-      - {kind: cup, name: my_cup, on: shelf, level: 1}
+      - {kind: cup, name: my_cup, support: shelf, level: 1}   # not 'on': YAML reads it as true
     distractors: {count: [0, 2], kinds: [apple, juice_box, sponge]}
     clutter: low                     # low | medium | high: free gap between objects
     particles: {count: 20, container: cup, radius: 0.006}
@@ -171,7 +171,7 @@ def _place(spec: dict[str, Any], entry: dict[str, Any], table: dict[str, Any], s
 
 def _support(spec: dict[str, Any], entry: dict[str, Any], table: dict[str, Any],
              shelf: dict[str, Any] | None) -> tuple[str, float, dict[str, Any]]:
-    if entry.get("on", "table") == "table":
+    if entry.get("support", "table") == "table":
         return "table", float(table["top_z"]), {**DEFAULT_AREA, **(spec.get("area") or {})}
     if not shelf:
         raise UsageError(f"scene '{spec.get('name')}': object '{entry.get('kind')}' is on a shelf, but there is none")
