@@ -43,14 +43,6 @@ NEVER_COLLIDING = frozenset({
 """Robot pairs that never touched in 20,000 uniform configurations within the planning limits
 (MoveIt's "never in collision" SRDF entries); tests/motion re-derive this on a smaller sample."""
 
-_SPHERE_SPACING = 0.006
-"""Grid spacing for covering hulls, metres: adds ~5 mm to each radius."""
-_SPHERES_PER_HULL = 1
-"""One bounding sphere per hull measured fastest (19 us/state vs 25 for 2 and 42 for 3, against
-50-85 us for coal on every pair): the xArm's links are thick, so finer covers still overlap at the
-wrist, and their numpy cost grows with the square of the sphere count while a coal pair costs ~0.5 us."""
-
-
 class CollisionChecker:
     """Exact (coal) validity of arm configurations against a :class:`PlanningScene`.
 
@@ -226,21 +218,24 @@ def _geometry(obj: CollisionObject, joint: int, pad: float) -> pin.GeometryObjec
 
 
 def _robot_spheres(robot: RobotModel) -> sph.SphereSet:
-    """Cover every robot hull; placements are folded in so centres are in the joint frame."""
+    """One bounding sphere per robot hull, in its parent joint's frame (vertices contain the hull).
+
+    One sphere per hull measured fastest (19 us/state against 25 for two and 42 for three
+    covering spheres, and 50-85 us for coal on every pair): the xArm's links are thick, so finer
+    covers still overlap at the wrist, their numpy cost grows with the square of the sphere
+    count, and a coal pair costs only ~0.5 us.
+    """
     joints, owners, centres, radii = [], [], [], []
     for gi, go in enumerate(robot.geometry.geometryObjects):
         hull = go.geometry
-        normals = np.array([hull.normal(i) for i in range(hull.num_normals_and_offsets)])
-        offsets = np.array([hull.offset(i) for i in range(hull.num_normals_and_offsets)])
-        pts = np.array([hull.points(i) for i in range(hull.num_points)])
-        lo, hi = pts.min(axis=0), pts.max(axis=0)
-        c, r = sph.cover_halfspaces(normals, offsets, lo, hi, _SPHERES_PER_HULL, _SPHERE_SPACING)
+        pts = np.asarray(hull.points(), dtype=float)
         m = go.placement.homogeneous
-        centres.append(c @ m[:3, :3].T + m[:3, 3])
-        radii.append(r)
-        joints.append(np.full(len(r), go.parentJoint))
-        owners.append(np.full(len(r), gi))
-    return sph.SphereSet(np.concatenate(joints), np.concatenate(owners), np.concatenate(centres), np.concatenate(radii))
+        centre, radius = sph.bounding_sphere(pts @ m[:3, :3].T + m[:3, 3])
+        centres.append(centre)
+        radii.append(radius)
+        joints.append(go.parentJoint)
+        owners.append(gi)
+    return sph.SphereSet(np.array(joints), np.array(owners), np.array(centres), np.array(radii))
 
 
 def interpolate(qa: np.ndarray, qb: np.ndarray, resolution: float, include_start: bool = True) -> np.ndarray:

@@ -182,16 +182,16 @@ class RobotModel:
         n = qs.shape[0]
         out = np.empty((n, 6, 4, 4))
         c, s = np.cos(qs), np.sin(qs)
-        rz = np.zeros((n, 6, 4, 4))
-        rz[:, :, 0, 0] = c
-        rz[:, :, 0, 1] = -s
-        rz[:, :, 1, 0] = s
-        rz[:, :, 1, 1] = c
-        rz[:, :, 2, 2] = 1.0
-        rz[:, :, 3, 3] = 1.0
         t = np.broadcast_to(np.eye(4), (n, 4, 4))
         for i in range(6):
-            t = t @ self._joint_placements[i] @ rz[:, i]
+            m = self._joint_placements[i]
+            # M @ Rz(q) only mixes M's first two columns: no 4x4 product needed.
+            a = np.empty((n, 4, 4))
+            a[:, :, 0] = c[:, i, None] * m[:, 0] + s[:, i, None] * m[:, 1]
+            a[:, :, 1] = c[:, i, None] * m[:, 1] - s[:, i, None] * m[:, 0]
+            a[:, :, 2] = m[:, 2]
+            a[:, :, 3] = m[:, 3]
+            t = t @ a
             out[:, i] = t
         return out
 

@@ -82,6 +82,27 @@ def cover_halfspaces(normals: np.ndarray, offsets: np.ndarray, lo: np.ndarray, h
     return centres[used], radii[used] + slack
 
 
+def bounding_sphere(points: np.ndarray, iterations: int = 200) -> tuple[np.ndarray, float]:
+    """Return a near-minimal sphere containing ``points`` (and so their convex hull).
+
+    Badoiu-Clarkson: step the centre towards the farthest point with shrinking
+    steps; the radius is then the exact farthest distance, so containment holds
+    whatever the centre.
+
+    Args:
+        points: (N, 3) points, metres.
+        iterations: centre updates.
+
+    Returns:
+        ``(centre (3,), radius)``, metres.
+    """
+    centre = (points.min(axis=0) + points.max(axis=0)) / 2.0
+    for k in range(1, iterations + 1):
+        far = points[np.argmax(((points - centre) ** 2).sum(-1))]
+        centre = centre + (far - centre) / (k + 1)
+    return centre, float(np.sqrt(((points - centre) ** 2).sum(-1).max()))
+
+
 def cover_box(half: np.ndarray, n_spheres: int, spacing: float) -> tuple[np.ndarray, np.ndarray]:
     """Cover an axis-aligned box of half sizes ``half`` (metres) centred at the origin."""
     normals = np.vstack([np.eye(3), -np.eye(3)])

@@ -1,0 +1,153 @@
+"""Joint-space planning on tabletop queries whose straight line collides, vs pyroboplan.
+
+    frida-bt bench plan --n 200 --vs pyroboplan --json -
+
+Scene: the sim's table, a wall, a pillar and a low box on it.  Queries: pairs
+of collision-free IK solutions of grasp-frame poses over the table (tilted up
+to 60 deg from top-down, any yaw) whose straight joint-space segment collides
+at the check resolution.  Seeded: the same ``--seed`` gives the same queries.
+
+``p50_ms`` / ``p95_ms``: time to a validated, smoothed path ready to time and
+execute (the pipeline ``PlannedMotion`` runs: RRTConnect, budgeted shortcuts,
+OMPL ``check()``); ``plan_p50_ms``: RRTConnect alone.  ``checks_per_s``:
+states checked per second of pipeline time.  Every output path is re-checked
+densely (``recheck_resolution``) and an invalid one counts as a failure.
+
+``--vs pyroboplan`` runs pyroboplan 1.3.1 in its own venv (``--peer-venv``,
+made on first use) on the same model, pairs, obstacles and queries, at the
+same check resolution, with its best setting (RRT-Connect, unbounded extend
+step) and its own ``shortcut_path``; its shortcut output is re-checked and an
+invalid path counts as a failure.  ``peer`` has the same keys.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from typing import Any
+
+import numpy as np
+
+from frida_bt.types import CollisionObject, Pose
+
+RESOLUTION = 0.02
+"""Collision-check resolution along edges, rad (both planners)."""
+
+
+def tabletop_objects() -> list[CollisionObject]:
+    """The bench's scene: the sim's default table plus three obstacles on it."""
+    return [
+        CollisionObject("table", "box", Pose((0.0, -0.535, -0.025)), (1.2, 0.83, 0.05)),
+        CollisionObject("wall", "box", Pose((0.0, -0.45, 0.15)), (0.04, 0.30, 0.30)),
+        CollisionObject("pillar", "box", Pose((0.28, -0.33, 0.2)), (0.08, 0.08, 0.40)),
+        CollisionObject("low_box", "box", Pose((-0.22, -0.40, 0.05)), (0.12, 0.12, 0.10)),
+    ]
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Declare the bench's flags."""
+    parser.add_argument("--n", type=int, default=200, help="queries")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--vs", choices=["pyroboplan"], default=None, help="also run a peer planner")
+    parser.add_argument("--planning-time", type=float, default=1.0, help="seconds per attempt")
+    parser.add_argument("--peer-venv", default=".venv-peer", help="the peer's virtualenv (made when missing)")
+    parser.add_argument("--recheck-resolution", type=float, default=0.005, help="dense re-check, rad")
+
+
+def run(args: argparse.Namespace) -> dict[str, Any]:
+    """Make the queries, run our pipeline on each (and the peer), return the JSON line."""
+    from frida_bt.backends.motion.collision import CollisionChecker
+    from frida_bt.backends.motion.ik import IKSolver
+    from frida_bt.backends.motion.ompl_planner import OMPLPlanner
+    from frida_bt.backends.motion.robot_model import RobotModel
+    from frida_bt.backends.motion.scene import PlanningScene
+
+    robot = RobotModel.load()
+    scene = PlanningScene(padding=0.0)  # the peer gets the same boxes unpadded
+    scene.add(tabletop_objects())
+    checker = CollisionChecker(robot, scene)
+    checker.configure()
+    rng = np.random.default_rng(args.seed)
+    queries = make_queries(robot, IKSolver(robot), checker, rng, args.n)
+    ours = _run_ours(robot, checker, OMPLPlanner(robot, checker, resolution=RESOLUTION), queries, rng, args)
+    out: dict[str, Any] = {"bench": "plan", "n": args.n, "seed": args.seed, "resolution": RESOLUTION, **ours}
+    if args.vs == "pyroboplan":
+        from frida_bt.bench.peers import pyroboplan_peer
+
+        peer = pyroboplan_peer.run_peer(robot, checker, scene, queries, RESOLUTION, args)
+        out["peer"] = peer
+        if peer.get("p50_ms"):
+            out["speedup_p50"] = round(peer["p50_ms"] / max(out["p50_ms"], 1e-9), 1)
+    return out
+
+
+def make_queries(robot: Any, ik: Any, checker: Any, rng: np.random.Generator, n: int) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Pairs of free tabletop configurations whose straight segment collides."""
+    configs: list[np.ndarray] = []
+    queries: list[tuple[np.ndarray, np.ndarray]] = []
+    home = robot.limits.clip(np.array([-np.pi / 2, -1.4, -1.2, 0.0, 0.9, 0.8]))
+    while len(queries) < n:
+        result = ik.solve(_tabletop_pose(rng), home, rng=rng, valid=checker.valid)
+        if not result.success:
+            continue
+        for other in configs[-20:]:
+            if not checker.motion_valid(other, result.q, RESOLUTION):
+                queries.append((other, result.q))
+                break
+        configs.append(result.q)
+    return queries[:n]
+
+
+def _tabletop_pose(rng: np.random.Generator) -> np.ndarray:
+    """A grasp-frame pose over the table: approach tilted <= 60 deg from straight down."""
+    tilt, azimuth, yaw = rng.uniform(0, np.radians(60)), rng.uniform(-np.pi, np.pi), rng.uniform(-np.pi, np.pi)
+    z = np.array([np.sin(tilt) * np.cos(azimuth), np.sin(tilt) * np.sin(azimuth), -np.cos(tilt)])
+    x = np.cross([0.0, 0.0, 1.0], z) if abs(z[2]) < 0.999 else np.array([1.0, 0.0, 0.0])
+    x /= np.linalg.norm(x)
+    y = np.cross(z, x)
+    c, s = np.cos(yaw), np.sin(yaw)
+    pose = np.eye(4)
+    pose[:3, :3] = np.column_stack([c * x + s * y, -s * x + c * y, z])
+    pose[:3, 3] = [rng.uniform(-0.35, 0.35), rng.uniform(-0.65, -0.25), rng.uniform(0.08, 0.40)]
+    return pose
+
+
+def _run_ours(robot: Any, checker: Any, planner: Any, queries: list, rng: np.random.Generator,
+              args: argparse.Namespace) -> dict[str, Any]:
+    from frida_bt.backends.motion.pipeline import plan_joint_path
+    from frida_bt.backends.motion.smoothing import path_length
+    from frida_bt.errors import BackendError
+
+    total, plan, lengths, ok, invalid, checks, busy = [], [], [], 0, 0, 0, 0.0
+    for q0, q1 in queries:
+        c0 = checker.checks
+        t0 = time.perf_counter()
+        try:
+            res = plan_joint_path(planner, checker, q0, q1, rng=rng, planning_time=args.planning_time, attempts=1)
+        except BackendError:
+            total.append((time.perf_counter() - t0) * 1e3)
+            continue
+        elapsed = time.perf_counter() - t0
+        checks += checker.checks - c0
+        busy += elapsed
+        if not checker.path_valid(res.path, args.recheck_resolution):
+            invalid += 1
+            continue
+        ok += 1
+        total.append(elapsed * 1e3)
+        plan.append(res.plan_time * 1e3)
+        lengths.append(path_length(res.path))
+    return summary(total, plan, ok, invalid, len(queries), checks, busy, lengths)
+
+
+def summary(total: list[float], plan: list[float], ok: int, invalid: int, n: int, checks: int, busy: float,
+            lengths: list[float]) -> dict[str, Any]:
+    """The common keys of ours and the peer's results."""
+    def pct(values: list[float], q: float) -> float | None:
+        return round(float(np.percentile(values, q)), 2) if values else None
+
+    return {"success_rate": round(ok / max(n, 1), 4), "invalid_paths": invalid,
+            "p50_ms": pct(total, 50), "p95_ms": pct(total, 95),
+            "plan_p50_ms": pct(plan, 50), "plan_p95_ms": pct(plan, 95),
+            "checks_per_s": round(checks / busy) if busy > 0 else None,
+            "path_length_p50_rad": pct(lengths, 50)}
