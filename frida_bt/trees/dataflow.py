@@ -95,7 +95,7 @@ class Flow:
         if s is None:
             return None, None
         for key, mark in p.needs:
-            self._require(key, s, mark, f"include '{p.path}' declares input '{key}'")
+            self._require(key, s, mark, f"include '{p.path}'")
         s = s | {k for k, _ in p.needs}
         if p.cls is not None:
             return self._leaf(p, s)

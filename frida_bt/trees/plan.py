@@ -16,7 +16,7 @@ from typing import Any
 from frida_bt.behaviours.base import BEHAVIOURS
 from frida_bt.errors import Problem, SourceMark
 from frida_bt.trees.header import closest, unknown
-from frida_bt.trees.scope import BAD, Scope, Unbound, check_value, params_hint
+from frida_bt.trees.scope import BAD, Scope, Unbound, check_value, params_hint, ref_mismatch
 from frida_bt.trees.settings import structural_settings
 from frida_bt.trees.spec import COMMON_FIELDS, INCLUDE, STRUCTURAL, NodeSpec, TreeSpec
 from frida_bt.trees.values import FieldInfo, Mismatch, check_range, coerce_field, coerce_param, params_fields, type_name
@@ -189,7 +189,8 @@ class Planner:
             try:
                 value = coerce_field(value, fi.annotation)
             except Mismatch as e:
-                self.problems.append(Problem(f.mark, f"field '{name}' of '{spec.type}': {e}", hint))
+                why = str(e) if ok else ref_mismatch(f.value, scope, type_name(fi.annotation))
+                self.problems.append(Problem(f.mark, f"field '{name}' of '{spec.type}': {why}", hint))
                 continue
             why = check_range(value, fi.min, fi.max, fi.choices) if ok else ""
             if why:

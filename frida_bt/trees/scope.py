@@ -79,6 +79,18 @@ class Scope:
         return BAD, False
 
 
+def ref_mismatch(value: Any, scope: Scope, expected: str) -> str:
+    """Say why a value holding an unbound ``$param`` does not fit ``expected``."""
+    refs = [v for v in (value if isinstance(value, tuple) else (value,)) if isinstance(v, Ref)]
+    unbound = [r for r in refs if isinstance(scope.values.get(r.name), Unbound)]
+    if not unbound:
+        return f"expected {expected}"
+    r = unbound[0]
+    ptype = scope.values[r.name].ptype
+    article = "an" if ptype[0] in "aeiou" else "a"
+    return f"expected {expected}, got '${r.name}' ({article} {ptype} param)"
+
+
 def _frozen(value: Any) -> Any:
     if isinstance(value, list):
         return tuple(value)

@@ -12,9 +12,9 @@ from typing import Any
 
 from frida_bt.errors import Problem
 from frida_bt.trees.header import unknown
-from frida_bt.trees.scope import BAD, Scope
+from frida_bt.trees.scope import BAD, Scope, ref_mismatch
 from frida_bt.trees.spec import COMMON_FIELDS, NODE_FIELDS, NodeSpec
-from frida_bt.trees.values import Mismatch, check_range, coerce_field
+from frida_bt.trees.values import Mismatch, check_range, coerce_field, type_name
 from frida_bt.types import Code
 
 REQUIRED: Any = object()
@@ -70,6 +70,8 @@ def structural_settings(spec: NodeSpec, scope: Scope, problems: list[Problem]) -
         if value is BAD:
             continue
         why = _check(value, rule, exact)
+        if isinstance(why, str) and not exact:
+            why = ref_mismatch(f.value, scope, type_name(rule.type))
         if isinstance(why, str):
             problems.append(Problem(f.mark, f"field '{name}' of '{spec.type}': {why}"))
             continue
