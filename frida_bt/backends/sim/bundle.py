@@ -1,0 +1,128 @@
+"""The embedded default backend: FRIDA simulated on one machine.
+
+Composes the pybullet world (arm, gripper, camera, detector) with open3d
+perception, the GPD-style grasp generator, heatmap placing and the
+pinocchio + coal + OMPL + ruckig motion stack, and returns the keyword
+arguments a tree's ``setup(**kwargs)`` takes.  This is the only place that
+names all the concrete sim parts together.
+
+    kwargs = make_sim_backends(seed=3, scene="default")
+    run(root, backends=kwargs)         # or: frida-bt run trees/pick.yaml object=bottle
+
+Two things tie the parts to the world's ground truth:
+
+* the clock reads the world's sim time, so timeouts, the guarded descent and
+  the run's ``sim_time_s`` all use the time physics has really advanced;
+* attaching an object in the planning scene also tells the world, whose
+  oracle then judges that object (the target of the task as commanded, not as
+  perceived) and stops counting finger contacts on it as arm collisions.
+
+The robot model (about 1 s to build) is cached per process, so bench workers
+pay for it once.
+"""
+
+from __future__ import annotations
+
+import functools
+from typing import Any
+
+import numpy as np
+
+from frida_bt.backends.base import Job
+from frida_bt.backends.grasping.gpd import GpdGrasping
+from frida_bt.backends.motion.planner import PlannedMotion
+from frida_bt.backends.perception.camera_perception import CameraPerception
+from frida_bt.backends.perception.heatmap import HeatmapPlacing
+from frida_bt.backends.sim.world import SimConfig, SimWorld
+from frida_bt.clock import SimClock
+from frida_bt.errors import UsageError
+
+_WORLD_OPTIONS = ("camera_width", "camera_height", "camera_noise", "detector_noise", "target")
+"""``make_sim_backends`` options that go to :class:`SimConfig`."""
+_SPAWN_KEYS = ("perception", "grasping", "motion")
+"""Each of these gets its own generator spawned from the bundle's seed, in this order."""
+
+
+class WorldClock(SimClock):
+    """The runtime's clock, reading sim time from the world that advances it."""
+
+    def __init__(self, world: Any) -> None:
+        super().__init__(float(world.now))
+        self._world = world
+
+    def now(self) -> float:
+        """Return the world's sim time, seconds."""
+        return float(self._world.now)
+
+    def advance(self, dt: float) -> None:
+        """Do nothing: sim time moves only by ``world.step`` (the runtime checks before advancing)."""
+
+
+@functools.lru_cache(maxsize=1)
+def robot_model() -> Any:
+    """Return the xArm6 planning model of the sim's URDF, built once per process."""
+    from frida_bt.backends.motion.robot_model import RobotModel
+
+    return RobotModel.load()
+
+
+class WorldMotion(PlannedMotion):
+    """PlannedMotion whose attach/detach also tell the sim world (for its oracles)."""
+
+    def __init__(self, world: SimWorld, **kwargs: Any) -> None:
+        super().__init__(robot_model(), world.arm, frames=world.camera, now=lambda: float(world.now), **kwargs)
+        self.world = world
+
+    def attach(self, object_id: str, link: str = "gripper_grasp_frame") -> Job[None]:
+        """Attach in the planning scene; the world then judges and ignores contacts with ``object_id``."""
+        job = super().attach(object_id, link)
+        if job.failure is None and object_id in self.world.objects:
+            self.world.attach(object_id)
+            self.world.target = object_id
+        return job
+
+    def detach(self, object_id: str) -> Job[None]:
+        """Detach in the planning scene and in the world's bookkeeping."""
+        job = super().detach(object_id)
+        if job.failure is None:
+            self.world.detach(object_id)
+        return job
+
+
+def make_sim_backends(*, seed: int = 0, scene: str | None = None, gui: bool = False,
+                      **options: Any) -> dict[str, Any]:
+    """Build the sim world and every backend over it, seeded by ``seed``.
+
+    Args:
+        seed: seeds the scene layout, sensor noise and every backend's generator.
+        scene: a packaged scene name or a scene YAML file; default ``default``.
+        gui: open the pybullet window.
+        **options: SimConfig fields (``camera_width``, ``camera_height``,
+            ``camera_noise``, ``detector_noise``, ``target``).
+
+    Returns:
+        Setup kwargs: world, perception, grasping, placing, motion, gripper, clock, rng.
+
+    Raises:
+        UsageError: an unknown option or scene.
+    """
+    unknown = sorted(set(options) - set(_WORLD_OPTIONS))
+    if unknown:
+        raise UsageError(f"backend 'sim': unknown option(s) {', '.join(unknown)}; known: {', '.join(_WORLD_OPTIONS)}")
+    world = SimWorld(SimConfig(scene=scene or "default", seed=seed, gui=gui, **options))
+    rng = np.random.default_rng(seed)
+    spawned = dict(zip(_SPAWN_KEYS, rng.spawn(len(_SPAWN_KEYS)), strict=True))
+    motion = WorldMotion(world, rng=spawned["motion"])
+    return {
+        "world": world,
+        "perception": CameraPerception(world.camera, world.detector, rng=spawned["perception"]),
+        "grasping": GpdGrasping(rng=spawned["grasping"]),
+        "placing": HeatmapPlacing(),
+        "motion": motion,
+        "gripper": world.gripper,
+        "clock": WorldClock(world),
+        "rng": rng,
+    }
+
+
+__all__ = ["WorldClock", "WorldMotion", "make_sim_backends", "robot_model"]
