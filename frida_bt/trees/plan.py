@@ -211,9 +211,16 @@ class Planner:
                     message, _ = unknown(f"{direction} port", name, list(by_name), f"'{spec.type}'")
                     known = ", ".join(f"{p.name} ({p.key.type_name})" for p in ports) or "none"
                     self.problems.append(Problem(f.key_mark, message, f"{direction}s of '{spec.type}': {known}"))
-            for p in ports:
-                local = given[p.name].value if p.name in given else p.key.name
-                wiring[p.name] = scope.key(local)
+        # A port that is both an input and an output (read-modify-write) has one key: the Leaf takes
+        # one wiring map, so either side may rename it, but not to two different keys.
+        defaults = {p.name: p.key.name for p in (*cls.outputs, *cls.inputs)}
+        ins, outs = {p.name for p in cls.inputs}, {p.name for p in cls.outputs}
+        for name, default in defaults.items():
+            chosen = [g[name] for g, side in ((spec.inputs, ins), (spec.outputs, outs)) if name in side and name in g]
+            if len({f.value for f in chosen}) > 1:
+                self.problems.append(Problem(chosen[1].mark, f"port '{name}' of '{spec.type}' is an input and an "
+                                             f"output, so it has one key: got '{chosen[0].value}' and '{chosen[1].value}'"))
+            wiring[name] = scope.key(chosen[0].value if chosen else default)
         return wiring
 
 

@@ -6,6 +6,7 @@ project's behaviours, and they run without any backend:
 * ``t_probe`` writes ``t_target``; its Params exercise required, range and choices;
 * ``t_plan`` reads ``t_target`` and writes the tuple ``t_cands``;
 * ``t_use`` reads one ``t_cand`` (a try_each item) and commands the arm;
+* ``t_refine`` reads and writes the same port ``target``;
 * ``t_arm`` / ``t_grip`` command the arm / the gripper;
 * ``t_script`` returns scripted statuses tick by tick (S, F, R), across activations;
 * ``t_check`` is a Condition that reads an optional input.
@@ -98,6 +99,13 @@ class Use(Scripted):
         self.seen = getattr(self, "seen", []) + [self.ports.get("cand").xyz[0]]
 
 
+class Refine(Scripted):
+    """Reads and rewrites the same port (like lift's ee_target)."""
+
+    inputs = (Port("target", T_TARGET),)
+    outputs = (Port("target", T_TARGET),)
+
+
 class Arm(Scripted):
     resources = frozenset({"arm"})
 
@@ -118,7 +126,7 @@ class Check(Condition):
 
 
 for _name, _cls in {"t_probe": Probe, "t_plan": Plan, "t_use": Use, "t_arm": Arm, "t_grip": Grip,
-                    "t_script": Scripted, "t_other": Other, "t_check": Check}.items():
+                    "t_script": Scripted, "t_refine": Refine, "t_other": Other, "t_check": Check}.items():
     if _name not in BEHAVIOURS:
         BEHAVIOURS.add(_name, _cls)
 

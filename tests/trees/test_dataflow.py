@@ -83,3 +83,14 @@ def test_validate_needs_no_param_values_but_checks_their_types(write) -> None:
                  "root: {sequence: [{t_probe: {label: $s, attempts: $n}}, {t_probe: {label: $n}}]}\n")
     assert [p.message for p in validate_file(path)] == ["field 'label' of 't_probe': expected str, got '$n' (an int param)"]
     assert load_spec(path).params["n"].required
+
+
+def test_a_read_modify_write_port_keeps_its_one_remapped_key(write) -> None:
+    path = write("tree: t\nroot:\n  sequence:\n    - t_probe: {label: x, outputs: {target: p}}\n"
+                 "    - t_refine: {inputs: {target: p}}\n    - t_plan: {inputs: {target: p}}\n")
+    assert validate_file(path) == []
+    root = load_tree(path)
+    assert root.decorated.children[1].ports.key_of("target") == root.key("p")
+    bad = write("tree: t\nroot: {t_refine: {inputs: {target: a}, outputs: {target: b}}}\n", "bad.yaml")
+    assert [p.message for p in validate_file(bad)] == [
+        "port 'target' of 't_refine' is an input and an output, so it has one key: got 'a' and 'b'"]
