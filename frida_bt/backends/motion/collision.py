@@ -143,6 +143,12 @@ class CollisionChecker:
                 out.append((names[pair.first].name, names[pair.second].name))
         return out
 
+    def pair_names(self) -> list[tuple[str, str]]:
+        """Return the checked (geometry, geometry) name pairs for the current scene and allowed set."""
+        self._ensure()
+        names = self._gmodel.geometryObjects
+        return [(names[p.first].name, names[p.second].name) for p in self._gmodel.collisionPairs]
+
     # ------------------------------------------------------------------ exact model
 
     def _exact(self, q: np.ndarray, pairs: np.ndarray) -> bool:

@@ -1,0 +1,1 @@
+"""Peer planners the benches compare against, each run in its own environment."""
