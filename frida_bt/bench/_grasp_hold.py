@@ -33,6 +33,7 @@ WAYPOINTS = 8
 MAX_JUMP = 0.5
 """A joint step between consecutive straight-line waypoints larger than this is a wrist flip, rad."""
 PERIODIC = (0, 3, 5)
+REACH_RESTARTS = 3
 AREA = {"x": (-0.12, 0.12), "y": (-0.50, -0.40)}
 """Where trial objects stand: in reach and in view of the camera at table_stare, metres."""
 
@@ -66,6 +67,31 @@ class HoldTrials:
 
         self.robot = RobotModel.load()
         self.ik = IKSolver(self.robot)
+
+    def reach(self, seed_q: np.ndarray, rng: np.random.Generator) -> Any:
+        """Return a reach function for ``GpdGrasping(reach=...)``: IK of the grasp and its pre-grasp.
+
+        1.0 when both solve (a few restarts only: the check must stay cheap) and the
+        two configurations are close (the straight approach will not flip the wrist).
+        """
+        from frida_bt.backends.motion.ik import IKOptions
+
+        quick = IKOptions(restarts=REACH_RESTARTS)
+
+        def reach(poses: np.ndarray) -> np.ndarray:
+            out = np.zeros(len(poses))
+            for i, pose in enumerate(poses):  # IK is sequential by nature: one seeded descent per pose
+                pre = pose.copy()
+                pre[:3, 3] -= APPROACH_DISTANCE * pose[:3, 2]
+                a = self.ik.solve(pre, seed_q, rng=rng, options=quick)
+                if not a.success:
+                    continue
+                b = self.ik.solve(pose, a.q, rng=rng, options=quick)
+                if b.success and np.abs(_unwrap(b.q, a.q) - a.q).max() <= 2.0 * MAX_JUMP:
+                    out[i] = 1.0
+            return out
+
+        return reach
 
     def cluster(self, world: Any, kind: str, seed: int) -> Cluster:
         """Detect ``kind`` and cluster it with the open3d perception backend."""
@@ -102,25 +128,24 @@ class HoldTrials:
         pre = target.copy()
         pre[:3, 3] -= APPROACH_DISTANCE * approach
         q_now = np.asarray(world.arm.joints())
+        # The pre-grasp first (seeded from the current joints, as the reach check
+        # does), then a hover pose straight above it: joint space to the hover,
+        # clear of the object and the table, then down to the pre-grasp.
+        q_pre = self._solve(pre, q_now, rng)
+        if q_pre is None:
+            return "ik: pre-grasp"
         hover = pre.copy()
         hover[2, 3] += HOVER
-        # Joint space to a hover pose high above the object (clear of it and the
-        # table), then straight lines: hover -> pre-grasp -> grasp.
-        q_hover = self._solve(hover, q_now, rng)
+        q_hover = self._solve(hover, q_pre, rng)
         if q_hover is None:
             return "ik: hover"
-        transfer = [q_now, q_hover]
-        drop = self._line(hover, pre, transfer[-1], rng)
-        if drop is None:
-            return "ik: pre-grasp"
-        transfer += drop[1:]
-        q_pre = transfer[-1]
-        down = self._line(pre, target, q_pre, rng)
+        transfer = [q_now, q_hover, q_pre]
+        down = self._line(pre, target, q_pre, rng) or self._direct(target, q_pre, rng)
         if down is None:
             return "ik: approach"
         lifted = target.copy()
         lifted[2, 3] += LIFT
-        up = self._line(target, lifted, down[-1], rng)
+        up = self._line(target, lifted, down[-1], rng) or self._direct(lifted, down[-1], rng)
         if up is None:
             return "ik: lift"
         for what, path in (("transfer", transfer), ("approach", down)):
@@ -154,6 +179,13 @@ class HoldTrials:
             path.append(nxt)
             q = nxt
         return path
+
+    def _direct(self, pose: np.ndarray, seed: np.ndarray, rng: np.random.Generator) -> list[np.ndarray] | None:
+        """Fallback when a waypoint fails near a singularity: IK of the end alone, if it is close in joints."""
+        q = self._solve(pose, seed, rng)
+        if q is None or np.abs(q - seed).max() > 2.0 * MAX_JUMP:
+            return None
+        return [seed, q]
 
     def _move(self, world: Any, path: np.ndarray) -> str:
         """Track a joint path at JOINT_SPEED (linear segments, rest at the ends); return '' or the error code."""

@@ -135,12 +135,17 @@ def local_coords(cloud: np.ndarray, origins: np.ndarray, rot: np.ndarray) -> tup
 
 def _search_chunk(rot: np.ndarray, origins: np.ndarray, cloud: np.ndarray, plane: Plane, hand: HandGeometry,
                   config: GraspConfig) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    local = local_coords(cloud, origins, rot)
+    return search_local(local_coords(cloud, origins, rot), rot, origins, plane, hand, config)
+
+
+def search_local(local: tuple[np.ndarray, ...], rot: np.ndarray, origins: np.ndarray, plane: Plane,
+                 hand: HandGeometry, config: GraspConfig) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The hand search on cloud coordinates already in the candidates' frames; (valid, centre, depth)."""
     offsets = _placements(hand, config)
     reach = np.abs(offsets).max() + hand.profiles()[:, 2].max()
     nbins = int(np.ceil(2 * reach / BIN))
     slabs = (hand.finger_half_x, hand.base_half_x)
-    zmin = np.stack([_bin_min(local, half_x, reach, nbins) for half_x in slabs], axis=1)  # (C, 2, B+1)
+    zmin = _bin_min(local, slabs, reach, nbins)  # (C, 2, B+1)
     bounds = []
     for half_x, y_lo, y_hi, front in hand.profiles():
         s = slabs.index(half_x) if half_x in slabs else 0
@@ -181,20 +186,26 @@ def _placements(hand: HandGeometry, config: GraspConfig) -> np.ndarray:
     return np.linspace(-half, half, config.num_finger_placements)
 
 
-def _bin_min(local: tuple[np.ndarray, ...], half_x: float, reach: float, nbins: int) -> np.ndarray:
-    """Return (C, nbins + 1) nearest z per closing-axis bin in the slab |x| < half_x; +inf if empty.
+def _bin_min(local: tuple[np.ndarray, ...], half_xs: tuple[float, ...], reach: float, nbins: int) -> np.ndarray:
+    """Return (C, S, nbins + 1) nearest z per closing-axis bin for each slab |x| < half_x; +inf if empty.
 
     The extra last column is a +inf sentinel so band ends may equal ``nbins``.
+    One dense scatter-min per slab: no index lists, points outside write +inf.
     """
     x, y, z = local
     count = x.shape[0]
-    inside = (np.abs(x) < half_x) & (np.abs(y) < reach)
-    cand_idx, point_idx = np.nonzero(inside)
-    bins = ((y[cand_idx, point_idx] + reach) / BIN).astype(np.int64)
-    # float32 like z: ufunc.at takes its fast path only when the dtypes match (20x).
-    out = np.full(count * (nbins + 1), np.inf, dtype=np.float32)
-    np.minimum.at(out, cand_idx * (nbins + 1) + np.minimum(bins, nbins - 1), z[cand_idx, point_idx])
-    return out.reshape(count, nbins + 1).astype(np.float64)
+    bins = np.clip(((y + reach) * (1.0 / BIN)).astype(np.int32), 0, nbins - 1)
+    bins += (np.arange(count, dtype=np.int32) * (nbins + 1))[:, None]
+    near_y = np.abs(y) < reach
+    ax = np.abs(x)
+    out = []
+    for half_x in half_xs:
+        values = np.where(near_y & (ax < half_x), z, np.float32(np.inf))
+        # float32 like z: ufunc.at takes its fast path only when the dtypes match (20x).
+        acc = np.full(count * (nbins + 1), np.inf, dtype=np.float32)
+        np.minimum.at(acc, bins.ravel(), values.ravel())
+        out.append(acc.reshape(count, nbins + 1))
+    return np.stack(out, axis=1).astype(np.float64)
 
 
 def _band_min(zmin: np.ndarray, offsets: np.ndarray, y_lo: float, y_hi: float, reach: float) -> np.ndarray:

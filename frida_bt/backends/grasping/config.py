@@ -40,7 +40,7 @@ class GraspConfig:
     voxel_size: float = 0.004
     normal_radius: float = 0.012
     nn_radius: float = 0.015
-    num_samples: int = 400
+    num_samples: int = 250
     sample_above_plane: float = 0.006
     hand_axes: tuple[str, ...] = ("curvature", "normal")
     """Rotate the hand about the curvature axis (GPD's hand_axes 2) and/or about the normal."""

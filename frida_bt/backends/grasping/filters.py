@@ -45,7 +45,8 @@ class Checked:
 
 def check(rot: np.ndarray, origins: np.ndarray, centre: np.ndarray, depth: np.ndarray,
           cloud: np.ndarray, normals: np.ndarray, is_object: np.ndarray,
-          plane: tuple[float, float, float, float], hand: HandGeometry, config: GraspConfig) -> Checked:
+          plane: tuple[float, float, float, float], hand: HandGeometry, config: GraspConfig,
+          local: tuple[np.ndarray, ...] | None = None) -> Checked:
     """Run every filter on placed candidates.
 
     Args:
@@ -57,11 +58,12 @@ def check(rot: np.ndarray, origins: np.ndarray, centre: np.ndarray, depth: np.nd
         plane: the table plane (a, b, c, d).
         hand: the hand geometry.
         config: aperture, contacts, clearances.
+        local: the cloud already in the candidates' frames (from the hand search), to reuse.
     """
     if len(rot) == 0:
         empty = np.zeros(0)
         return Checked(np.zeros(0, dtype=bool), empty, empty, empty, empty, empty, empty)
-    x, y, z = local_coords(cloud, origins, rot)
+    x, y, z = local if local is not None else local_coords(cloud, origins, rot)
     y = y - centre[:, None]
     z = z - depth[:, None]
     half_open = hand.opening / 2.0
@@ -74,13 +76,17 @@ def check(rot: np.ndarray, origins: np.ndarray, centre: np.ndarray, depth: np.nd
     has = np.isfinite(y_lo)
     mid = np.where(has, 0.5 * (y_lo + y_hi), 0.0)
     width = np.where(has, y_hi - y_lo, 0.0)
-    y = y - mid[:, None]
-    collide = _collides(x, y, z, hand)
-    ok = has & ~foreign & ~collide
-    ok &= (width >= config.min_aperture) & (width <= config.max_aperture)
-    n_y = np.einsum("nk,ck->cn", normals, rot[:, :, 1])
-    anti, cz, cx, enough = _antipodal(closing, x, y, z, n_y, width, config)
-    ok &= enough
+    ok = has & ~foreign & (width >= config.min_aperture) & (width <= config.max_aperture)
+    # The point-wise tests below run only on the rows still alive: most rows
+    # die on width or material, and each test is a pass over (C, N).
+    rows = np.flatnonzero(ok)
+    xs, ys, zs = x[rows], y[rows] - mid[rows, None], z[rows]
+    alive = ~(_collides(xs, ys, zs, hand) | _swept(xs, ys, zs, width[rows], hand))
+    n_y = np.einsum("nk,ck->cn", normals.astype(np.float32), rot[rows, :, 1].astype(np.float32))
+    anti, cz, cx = (np.zeros(len(rot)) for _ in range(3))
+    a_r, z_r, x_r, enough = _antipodal(closing[rows], xs, ys, zs, n_y, width[rows], config)
+    anti[rows], cz[rows], cx[rows] = a_r, z_r, x_r
+    ok[rows] = alive & enough
     centre_out = centre + mid
     gap = _table_gap(rot, origins, centre_out, depth, width, plane, hand)
     ok &= gap >= config.table_clearance
@@ -96,6 +102,19 @@ def _collides(x: np.ndarray, y: np.ndarray, z: np.ndarray, hand: HandGeometry) -
         band = (np.abs(x) < half_x) & (ay >= y_lo) & (ay < y_hi) & (z <= front)
         hit |= band.any(axis=1)
     return hit
+
+
+def _swept(x: np.ndarray, y: np.ndarray, z: np.ndarray, width: np.ndarray, hand: HandGeometry) -> np.ndarray:
+    """Return (C,) whether closing on ``width`` drives a finger tip into a point.
+
+    The pads slide forward while they close (``HandGeometry.tip_z``): a point
+    beside the grasped part, just beyond the open tips (a bottle's shoulder under
+    its neck), is hit although the open hand clears it.
+    """
+    tip = hand.tip_z(width)[:, None]
+    outer = hand.opening / 2.0 + hand.finger_thickness
+    beside = (np.abs(y) > width[:, None] / 2.0 + 0.002) & (np.abs(y) < outer)
+    return ((np.abs(x) < hand.finger_half_x) & beside & (z > hand.tip_open) & (z <= tip)).any(axis=1)
 
 
 def _antipodal(closing: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray, n_y: np.ndarray,

@@ -124,8 +124,8 @@ class GpdGrasping:
                             "samples": float(len(idx)), "candidates": float(len(cands.sample)),
                             "placed": 0.0, "samples_used": 0.0}
         for lo in range(0, len(idx), SAMPLES_PER_CHUNK):
-            if time.perf_counter() - start > self._budget:
-                break
+            if parts and time.perf_counter() - start > self._budget:
+                break  # always one chunk: a budget too small for it still yields grasps
             chunk = cands.take((cands.sample >= lo) & (cands.sample < lo + SAMPLES_PER_CHUNK))
             stats["samples_used"] += float(min(SAMPLES_PER_CHUNK, len(idx) - lo))
             parts.append(self._chunk(chunk, surf, cloud, cloud_normals, is_object, cluster, cfg, stats))
@@ -137,12 +137,18 @@ class GpdGrasping:
                cloud_normals: np.ndarray, is_object: np.ndarray, cluster: Cluster, cfg: GraspConfig,
                stats: dict[str, float]) -> tuple[np.ndarray, np.ndarray, filters.Checked]:
         origins = surf.points[chunk.sample]
-        placed = cand_mod.hand_search(chunk, origins, cloud, cluster.plane, self._hand, cfg)
+        if len(origins) == 0:
+            empty = filters.check(chunk.rotation, origins, np.zeros(0), np.zeros(0), cloud, cloud_normals,
+                                  is_object, cluster.plane, self._hand, cfg)
+            return chunk.rotation, origins, empty
+        local = cand_mod.local_coords(cloud, origins, chunk.rotation)
+        valid, centre, depth = cand_mod.search_local(local, chunk.rotation, origins, cluster.plane, self._hand, cfg)
+        placed = cand_mod.Placement(valid=valid, centre=centre, depth=depth)
         stats["placed"] += float(placed.valid.sum())
         sel = np.flatnonzero(placed.valid)
         rot, origins = chunk.rotation[sel], origins[sel]
         checked = filters.check(rot, origins, placed.centre[sel], placed.depth[sel], cloud, cloud_normals,
-                                is_object, cluster.plane, self._hand, cfg)
+                                is_object, cluster.plane, self._hand, cfg, local=tuple(v[sel] for v in local))
         ok = checked.valid
         position = origins + rot[:, :, 1] * checked.centre[:, None] + rot[:, :, 2] * placed.depth[sel][:, None]
         return rot[ok], position[ok], _subset(checked, ok)

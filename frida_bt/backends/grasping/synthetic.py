@@ -100,7 +100,7 @@ def _table_patch(pts: np.ndarray, count: int, noise: float, rng: np.random.Gener
 LIBRARY = {
     "bottle": ("cylinder", (0.033, 0.20)),
     "can": ("cylinder", (0.033, 0.12)),
-    "cup": ("cylinder", (0.040, 0.10)),
+    "cup": ("cylinder", (0.036, 0.10)),
     "box": ("box", (0.05, 0.09, 0.12)),
     "ball": ("sphere", (0.035,)),
 }

@@ -6,7 +6,7 @@ approach:
   direction_down: 0.0
   max_angle: 0.52
 sampling:
-  num_samples: 400
+  num_samples: 250
   voxel_size: 0.004
   nn_radius: 0.015
   hand_axes: [curvature, normal]

@@ -4,7 +4,7 @@ approach:
   direction: [0.0, 0.0, -1.0]
   max_angle: 0.52
 sampling:
-  num_samples: 400
+  num_samples: 250
   voxel_size: 0.004
   nn_radius: 0.015
   hand_axes: [curvature, normal]
