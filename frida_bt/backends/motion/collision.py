@@ -63,6 +63,7 @@ class CollisionChecker:
             robot.cache["spheres"] = _robot_spheres(robot)
         self._robot_spheres: sph.SphereSet = robot.cache["spheres"]  # type: ignore[assignment]
         self._built: tuple[int, frozenset[str]] | None = None
+        self._free_edges: dict[tuple[bytes, bytes, float], bool] = {}
         self._allowed: frozenset[str] = frozenset()
 
     # ------------------------------------------------------------------ configuration
@@ -115,7 +116,14 @@ class CollisionChecker:
         """Return True when the straight joint-space segment qa -> qb is free at ``resolution`` rad (L2).
 
         The end state and every 8th state go first: a blocked edge is usually found there, cheaply.
+        Segments found free are remembered (both ways, until the scene or the allowed set changes),
+        so re-validating a path made of checked segments -- OMPL's ``check()`` after smoothing --
+        confirms each edge was checked without paying for it twice.
         """
+        self._ensure()
+        key = (np.asarray(qa, dtype=float).tobytes(), np.asarray(qb, dtype=float).tobytes(), resolution)
+        if key in self._free_edges:
+            return True
         states = interpolate(qa, qb, resolution, include_start=False)
         if len(states) > 16:
             coarse = np.zeros(len(states), dtype=bool)
@@ -124,7 +132,13 @@ class CollisionChecker:
             if self.first_invalid(states[coarse]) is not None:
                 return False
             states = states[~coarse]
-        return self.first_invalid(states) is None
+        if self.first_invalid(states) is not None:
+            return False
+        if len(self._free_edges) > 200_000:
+            self._free_edges.clear()
+        self._free_edges[key] = True
+        self._free_edges[(key[1], key[0], resolution)] = True
+        return True
 
     def path_valid(self, path: np.ndarray, resolution: float) -> bool:
         """Return True when every segment of ``path`` (M, 6) is free, its first state included."""
@@ -170,6 +184,7 @@ class CollisionChecker:
 
     def _build(self) -> None:
         """Rebuild the coal geometry model, its pairs and the broad-phase tables."""
+        self._free_edges = {}
         gm = pin.GeometryModel()
         for go in self.robot.geometry.geometryObjects:
             gm.addGeometryObject(pin.GeometryObject(go.name, go.parentJoint, go.parentFrame, go.placement, go.geometry))

@@ -1,0 +1,142 @@
+"""Collision checking: the broad phase never changes coal's answer; scene edits; allowed contacts."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from frida_bt.constants import NAMED_POSES
+from frida_bt.types import CollisionObject, Pose
+
+pytestmark = pytest.mark.sim
+
+DOWN = (1.0, 0.0, 0.0, 0.0)  # grasp frame +z pointing down
+
+
+def _rich_scene():
+    from frida_bt.backends.motion.scene import PlanningScene
+    from tests.motion.conftest import table_objects
+
+    scene = PlanningScene()
+    scene.add(table_objects() + [CollisionObject("ball", "sphere", Pose((-0.25, -0.3, 0.35)), (0.06,))])
+    rng = np.random.default_rng(5)
+    scene.octomap.insert(rng.uniform([-0.4, -0.8, 0.0], [0.0, -0.6, 0.3], (3000, 3)), scene.carve_boxes())
+    return scene
+
+
+def test_broad_phase_gives_exactly_coals_answer(robot) -> None:
+    from frida_bt.backends.motion.collision import CollisionChecker
+
+    scene = _rich_scene()
+    fast, exact = CollisionChecker(robot, scene), CollisionChecker(robot, scene, broad_phase=False)
+    rng = np.random.default_rng(11)
+    qs = np.array([robot.random_configuration(rng) for _ in range(1500)])
+    a, b = fast.valid_batch(qs), exact.valid_batch(qs)
+    np.testing.assert_array_equal(a, b)
+    assert 0.2 < a.mean() < 0.95  # the sample has both free and colliding states
+    assert fast.exact_checks < exact.exact_checks  # and the broad phase skipped some
+
+
+def test_robot_against_table_and_named_pose_are_judged(checker) -> None:
+    assert checker.valid(NAMED_POSES["table_stare"])
+    # The zero pose turned to face the table points the fingers down through its top
+    # (the peer notes' pitfall 7: never drop robot-table pairs that collide at the neutral pose).
+    down = np.array([-np.pi / 2, 0.0, 0.0, 0.0, 0.0, 0.0])
+    assert not checker.valid(down)
+    assert ("left_finger_0", "table") in checker.collisions(down)
+
+
+def test_allowed_contacts_switch_off_every_pair_of_that_object(robot, scene) -> None:
+    from frida_bt.backends.motion.collision import CollisionChecker
+
+    checker = CollisionChecker(robot, scene)
+    down = np.array([-np.pi / 2, 0.0, 0.0, 0.0, 0.0, 0.0])
+    checker.configure(("table",))
+    assert checker.valid(down)
+    assert all("table" not in pair for pair in checker.pair_names())
+    checker.configure(())
+    assert not checker.valid(down)
+
+
+def test_never_colliding_pairs_are_free_on_a_fresh_sample(robot) -> None:
+    import pinocchio as pin
+
+    from frida_bt.backends.motion.collision import NEVER_COLLIDING
+
+    gm = pin.GeometryModel()
+    for go in robot.geometry.geometryObjects:
+        gm.addGeometryObject(pin.GeometryObject(go.name, go.parentJoint, go.parentFrame, go.placement, go.geometry))
+    index = {g.name: i for i, g in enumerate(gm.geometryObjects)}
+    for a, b in NEVER_COLLIDING:
+        gm.addCollisionPair(pin.CollisionPair(index[a], index[b]))
+    gd = pin.GeometryData(gm)
+    rng = np.random.default_rng(99)
+    for _ in range(2000):
+        assert not pin.computeCollisions(robot.model, robot.data, gm, gd, robot.random_configuration(rng), True)
+
+
+def test_attached_object_moves_with_the_wrist_and_detaches_in_place(robot, scene, rng) -> None:
+    from frida_bt.backends.motion.collision import CollisionChecker
+    from frida_bt.backends.motion.ik import IKSolver
+
+    checker = CollisionChecker(robot, scene)
+    checker.configure()
+    target = Pose((-0.2, -0.6, 0.15), DOWN).matrix()
+    q = IKSolver(robot).solve(target, np.array(NAMED_POSES["table_stare"]), rng=rng, valid=checker.valid).q
+    assert checker.valid(q)
+    # A 20 cm stick held in the fingers, reaching 5 cm below the table top.
+    tcp = robot.fk(q)
+    stick = CollisionObject("stick", "box", Pose.from_matrix(tcp @ Pose((0.0, 0.0, 0.1)).matrix()), (0.02, 0.02, 0.2))
+    scene.add([stick])
+    scene.attach("stick", robot.fk_batch(q[None])[0, 5])
+    checker.configure()
+    assert "stick" in scene.attached and "stick" not in scene.objects
+    assert checker.collisions(q) == [("table", "stick")]  # the hand holding it is not a contact
+    checker.configure(("stick",))
+    assert checker.valid(q)  # allowed: e.g. lifting it off the table
+    lifted = robot.fk(q)
+    scene.detach("stick", robot.fk_batch(q[None])[0, 5])
+    np.testing.assert_allclose(scene.objects["stick"].pose.matrix(), lifted @ Pose((0.0, 0.0, 0.1)).matrix(),
+                               atol=1e-9)
+
+
+def test_octomap_carves_known_objects_and_clears(robot, scene) -> None:
+    from frida_bt.backends.motion.collision import CollisionChecker
+
+    can = scene.objects["can"]
+    inside = np.array(can.pose.position) + np.random.default_rng(0).uniform(-0.02, 0.02, (200, 3))
+    above_table = np.array([[0.0, -0.35, 0.5]])
+    n = scene.octomap.insert(np.vstack([inside, above_table]), scene.carve_boxes())
+    assert n == 1  # the can's own points are carved: it exists only as its primitive
+    checker = CollisionChecker(robot, scene)
+    checker.configure()
+    assert ("link6_0", "octomap") in checker.pair_names()
+    scene.octomap.clear()
+    checker.configure()
+    assert all("octomap" not in pair for pair in checker.pair_names())
+
+
+def test_octomap_broad_phase_never_misses_a_voxel() -> None:
+    from frida_bt.backends.motion.octomap import OccupancyMap
+
+    grid = OccupancyMap(resolution=0.02)
+    grid.insert(np.array([[0.101, -0.3, 0.2]]))
+    voxel_lo = np.floor(np.array([0.101, -0.3, 0.2]) / 0.02) * 0.02
+    rng = np.random.default_rng(1)
+    centres = rng.uniform(-0.2, 0.4, (5000, 3)) + [0.0, -0.3, 0.0]
+    radii = rng.uniform(0.01, 0.15, 5000)
+    gap = np.linalg.norm(np.maximum(np.maximum(voxel_lo - centres, centres - (voxel_lo + 0.02)), 0.0), axis=1)
+    truth = gap < radii
+    flagged = grid.maybe_hits(centres, radii)
+    assert not np.any(truth & ~flagged)
+    assert flagged.sum() < 3 * truth.sum()  # and it is not wildly loose (one cell of slack)
+
+
+def test_bad_collision_objects_are_refused_with_the_reason() -> None:
+    from frida_bt.backends.motion.scene import PlanningScene
+
+    scene = PlanningScene()
+    with pytest.raises(ValueError, match="collision object 'x': unknown shape 'cone'; known: box, sphere, cylinder"):
+        scene.add([CollisionObject("x", "cone", Pose((0, 0, 0)), (1.0,))])
+    with pytest.raises(ValueError, match="a cylinder needs 2 positive dimensions, got \\(0.1,\\)"):
+        scene.add([CollisionObject("y", "cylinder", Pose((0, 0, 0)), (0.1,))])
