@@ -117,3 +117,32 @@ def test_tcp_is_link_eef_plus_the_grasp_offset_between_the_pads(world, arm) -> N
     base = world.frame_pose("base_link").matrix()
     # FRIDA: link_base sits at (0.041, -0.004, 0.521) in base_link with yaw +90 deg.
     np.testing.assert_allclose(np.linalg.inv(base)[:3, 3], [0.041, -0.004, 0.521], atol=1e-9)
+
+
+def test_pressing_on_the_table_shows_in_the_contact_force_and_the_efforts(world, arm, scripted) -> None:
+    helper = scripted(world)
+    above = helper.fk(np.array(arm.joints()))
+    above[:3, :3] = np.diag([1.0, -1.0, -1.0])  # pointing down
+    above[:3, 3] = (0.0, -0.45, 0.08)
+    assert helper.move_pose(above, 2.0) is JobStatus.SUCCEEDED
+    helper.close_gripper()
+    world.step(0.3)
+    free_force, free_efforts = world.tcp_force(), np.array(arm.efforts())
+    assert free_force == 0.0
+    # Descend like FRIDA's force-guarded descent: a fixed joint velocity for 2 cm/s straight down.
+    q = np.array(arm.joints())
+    below = above.copy()
+    below[2, 3] -= 0.001
+    qdot = (helper.ik(below, q) - q) / 0.001 * 0.02
+    arm.set_joint_velocities(qdot)
+    touched_at = None
+    for _ in range(int(4.0 / world.control_period)):
+        world.step(world.control_period)
+        if touched_at is None and world.tcp_force() > 1.0:
+            touched_at = world.tcp_pose().position[2]
+    arm.stop()
+    assert touched_at is not None
+    # Fingertips end ~2.5 cm past the grasp frame: contact comes when they reach the table.
+    assert touched_at == pytest.approx(world.table.top_z + 0.026, abs=0.006)
+    assert world.tcp_force() > 5.0
+    assert np.abs(np.array(arm.efforts()) - free_efforts)[1:5].max() > 1.0

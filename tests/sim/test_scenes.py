@@ -59,3 +59,22 @@ def test_an_impossible_layout_says_how_to_fix_it() -> None:
                                                                                       "y": -0.45}]}
     with pytest.raises(UsageError, match="(?s)could not place .plate_2.*widening"):
         generate(spec, 0)
+
+
+@pytest.mark.sim
+def test_reset_rebuilds_another_scene_in_the_same_client() -> None:
+    with SimWorld(SimConfig(scene="default", seed=0, camera_width=32, camera_height=24)) as w:
+        client = w.client
+        w.step(0.5)
+        w.reset("pour", seed=2)
+        assert w.client == client and w.now == 0.0
+        assert set(w.objects) == {"cup", "bowl"} and w.pour_counts()["in_source"] == 20
+        fresh = generate("pour", 2)
+        assert [o.position[:2] for o in fresh.objects] == [
+            pytest.approx(w.objects[o.name].pose().position[:2], abs=1e-3) for o in fresh.objects]
+
+
+def test_gui_without_a_display_is_a_usage_error(monkeypatch) -> None:
+    monkeypatch.delenv("DISPLAY", raising=False)
+    with pytest.raises(UsageError, match="needs a display"):
+        SimWorld(SimConfig(scene="empty", gui=True))

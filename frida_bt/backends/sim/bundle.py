@@ -39,6 +39,9 @@ from frida_bt.errors import UsageError
 
 _WORLD_OPTIONS = ("camera_width", "camera_height", "camera_noise", "detector_noise", "target")
 """``make_sim_backends`` options that go to :class:`SimConfig`."""
+GRASP_BUDGET_S = 5.0
+"""Wall-time cap of one grasp search, seconds: far above its ~0.3 s, so that a loaded
+machine never cuts the search short and the same seed gives the same grasps."""
 _SPAWN_KEYS = ("perception", "grasping", "motion")
 """Each of these gets its own generator spawned from the bundle's seed, in this order."""
 
@@ -116,7 +119,7 @@ def make_sim_backends(*, seed: int = 0, scene: str | None = None, gui: bool = Fa
     return {
         "world": world,
         "perception": CameraPerception(world.camera, world.detector, rng=spawned["perception"]),
-        "grasping": GpdGrasping(rng=spawned["grasping"]),
+        "grasping": GpdGrasping(rng=spawned["grasping"], time_budget_s=GRASP_BUDGET_S),
         "placing": HeatmapPlacing(),
         "motion": motion,
         "gripper": world.gripper,

@@ -10,7 +10,6 @@ at the physics rate whether or not the tree polls every tick.
 
 from __future__ import annotations
 
-import math
 import os
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -257,9 +256,13 @@ class SimArm:
         assert traj is not None
         if t >= traj.duration:
             return np.asarray(traj.positions[-1], dtype=float), np.zeros(6)
-        q = np.array([np.interp(t, traj.times, traj.positions[:, i]) for i in range(6)])
-        qd = np.array([np.interp(t, traj.times, traj.velocities[:, i]) for i in range(6)])
-        return q, qd
+        # One searchsorted and a lerp of all joints: this runs at every physics step.
+        i = int(np.clip(np.searchsorted(traj.times, t, side="right"), 1, len(traj.times) - 1))
+        t0, t1 = traj.times[i - 1], traj.times[i]
+        a = 0.0 if t1 <= t0 else min(1.0, max(0.0, (t - t0) / (t1 - t0)))
+        q = traj.positions[i - 1] + a * (traj.positions[i] - traj.positions[i - 1])
+        qd = traj.velocities[i - 1] + a * (traj.velocities[i] - traj.velocities[i - 1])
+        return np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
 
     def _watch(self, generation: int) -> Any:
         if generation != self._generation:
@@ -299,13 +302,3 @@ class SimArm:
 
 def _raise(error: BaseException) -> Any:
     raise error
-
-
-def joint_distance(a: Sequence[float], b: Sequence[float]) -> float:
-    """Return the largest absolute joint difference in radians."""
-    return max(abs(x - y) for x, y in zip(a, b)) if a else 0.0
-
-
-def deg(values: Sequence[float]) -> tuple[float, ...]:
-    """Return degrees as radians (test helper for readable joint targets)."""
-    return tuple(math.radians(v) for v in values)

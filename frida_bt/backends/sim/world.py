@@ -15,6 +15,8 @@ on FRIDA); ``base_link`` is FRIDA's mobile base frame.
 from __future__ import annotations
 
 import math
+import os
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -75,14 +77,26 @@ class SimWorld:
         self.client = self._connect(self.config.gui)
         self.control_period = self.config.control_period
         self.physics_dt = 1.0 / PHYSICS_HZ
-        self.now = 0.0
-        self._steps = 0
-        self.layout: Layout = generate(self.config.scene, self.config.seed)
-        self.target = self.config.target or self.layout.target
-        rng = np.random.default_rng(self.config.seed)
-        self._build()
         self.urdf_path = str(Path(pybullet_data_path()) / "xarm" / "xarm6_with_gripper.urdf")
         self.package_dirs = [str(Path(pybullet_data_path()) / "xarm")]
+        self._populate(self.config.scene, self.config.seed)
+
+    def reset(self, scene: str | dict[str, Any] | Path | None = None, seed: int | None = None) -> None:
+        """Rebuild the world for another scene and/or seed in the same physics client (t = 0 again).
+
+        ``arm``, ``gripper``, ``camera``, ``detector`` and ``objects`` are new objects afterwards.
+        """
+        self.p.resetSimulation(physicsClientId=self.client)
+        self._physics_settings(self.client)
+        self._populate(self.config.scene if scene is None else scene, self.config.seed if seed is None else seed)
+
+    def _populate(self, scene: str | dict[str, Any] | Path, seed: int) -> None:
+        self.now = 0.0
+        self._steps = 0
+        self.layout: Layout = generate(scene, seed)
+        self.target = self.config.target or self.layout.target
+        rng = np.random.default_rng(seed)
+        self._build()
         self.arm = SimArm(self.p, self.client, self.robot, lambda: self.now, self.physics_dt)
         self.gripper = SimGripper(self.p, self.client, self.robot, lambda: self.now)
         self.camera = SimCamera(self.p, self.client, lambda: self.arm.link_matrix(LINK_EEF), self.robot.body,
@@ -101,15 +115,20 @@ class SimWorld:
 
     def _connect(self, gui: bool) -> int:
         p = self.p
+        if gui and sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
+            raise UsageError("--gui needs a display (DISPLAY is not set); run without --gui")
         client = p.connect(p.GUI if gui else p.DIRECT)
         if client < 0:
             raise UsageError("pybullet could not open a GUI window (is there a display?); run without --gui")
-        p.setGravity(0, 0, -9.81, physicsClientId=client)
-        p.setTimeStep(1.0 / PHYSICS_HZ, physicsClientId=client)
+        self._physics_settings(client)
         if gui:
             p.configureDebugVisualizer(p.COV_ENABLE_GUI, 0, physicsClientId=client)
             p.resetDebugVisualizerCamera(1.4, 150, -30, [0, -0.4, 0], physicsClientId=client)
         return int(client)
+
+    def _physics_settings(self, client: int) -> None:
+        self.p.setGravity(0, 0, -9.81, physicsClientId=client)
+        self.p.setTimeStep(1.0 / PHYSICS_HZ, physicsClientId=client)
 
     def _build(self) -> None:
         lay = self.layout
@@ -124,6 +143,7 @@ class SimWorld:
         for placed in lay.objects:
             pose = Pose(placed.position, (0.0, 0.0, math.sin(placed.yaw / 2), math.cos(placed.yaw / 2)))
             self.objects[placed.name] = spawn(self.p, self.client, placed.name, placed.spec, pose)
+        self._names: dict[int, str] | None = None
         self.particles: Particles | None = None
         if lay.particles:
             spec = ParticleSpec(**lay.particles)
@@ -176,6 +196,8 @@ class SimWorld:
 
     def body_names(self) -> dict[int, str]:
         """Return {body id: name} of everything but the robot (objects, 'table', 'shelf', particles)."""
+        if self._names is not None:
+            return self._names
         names = {o.body_id: n for n, o in self.objects.items()}
         names[self.table.body_id] = "table"
         names[self.mobile_base] = "mobile_base"
@@ -183,6 +205,7 @@ class SimWorld:
             names[self.shelf.body_id] = "shelf"
         if self.particles is not None:
             names.update({b: f"particle_{i}" for i, b in enumerate(self.particles.bodies)})
+        self._names = names
         return names
 
     def robot_link_name(self, index: int) -> str:
@@ -201,8 +224,7 @@ class SimWorld:
         gripper_links = {self.robot.eef_link, *self.robot.finger_links}
         for c in self.p.getContactPoints(bodyA=self.robot.body, physicsClientId=self.client):
             if c[3] in gripper_links and c[2] != self.robot.body:
-                normal_on_b = np.asarray(c[7])
-                total += -float(normal_on_b[2]) * float(c[9])  # the normal points from B to A
+                total += float(c[7][2]) * float(c[9])  # contactNormalOnB points from B towards A (us)
         return total
 
     # ------------------------------------------------------------------ attach bookkeeping
