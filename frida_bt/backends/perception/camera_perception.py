@@ -23,6 +23,10 @@ from frida_bt.errors import BackendError
 from frida_bt.types import Cluster, Code, Detection, FailureKind, PlaceRequest, PlaneCloud, Point, Pose
 
 
+GIVE_UP_AFTER = 3
+"""Frames in a row failing alike, with no success yet, after which a sampling job stops."""
+
+
 class CameraPerception:
     """Perception from a camera and a detector: pick and place clouds, flat and rim grasps."""
 
@@ -78,6 +82,8 @@ class CameraPerception:
 
         Frames where the label is missed or the estimate fails are skipped; after
         ``samples x max_attempts_factor`` frames the job fails with the most frequent code.
+        The first ``GIVE_UP_AFTER`` frames failing alike for a reason other than a missed
+        detection (a plate is NOT_ELONGATED in every frame) fail the job at once.
         """
         return self._sampling_job(f"flat_grasp {label}", label, samples, self._flat_sample, flat_grasp.average_flat)
 
@@ -106,7 +112,10 @@ class CameraPerception:
                 errors.append(e)
             if len(got) >= wanted:
                 return fuse(got)
-            if len(got) + len(errors) >= budget:
+            recent = {e.failure.code for e in errors[-GIVE_UP_AFTER:]}
+            shape_fault = not got and len(errors) >= GIVE_UP_AFTER and len(recent) == 1 \
+                and Code.OBJECT_NOT_FOUND not in recent
+            if shape_fault or len(got) + len(errors) >= budget:
                 code = Counter(e.failure.code for e in errors).most_common(1)[0][0]
                 last = next(e for e in reversed(errors) if e.failure.code == code)
                 raise BackendError(FailureKind.PERCEPTION, code,

@@ -117,7 +117,7 @@ class FlatConfig:
     """Flat-object (cutlery) and rim (bowl) grasp estimation from the detection box."""
 
     roi_margin: int = 6
-    """Pixels added around the detection box."""
+    """Least pixels added around the detection box (a quarter of the box's size if more)."""
     max_depth: float = 3.0
     """Depth beyond this is invalid (also drops the far-plane pixels of a sim render)."""
     table_percentile: float = 40.0
@@ -127,8 +127,9 @@ class FlatConfig:
     """Object points stand at least this high above the table (FRIDA: 1 mm nearer in depth)."""
     max_height: float = 0.05
     """... and at most this high (FRIDA: 50 mm)."""
-    blob_eps: float = 0.006
-    """Clustering radius for the largest blob of object points."""
+    blob_eps: float = 0.012
+    """Clustering radius for the largest blob of object points: bridges the occlusion shadow
+    a thick spoon bowl casts on its handle when seen end-on (measured up to ~1 cm)."""
     min_points: int = 30
     min_elongation: float = 2.0
     """Ratio of the principal standard deviations below which NOT_ELONGATED (FRIDA: 2.0)."""

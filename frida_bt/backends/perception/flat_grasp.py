@@ -40,6 +40,11 @@ def _table_and_blob(points: np.ndarray, config: FlatConfig, seed: int, top: floa
     coarse, _ = voxel_grid(points, 0.004)
     plane = fit_horizontal_plane(coarse, distance=config.plane_distance, max_tilt=np.radians(5.0), iterations=200,
                                  attempts=2, seed=seed)
+    below = coarse[heights(coarse, plane) < -2 * config.plane_distance]
+    if len(below) >= max(config.min_points, 0.05 * len(coarse)):
+        # A wide flat object (a plate) can fill the box and win RANSAC: the table is the lower plane.
+        plane = fit_horizontal_plane(below, distance=config.plane_distance, max_tilt=np.radians(5.0),
+                                     iterations=200, attempts=2, seed=seed + 1)
     h = heights(points, plane)
     obj = points[(h >= config.min_height) & (h <= top)]
     if len(obj) < config.min_points:
@@ -67,6 +72,14 @@ def _slenderness(blob: np.ndarray, rel: np.ndarray, s: np.ndarray, axis: np.ndar
     return float(width / max(thickness, 1e-3))
 
 
+def _roi_points(frame: RGBDFrame, detection: Detection, config: FlatConfig) -> np.ndarray:
+    """link_base points of the detection box, grown by a quarter of its size so the table shows around it."""
+    u0, v0, u1, v1 = detection.bbox
+    m = max(config.roi_margin, int(0.25 * max(u1 - u0, v1 - v0)))
+    return deproject(frame.depth, frame.intrinsics, frame.camera_pose, (u0 - m, v0 - m, u1 + m, v1 + m),
+                     config.max_depth)
+
+
 def estimate_flat(frame: RGBDFrame, detection: Detection, config: FlatConfig, seed: int) -> FlatEstimate:
     """Estimate a top-down handle grasp of a flat object from one frame.
 
@@ -74,10 +87,7 @@ def estimate_flat(frame: RGBDFrame, detection: Detection, config: FlatConfig, se
         BackendError: NO_CLUSTER when the box holds no object, NOT_ELONGATED when the blob's
             principal standard deviations are closer than ``config.min_elongation``.
     """
-    u0, v0, u1, v1 = detection.bbox
-    m = config.roi_margin
-    pts = deproject(frame.depth, frame.intrinsics, frame.camera_pose, (u0 - m, v0 - m, u1 + m, v1 + m),
-                    config.max_depth)
+    pts = _roi_points(frame, detection, config)
     table_z, blob = _table_and_blob(pts, config, seed, config.max_height)
     xy = blob[:, :2]
     centre = xy.mean(axis=0)
@@ -119,21 +129,19 @@ def average_flat(estimates: list[FlatEstimate]) -> Pose:
 def estimate_rim(frame: RGBDFrame, detection: Detection, config: FlatConfig, seed: int) -> np.ndarray:
     """One frame's rim grasp point of a bowl: the near rim, as FRIDA's estimator picks it.
 
-    Keeps the top ring (within ``rim_band`` of the 90th-percentile height) and returns the
-    median of the ring points nearest the robot, with the bowl centre: a (2, 3) array
-    [rim point, ring centre] in link_base.
+    Keeps the top ring (within ``rim_band`` of the 90th-percentile height); the rim point
+    is the median xy of the ring points nearest the robot at the ring's 90th-percentile
+    height.  Returns a (2, 3) array [rim point, ring centre] in link_base.
     """
-    u0, v0, u1, v1 = detection.bbox
-    m = config.roi_margin
-    pts = deproject(frame.depth, frame.intrinsics, frame.camera_pose, (u0 - m, v0 - m, u1 + m, v1 + m),
-                    config.max_depth)
+    pts = _roi_points(frame, detection, config)
     _, blob = _table_and_blob(pts, config, seed, 0.4)
     z90 = np.percentile(blob[:, 2], 90)
     ring = blob[blob[:, 2] >= z90 - config.rim_band]
     d = np.hypot(ring[:, 0] - config.base_xy[0], ring[:, 1] - config.base_xy[1])
     k = max(10, int(round(config.rim_nearest_fraction * len(ring))))
-    near = ring[np.argsort(d)[:k]]
-    return np.array([np.median(near, axis=0), ring.mean(axis=0)])
+    rim = np.median(ring[np.argsort(d)[:k]], axis=0)
+    rim[2] = z90  # the near ring points lie on the outer wall, below the rim's top
+    return np.array([rim, ring.mean(axis=0)])
 
 
 def rim_pose(rim: np.ndarray, centre: np.ndarray) -> Pose:

@@ -65,16 +65,29 @@ def _clusters(standing: np.ndarray, config: PickConfig) -> tuple[np.ndarray, np.
 
 
 def _nearest_cluster(centres: np.ndarray, labels: np.ndarray, point: np.ndarray, limit: float) -> int:
+    """The cluster whose bounding box is nearest to ``point`` (0 when inside it).
+
+    A box, not the nearest voxel: a detection point is the median of the visible
+    surface, which for a hollow object (a bowl seen from above) floats over its
+    empty middle, farther from every wall voxel than the limit.
+    """
     valid = labels >= 0
     if not valid.any():
         raise BackendError(FailureKind.PERCEPTION, Code.NO_CLUSTER, "nothing stands on the table near the point")
-    dist = np.linalg.norm(centres[valid] - point, axis=1)
+    ids = np.unique(labels[valid])
+    dist = np.array([_box_distance(centres[labels == i], point) for i in ids])
     best = int(np.argmin(dist))
     if dist[best] > limit:
         raise BackendError(FailureKind.PERCEPTION, Code.NO_CLUSTER,
                            f"nearest cluster is {dist[best] * 100:.1f} cm from the point "
                            f"(limit {limit * 100:.1f} cm)")
-    return int(labels[valid][best])
+    return int(ids[best])
+
+
+def _box_distance(points: np.ndarray, point: np.ndarray) -> float:
+    """Distance from ``point`` to the axis-aligned box of ``points``, metres (0 inside)."""
+    gap = np.maximum(0.0, np.maximum(points.min(axis=0) - point, point - points.max(axis=0)))
+    return float(np.linalg.norm(gap))
 
 
 def segment(points: np.ndarray, point: tuple[float, float, float], config: PickConfig, seed: int) -> Segmentation:

@@ -30,6 +30,10 @@ def table_box(points: np.ndarray, plane: Plane, thickness: float, object_id: str
     return CollisionObject(object_id, "box", pose, (float(hi[0] - lo[0]), float(hi[1] - lo[1]), thickness))
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> float:
+    return float(a[0] * b[1] - a[1] * b[0])
+
+
 def _hull(xy: np.ndarray) -> np.ndarray:
     """Convex hull of 2-D points (Andrew's monotone chain), counter-clockwise."""
     pts = np.unique(xy, axis=0)
@@ -39,7 +43,7 @@ def _hull(xy: np.ndarray) -> np.ndarray:
     def half(seq: np.ndarray) -> list[np.ndarray]:
         out: list[np.ndarray] = []
         for p in seq:
-            while len(out) >= 2 and np.cross(out[-1] - out[-2], p - out[-2]) <= 0:
+            while len(out) >= 2 and _cross(out[-1] - out[-2], p - out[-2]) <= 0:
                 out.pop()
             out.append(p)
         return out
@@ -89,27 +93,35 @@ def fit_circle(xy: np.ndarray) -> tuple[np.ndarray, float, float]:
     return centre, radius, residual
 
 
+def _wall(points: np.ndarray, plane: Plane) -> np.ndarray:
+    """xy of the side-wall points: more than 1 cm below the top, so the cap's disc is left out."""
+    h = heights(points, plane)
+    return points[h < h.max() - 0.01, :2]
+
+
 def fit_cylinder(points: np.ndarray, plane: Plane, object_id: str, pad: float) -> CollisionObject:
-    """A vertical cylinder from the table plane up, its circle fitted to the visible arc."""
-    centre, radius, _ = fit_circle(points[:, :2])
+    """A vertical cylinder from the table plane up, its circle fitted to the visible wall arc."""
+    wall = _wall(points, plane)
+    centre, radius, _ = fit_circle(wall if len(wall) >= 10 else points[:, :2])
     top = float(heights(points, plane).max())
     base = float(plane_z(plane, centre[0], centre[1]))
     pose = Pose((float(centre[0]), float(centre[1]), base + (top + pad) / 2.0))
     return CollisionObject(object_id, "cylinder", pose, (radius + pad, top + pad))
 
 
-def looks_round(points: np.ndarray) -> bool:
-    """Whether the cluster's xy outline is a circle arc rather than box faces.
+def looks_round(points: np.ndarray, plane: Plane) -> bool:
+    """Whether the cluster's side wall is a circle arc rather than flat box faces.
 
-    Round when the circle fit is tight (rms < 12 % of the radius) and its radius is no
-    bigger than the cluster's own extent allows (a flat face fits a huge circle).
+    Round when a circle fits the wall tightly (rms < 4 % of the radius; measured: cylinders
+    0.2–0.8 %, box faces 10–14 %) and its radius is
+    no bigger than the cluster's extent allows (a flat face fits a huge circle).
     """
-    xy = points[:, :2]
-    if len(xy) < 10:
+    wall = _wall(points, plane)
+    if len(wall) < 20:
         return False
-    _, radius, residual = fit_circle(xy)
-    extent = float(np.linalg.norm(xy.max(axis=0) - xy.min(axis=0)))
-    return 0.0 < radius <= 0.75 * extent + 0.01 and residual < 0.12 * radius
+    _, radius, residual = fit_circle(wall)
+    extent = float(np.linalg.norm(points[:, :2].max(axis=0) - points[:, :2].min(axis=0)))
+    return 0.0 < radius <= 0.75 * extent + 0.01 and residual < 0.04 * radius
 
 
 def voxel_spheres(points: np.ndarray, voxel: float, radius: float, prefix: str) -> tuple[CollisionObject, ...]:
@@ -125,6 +137,6 @@ def object_primitives(points: np.ndarray, plane: Plane, object_id: str, kind: st
     """Primitives for one cluster: 'box', 'cylinder', 'auto' (cylinder when round) or 'spheres'."""
     if kind == "spheres":
         return voxel_spheres(points, sphere_voxel, sphere_voxel / 2.0, f"{object_id}_")
-    if kind == "cylinder" or (kind == "auto" and looks_round(points)):
+    if kind == "cylinder" or (kind == "auto" and looks_round(points, plane)):
         return (fit_cylinder(points, plane, object_id, pad),)
     return (fit_box(points, plane, object_id, pad),)

@@ -110,6 +110,22 @@ def _box_hit(o: np.ndarray, d: np.ndarray, b: Box) -> np.ndarray:
     return np.where((t_near <= t_far) & (t_near > 0), t_near, np.inf)
 
 
+def _pixels_of(shape: Cylinder | Box, camera: np.ndarray, k: CameraIntrinsics) -> np.ndarray:
+    """Flat indices of the pixels inside the image box of the shape's bounding box (all if it is behind)."""
+    r = footprint_radius(shape)
+    height = shape.height if isinstance(shape, Cylinder) else shape.size[2]
+    corners = np.array([[shape.x + sx * r, shape.y + sy * r, shape.z0 + sz * height]
+                        for sx in (-1, 1) for sy in (-1, 1) for sz in (0, 1)])
+    cam = (corners - camera[:3, 3]) @ camera[:3, :3]
+    if (cam[:, 2] <= 1e-3).any():
+        return np.arange(k.width * k.height)
+    u, v = k.fx * cam[:, 0] / cam[:, 2] + k.cx, k.fy * cam[:, 1] / cam[:, 2] + k.cy
+    u0, u1 = int(np.clip(np.floor(u.min()) - 1, 0, k.width)), int(np.clip(np.ceil(u.max()) + 2, 0, k.width))
+    v0, v1 = int(np.clip(np.floor(v.min()) - 1, 0, k.height)), int(np.clip(np.ceil(v.max()) + 2, 0, k.height))
+    vv, uu = np.mgrid[v0:v1, u0:u1]
+    return (vv * k.width + uu).ravel()
+
+
 def render(scene: Scene, camera: Pose, intrinsics: CameraIntrinsics, rng: np.random.Generator | None = None,
            noise: float = 0.0, dropout: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """Ray-cast the scene: (depth (H, W) metres, NaN where nothing is hit, labels (H, W) int32).
@@ -133,10 +149,11 @@ def render(scene: Scene, camera: Pose, intrinsics: CameraIntrinsics, rng: np.ran
     labels[floor < best] = FLOOR
     best = np.minimum(best, floor)
     for shape in scene.shapes:
-        t = _cylinder_hit(o, d, shape) if isinstance(shape, Cylinder) else _box_hit(o, d, shape)
-        closer = t < best
-        labels[closer] = shape.label
-        best[closer] = t[closer]
+        idx = _pixels_of(shape, m, intrinsics)
+        t = _cylinder_hit(o, d[idx], shape) if isinstance(shape, Cylinder) else _box_hit(o, d[idx], shape)
+        closer = t < best[idx]
+        labels[idx[closer]] = shape.label
+        best[idx[closer]] = t[closer]
     depth = np.where(np.isfinite(best) & (best < 10.0), best, np.nan)  # linear depth: rays have z = 1
     labels[np.isnan(depth)] = BACKGROUND
     if rng is not None and noise > 0:
