@@ -18,8 +18,8 @@ import numpy as np
 from .geometry import transform
 from .world import SimConfig, SimWorld
 
-THIRD_PERSON_EYE = (1.25, -0.05, 0.85)
-THIRD_PERSON_TARGET = (0.0, -0.40, 0.15)
+THIRD_PERSON_EYE = (0.95, -0.05, 0.70)
+THIRD_PERSON_TARGET = (0.0, -0.42, 0.18)
 """Where the third-person view looks from and at (link_base, metres): beside the arm, over the table."""
 
 
