@@ -2,12 +2,16 @@ tree: flat_attempt
 description: >
   One force-guarded flat grasp from the averaged pose (FRIDA's pick_server flat
   path): pre-grasp 15 cm above, descend at GUARDED_DESCENT_SPEED until contact,
-  (FRIDA's 16 s limit, on the run's clock), ease off 4 mm, close, check, lift back to the pre-grasp height and check
-  again.  On failure open and back off to the pre-grasp before failing.
+  (FRIDA's 16 s limit, on the run's clock), rise ease_off, close, check, lift back to the pre-grasp height and check
+  again; an opening wider than 4 cm means the fingers stalled on the table.
+  The sim gripper's fingers sweep down as they close: risen 0 or 1 cm after
+  the fingertips touch the table they stall on it (87 / 51 mm open), risen 2 cm
+  they grip a spoon handle (12.6 mm); FRIDA rose 4 mm.  On failure open and back off to the pre-grasp before failing.
 params:
   turn: {type: float, default: 0.0, min: -180.0, max: 180.0, doc: "turn of the pose about the vertical, deg"}
   pre_grasp: {type: float, default: 0.15, min: 0.05, max: 0.3, doc: "pre-grasp height above the pose, m"}
   max_descent: {type: float, default: 0.2, min: 0.05, max: 0.4, doc: "give up the descent after this, m"}
+  ease_off: {type: float, default: 0.02, min: 0.0, max: 0.05, doc: "rise after the contact before closing, m"}
 inputs: [flat_pose]
 root:
   selector:
@@ -22,11 +26,11 @@ root:
                 seconds: 16.0
                 child:
                   guarded_descent: {speed: $GUARDED_DESCENT_SPEED, max_distance: $max_descent}
-            - lift: {name: ease_off, height: 0.004, allow: [table]}
+            - lift: {name: ease_off, height: $ease_off, allow: [table]}
             - close_gripper
-            - object_in_gripper: {name: holding}
+            - object_in_gripper: {name: holding, max_width: 0.04}
             - lift: {height: $pre_grasp, allow: [table]}
-            - object_in_gripper: {name: still_holding, code: GRASP_SLIPPED}
+            - object_in_gripper: {name: still_holding, max_width: 0.04, code: GRASP_SLIPPED}
       - force_failure:
           name: recover
           child:
@@ -35,5 +39,9 @@ root:
               children:
                 - open_gripper
                 - force_success:
+                    name: retreat_if_moved
                     child:
-                      move_above: {name: retreat, offset: $pre_grasp, turn: $turn, planner: cartesian}
+                      selector:
+                        children:
+                          - failure_is: {name: never_left, at: [pre_grasp]}
+                          - move_above: {name: retreat, offset: $pre_grasp, turn: $turn, planner: cartesian}

@@ -3,8 +3,9 @@ description: >
   One ranked grasp candidate, as FRIDA's pick_server but with a pre-grasp and a
   straight descent: approach 10 cm back along the approach axis, descend in a
   line, close, check the fingers hold something, attach, lift SAFETY_HEIGHT and
-  check again (the lift may touch the table the object stands on).  A failed attempt opens, detaches and backs off before failing,
-  so the next candidate starts clear of the object.
+  check again (the lift may touch the table the object stands on).  A failed
+  attempt opens, detaches and backs off to the pre-grasp (unless the pre-grasp
+  itself was not reached) before failing, so the next candidate starts clear.
 inputs: [grasp, target]
 root:
   selector:
@@ -27,9 +28,17 @@ root:
               name: back_off
               children:
                 - open_gripper
-                - force_success:
+                - selector:
                     name: detach_if_attached
-                    child: detach_object
+                    children:
+                      - invert:
+                          name: not_attached
+                          child: {failure_is: {name: failed_after_attach, at: [lift, still_holding]}}
+                      - detach_object
                 - force_success:
+                    name: retreat_if_moved
                     child:
-                      approach: {name: retreat, offset: $APPROACH_DISTANCE, planner: cartesian}
+                      selector:
+                        children:
+                          - failure_is: {name: never_left, at: [pre_grasp]}
+                          - approach: {name: retreat, offset: $APPROACH_DISTANCE, planner: cartesian}

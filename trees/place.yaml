@@ -53,7 +53,7 @@ root:
           name: detach_if_attached
           doc: a flat (cutlery) pick or an assumed hold attached nothing
           child: detach_object
-      - lift: {name: retreat, height: 0.10}
+      - lift: {name: retreat, height: 0.10, allow_held: true}
       - object_on_table
       - force_success:
           name: return

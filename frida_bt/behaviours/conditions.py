@@ -16,6 +16,7 @@ from py_trees.common import Status
 from frida_bt.backends.base import Job
 from frida_bt.behaviours.base import BEHAVIOURS, Action, Condition, Port, failure_from, param
 from frida_bt.blackboard import keys
+from frida_bt.constants import GRIPPER_MAX_OPENING
 from frida_bt.types import Cluster, Code, Detection, Failure, FailureKind, GripperState, PickResult, PlaneCloud, Point
 
 GRASP_CODES = (Code.GRASP_FAILED, Code.GRASP_SLIPPED, Code.NO_CONTACT)
@@ -42,23 +43,42 @@ class Choice(Condition):
 
 @BEHAVIOURS.register("object_in_gripper")
 class ObjectInGripper(Condition):
-    """Hold when the gripper reports contact and an opening wider than ``min_width``."""
+    """Hold when the gripper reports contact at an opening that fits an object.
+
+    Contact alone is not enough: fingers that stall on the table report contact
+    too (measured in the sim: 87 mm open, "contact").  The opening must lie in
+    (min_width, max_width) and, when the grasp being tried is known, within
+    ``width_tolerance`` of the width it expected.
+    """
 
     @dataclass(frozen=True)
     class Params:
         min_width: float = param(0.003, doc="narrower than this means the fingers shut on nothing, m", min=0.0)
+        max_width: float = param(GRIPPER_MAX_OPENING - 0.003, doc="wider means they stalled on something else, m",
+                                 min=0.0)
+        width_tolerance: float = param(0.02, doc="allowed difference from the grasp's expected width, m", min=0.0)
         code: str = param(Code.GRASP_FAILED, doc="failure code to report", choices=GRASP_CODES)
 
+    inputs = (Port("grasp", keys.GRASP, required=False, doc="the grasp tried, for its expected width"),)
     resources = frozenset({"gripper"})
     needs = ("gripper",)
 
     def check(self) -> Failure | None:
         """Read the gripper state."""
         state: GripperState = self.backends["gripper"].state()
-        if state.contact and state.width > self.params.min_width:
+        p = self.params
+        why = ""
+        if not state.contact:
+            why = "no contact"
+        elif not p.min_width < state.width < p.max_width:
+            why = f"opening {state.width * 1000:.1f} mm outside ({p.min_width * 1000:.0f}, {p.max_width * 1000:.0f}) mm"
+        elif self.ports.has("grasp"):
+            expected = self.ports.get("grasp").width  # type: ignore[attr-defined]
+            if abs(state.width - expected) > p.width_tolerance:
+                why = f"opening {state.width * 1000:.1f} mm, expected {expected * 1000:.1f} mm"
+        if not why:
             return None
-        why = "no contact" if not state.contact else f"opening {state.width * 1000:.1f} mm"
-        return Failure(FailureKind.POSTCONDITION, self.params.code, f"object not in gripper: {why}")
+        return Failure(FailureKind.POSTCONDITION, p.code, f"object not in gripper: {why}")
 
 
 @BEHAVIOURS.register("is_one_of")
@@ -92,22 +112,25 @@ class IsTrue(Choice):
 
 @BEHAVIOURS.register("failure_is")
 class FailureIs(Choice):
-    """Hold when the run's ``last_failure`` has one of ``codes`` (recovery by code)."""
+    """Hold when the run's ``last_failure`` has one of ``codes`` / comes from a node in ``at`` (recovery by code)."""
 
     @dataclass(frozen=True)
     class Params:
-        codes: tuple[str, ...] = param(doc="failure codes to match, e.g. [GRASP_SLIPPED]")
+        codes: tuple[str, ...] = param((), doc="failure codes to match, e.g. [GRASP_SLIPPED]; empty = any")
+        at: tuple[str, ...] = param((), doc="match only failures of nodes with these names (path ends); empty = any")
 
     inputs = (Port("failure", keys.LAST_FAILURE, required=False, doc="the most recent failure"),)
 
     def check(self) -> Failure | None:
-        """Compare the last failure's code."""
+        """Compare the last failure's code and node."""
         if not self.ports.has("failure"):
             return Failure(FailureKind.PRECONDITION, NOT_MATCHED, "nothing has failed")
         last: Failure = self.ports.get("failure")  # type: ignore[assignment]
-        if last.code in self.params.codes:
-            return None
-        return Failure(FailureKind.PRECONDITION, NOT_MATCHED, f"last failure is {last.code}")
+        if self.params.codes and last.code not in self.params.codes:
+            return Failure(FailureKind.PRECONDITION, NOT_MATCHED, f"last failure is {last.code}")
+        if self.params.at and not any(last.node.split("/")[-1] == name for name in self.params.at):
+            return Failure(FailureKind.PRECONDITION, NOT_MATCHED, f"last failure is at {last.node}")
+        return None
 
 
 @BEHAVIOURS.register("is_tall")

@@ -150,12 +150,23 @@ class Lift(_PoseMove):
     @dataclass(frozen=True)
     class Params:
         height: float = param(SAFETY_HEIGHT, doc="rise, m", min=0.0, max=0.5)
+        allow_held: bool = param(False, doc="the fingers may touch the pick result's object (retreat after a place)")
         planner: str = param("cartesian", doc="planner", choices=PLANNERS)
         allow: tuple[str, ...] = param((), doc="more scene ids the arm may touch, e.g. [table] when lifting off it")
         velocity: float = param(0.0, doc="velocity scaling 0..1 (0 = default)", min=0.0, max=1.0)
 
-    inputs = (Port("ee_target", keys.EE_TARGET, doc="where the arm was last sent"),)
+    inputs = (
+        Port("ee_target", keys.EE_TARGET, doc="where the arm was last sent"),
+        Port("held", keys.PICK_RESULT, required=False, doc="names the object allow_held lets the fingers touch"),
+    )
     outputs = (_EE_OUT,)
+
+    def allowed(self) -> tuple[str, ...]:
+        """Return the just-released object when ``allow_held``: the open fingers still surround it."""
+        if not (self.params.allow_held and self.ports.has("held")):
+            return ()
+        held: PickResult = self.ports.get("held")  # type: ignore[assignment]
+        return (held.object_name,)
 
     def target(self) -> Pose:
         """Return the last commanded pose raised by ``height``."""

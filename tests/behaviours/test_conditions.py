@@ -119,3 +119,40 @@ def test_object_on_table_after_a_place(kit, values) -> None:
     assert kit.get("last_failure").code == Code.NOT_PLACED
     kit.put("place_point", type(values["place_point"])((0.0, -0.45, 0.0)))
     assert kit.tick(kit.leaf("object_on_table", "again"), kw)[0] is Status.SUCCESS
+
+
+def test_an_opening_that_fits_no_object_is_not_a_grasp(kit, values) -> None:
+    from frida_bt.types import GripperState
+
+    class Stalled:  # fingers stopped on the table: contact, but nearly open (measured in the sim)
+        def state(self):
+            return GripperState(0.0868, True, False)
+
+    kw = kit.fakes()
+    kw["gripper"] = Stalled()
+    assert kit.tick(kit.leaf("object_in_gripper"), kw)[0] is Status.FAILURE
+    assert "outside" in kit.get("last_failure").message
+
+
+def test_the_opening_must_match_the_grasp_width(kit, values) -> None:
+    from frida_bt.types import GripperState
+
+    class Narrow:
+        def state(self):
+            return GripperState(0.02, True, True)
+
+    kw = kit.fakes()
+    kw["gripper"] = Narrow()
+    kit.put("grasp", values["grasp"])  # expects the bottle's 65 mm
+    assert kit.tick(kit.leaf("object_in_gripper"), kw)[0] is Status.FAILURE
+    assert "expected 65" in kit.get("last_failure").message
+    assert kit.tick(kit.leaf("object_in_gripper", "loose", width_tolerance=0.05), kw)[0] is Status.SUCCESS
+
+
+def test_failure_is_can_match_the_failing_node(kit) -> None:
+    kw = kit.fakes()
+    kit.put("last_failure", Failure(FailureKind.PLANNING, Code.IK_FAILED, "no IK", "pick/attempt/grasp/pre_grasp"))
+    assert kit.tick(kit.leaf("failure_is", "at_pre", at=("pre_grasp",)), kw)[0] is Status.SUCCESS
+    assert kit.tick(kit.leaf("failure_is", "at_lift", at=("lift",)), kw)[0] is Status.FAILURE
+    assert kit.tick(kit.leaf("failure_is", "both", codes=(Code.IK_FAILED,), at=("pre_grasp",)), kw)[0] is Status.SUCCESS
+    assert kit.tick(kit.leaf("failure_is", "code", codes=(Code.COLLISION,), at=("pre_grasp",)), kw)[0] is Status.FAILURE

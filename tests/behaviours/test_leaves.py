@@ -241,3 +241,15 @@ def test_set_point_and_held_pick_result(kit, values) -> None:
     kit.put("pick_result", values["pick_result"])
     kit.tick(kit.leaf("held_pick_result", "again", label="cup"), kw)
     assert kit.get("pick_result") == values["pick_result"]  # the caller's result passes through
+
+
+def test_a_retreat_may_touch_the_released_object(kit, values) -> None:
+    kit.put("ee_target", values["ee_target"])
+    kit.put("pick_result", values["pick_result"])
+    kw = kit.fakes()
+    seen = []
+    real = kw["motion"].move_to_pose
+    kw["motion"].move_to_pose = lambda pose, options: seen.append(options.allowed_contacts) or real(pose, options)
+    kit.tick(kit.leaf("lift", "plain"), kw)
+    kit.tick(kit.leaf("lift", "retreat", allow_held=True, allow=("table",)), kw)
+    assert seen == [(), ("bottle", "table")]

@@ -134,6 +134,14 @@ def test_exhausted_grasp_candidates_fail_with_a_code() -> None:
     assert world.joints == NAMED_POSES["nav_pose"] and not world.attached
 
 
+def test_a_failed_attempt_detaches_only_what_it_attached() -> None:
+    # candidate 1 closes on nothing (never attached); candidate 2 slips during the lift (attached)
+    _, status, visits, kw, _ = run_tree("pick.yaml", {"object": "bottle"}, "close=slip,ok;state=ok,ok,slip,ok")
+    assert status is Status.SUCCESS
+    calls = kw["motion"].world.calls
+    assert calls.count("attach") == 2 and calls.count("detach") == 1
+
+
 def test_no_grasp_at_all_fails_no_grasp() -> None:
     root, status, *_ = run_tree("pick.yaml", {"object": "bottle"}, "grasps=miss")
     assert status is Status.FAILURE and root.last_failure().code == Code.NO_GRASP

@@ -12,14 +12,16 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from frida_bt.backends.fake.world import TABLE_Z, FakeWorld
+from frida_bt.backends.fake.world import TABLE_Z, FakeObject, FakeWorld
 from frida_bt.constants import GRIPPER_MAX_OPENING, PICK_MAX_DISTANCE
 from frida_bt.errors import BackendError
 from frida_bt.types import Code, CollisionObject, DescentResult, FailureKind, GripperState, MotionOptions, Pose
 from frida_bt.types import Trajectory
 
 GRASP_REACH = 0.02
-"""How far outside an object's box the pad centre may be and still close on it, metres."""
+"""How far beside an object's box the pad centre may be and still close on it, metres."""
+FINGER_REACH = 0.035
+"""How far above an object's top the pad centre may be: the fingers reach below the pads, metres."""
 
 
 def _trajectory(start: Sequence[float], goal: Sequence[float]) -> Trajectory:
@@ -130,8 +132,7 @@ class FakeGripper:
     def close(self):  # noqa: ANN201 - Job[GripperState]
         """Return a job closing: contact and hold when an object is at the TCP ('slip': none)."""
         def effect(outcome):  # noqa: ANN001, ANN202
-            tcp = self.world.tcp
-            target = None if tcp is None else self.world.nearest(tcp.position, GRASP_REACH)
+            target = self._between_fingers()
             if outcome.kind == "slip" or target is None:
                 self.world.release()
                 self._state = GripperState(0.0, False, True)
@@ -140,6 +141,20 @@ class FakeGripper:
                 self._state = GripperState(min(min(target.size[:2]), GRIPPER_MAX_OPENING), True, True)
             return self._state
         return self.world.job("close", effect)
+
+    def _between_fingers(self) -> FakeObject | None:
+        """Return the object the closing fingers would meet, nearest first."""
+        tcp = self.world.tcp
+        if tcp is None:
+            return None
+        x, y, z = tcp.position
+        hits = []
+        for o in self.world.objects.values():
+            (cx, cy, cz), (sx, sy, sz) = o.centroid, o.size
+            beside = abs(x - cx) <= sx / 2 + GRASP_REACH and abs(y - cy) <= sy / 2 + GRASP_REACH
+            if beside and cz - sz / 2 - GRASP_REACH <= z <= cz + sz / 2 + FINGER_REACH:
+                hits.append((abs(x - cx) + abs(y - cy) + abs(z - cz), o.label))
+        return self.world.objects[min(hits)[1]] if hits else None
 
     def state(self) -> GripperState:
         """Return the current state; a scripted 'slip' here drops the object."""
