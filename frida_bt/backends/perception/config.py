@@ -95,6 +95,9 @@ class HeatmapConfig:
     cool_multiplier: float = 10.0
     max_distance: float = 0.8
     """Cells farther than this from the arm base in xy are ignored (PLACE_MAX_DISTANCE)."""
+    min_distance: float = 0.30
+    """Cells nearer than this to the arm base are ignored: holding an object there folds the
+    arm onto itself and the base (the sim's IK finds no collision-free pose at 0.21 m)."""
     falloff: float = 0.30
     """close_point and close_by: weight falls to zero this far from the reference, metres."""
     side_cone: float = math.radians(45.0)

@@ -136,10 +136,11 @@ def score_map(plane: PlaneCloud, request: PlaceRequest, config: HeatmapConfig) -
     """FRIDA's heat − cool score times the request's weights, zero where placing is not allowed."""
     base = np.asarray(config.base_xy)
     xy = plane.points[:, :2]
-    xy = xy[np.linalg.norm(xy - base, axis=1) <= config.max_distance]
+    dist = np.linalg.norm(xy - base, axis=1)
+    xy = xy[(dist <= config.max_distance) & (dist >= config.min_distance)]
     if len(xy) == 0:
         raise BackendError(FailureKind.PERCEPTION, Code.NO_PLACE_POINT,
-                           f"no surface within {config.max_distance} m of the arm")
+                           f"no surface between {config.min_distance} and {config.max_distance} m of the arm")
     cool_k = _kernel(config.cool_length, config.grid)
     grid = Grid(xy, config.grid, cool_k.shape[0])
     obstacles = grid.occupancy(None if plane.obstacles is None else plane.obstacles[:, :2])
@@ -162,7 +163,7 @@ def score_map(plane: PlaneCloud, request: PlaceRequest, config: HeatmapConfig) -
             score *= np.clip((on.max() - d_base) / max(on.max() - on.min(), 1e-9), 0.0, 1.0) ** 3 + 1e-6
     if request.close_point is not None:
         score *= _reference_weight(grid, np.asarray(request.close_point.xyz[:2]), request.side, config)
-    score[~allowed | (d_base > config.max_distance)] = 0.0
+    score[~allowed | (d_base > config.max_distance) | (d_base < config.min_distance)] = 0.0
     return grid, score
 
 
