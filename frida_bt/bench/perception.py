@@ -141,9 +141,11 @@ def sim_recovery(n: int, seed: int) -> list[float]:
             points = world.camera.point_cloud(frame)
             valid = np.isfinite(frame.depth) & (frame.segmentation != world.robot.body)
             seg = frame.segmentation[valid]
-            for name, obj in world.objects.items():
+            labels = [o.label for o in world.objects.values()]
+            for obj in world.objects.values():
                 det = world.detector.detect(frame, obj.label)
-                if det is None or det.label != obj.label or int((seg == obj.body_id).sum()) < 200:
+                # Two objects with one label: the detector answers for the nearer, so skip both.
+                if det is None or labels.count(obj.label) > 1 or int((seg == obj.body_id).sum()) < 200:
                     continue
                 try:
                     found = pick.segment(points, det.point.xyz, PickConfig(), seed=s)
