@@ -79,11 +79,17 @@ class OMPLPlanner:
             bounds.setLow(i, float(robot.limits.lower[i]))
             bounds.setHigh(i, float(robot.limits.upper[i]))
         self.space.setBounds(bounds)
+        self._new_setup()
+
+    def _new_setup(self) -> None:
+        """A fresh SimpleSetup: reusing one draws an extra seed on its first solve, so the first
+        plan would differ from later ones with the same seed."""
         self.setup = og.SimpleSetup(self.space)
         self.si = self.setup.getSpaceInformation()
+        checker = self.checker
         self.setup.setStateValidityChecker(lambda s: checker.valid(_to_array(s)))
-        self.si.setStateValidityCheckingResolution(resolution / self.space.getMaximumExtent())
-        self._validator = _EdgeValidator(self.si, checker, resolution)
+        self.si.setStateValidityCheckingResolution(self.resolution / self.space.getMaximumExtent())
+        self._validator = _EdgeValidator(self.si, checker, self.resolution)
         self.si.setMotionValidator(self._validator)
 
     def plan(self, q_start: np.ndarray, q_goal: np.ndarray, *, rng: np.random.Generator,
@@ -103,7 +109,7 @@ class OMPLPlanner:
         spent, status = 0.0, "not run"
         for attempt in range(1, max(1, attempts) + 1):
             _reseed(int(rng.integers(1, 2**31 - 1)))
-            self.setup.clear()
+            self._new_setup()
             planner = og.RRTConnect(self.si)
             if self.planner_range > 0:
                 planner.setRange(self.planner_range)

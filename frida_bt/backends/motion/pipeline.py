@@ -7,7 +7,8 @@ measures exactly what a pick runs.  Steps for a joint-space goal:
    resting on the table after a place), a nearby free state is sampled, as
    MoveIt's FixStartStateCollision adapter does; a self-collision fails;
 2. the straight segment start -> goal, if free, is the plan (no sampling);
-3. otherwise OMPL RRTConnect; its raw path is smoothed within a budget and the
+3. otherwise OMPL RRTConnect; its raw path is smoothed within a budget of
+   collision checks (``smoothing_budget`` states) and the
    result is validated with OMPL's ``PathGeometric.check()`` (every edge
    through the batched validator); if that fails, the raw path is used.
 """
@@ -59,7 +60,7 @@ class PlannedPath:
 
 def plan_joint_path(planner: OMPLPlanner, checker: CollisionChecker, q_start: np.ndarray, q_goal: np.ndarray, *,
                     rng: np.random.Generator, planning_time: float, attempts: int,
-                    smoothing_budget: float = 0.015) -> PlannedPath:
+                    smoothing_budget: int = 1500) -> PlannedPath:
     """Run the pipeline for a joint goal; the checker must already be configured.
 
     Raises:
@@ -81,7 +82,7 @@ def plan_joint_path(planner: OMPLPlanner, checker: CollisionChecker, q_start: np
     if not result.success:
         raise BackendError(FailureKind.PLANNING, Code.PLAN_FAILED, NO_PLAN.format(
             attempts=result.attempts, time=planning_time, status=result.status))
-    smooth = shortcut(result.path, checker, rng=rng, resolution=res, budget=smoothing_budget)
+    smooth = shortcut(result.path, checker, rng=rng, resolution=res, check_budget=smoothing_budget)
     ok = planner.check_with_ompl(smooth)
     path = smooth if ok else result.path
     full = np.vstack([*prefix, path]) if prefix else path

@@ -56,7 +56,7 @@ class MotionConfig:
         tolerance_orientation: pose goal tolerance, rad.
         joint_tolerance: a joint goal this close (max abs, rad) succeeds without moving.
         resolution: collision-check resolution along edges, rad.
-        smoothing_budget: seconds for shortcutting a planned path.
+        smoothing_budget: states the shortcutting of a planned path may collision-check.
         padding: growth of scene primitives, metres.
         octomap_resolution: voxel edge, metres.
         tcp_velocity: grasp-frame speed limit, m/s.
@@ -72,7 +72,7 @@ class MotionConfig:
     tolerance_orientation: float = 0.05
     joint_tolerance: float = 0.01
     resolution: float = 0.02
-    smoothing_budget: float = 0.015
+    smoothing_budget: int = 1500
     padding: float = 0.005
     octomap_resolution: float = 0.02
     tcp_velocity: float = PICK_VELOCITY

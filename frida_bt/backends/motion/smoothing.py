@@ -3,9 +3,9 @@
 RRTConnect paths zig-zag; OMPL's ``simplifySolution()`` without a duration
 runs until it converges (~200 ms measured) and, with a short one, returned
 paths that failed ``check()`` one time in fifteen.  So smoothing here is our
-own shortcutter with a hard wall-clock budget, drawing from the injected
-generator, whose every spliced segment goes through the same edge check as
-planning.  The caller still validates the result (OMPL ``path.check()`` and a
+own shortcutter with a budget of collision checks (deterministic, unlike a
+wall-clock budget), drawing from the injected generator, whose every spliced
+segment goes through the same edge check as planning.  The caller still validates the result (OMPL ``path.check()`` and a
 dense re-check) and falls back to the raw path if it fails.
 
 Two passes:
@@ -20,6 +20,7 @@ Two passes:
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 
 import numpy as np
 
@@ -31,14 +32,14 @@ def path_length(path: np.ndarray) -> float:
     return float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum()) if len(path) > 1 else 0.0
 
 
-def reduce_vertices(path: np.ndarray, checker: CollisionChecker, resolution: float,
-                    deadline: float) -> np.ndarray:
+def reduce_vertices(path: np.ndarray, free: Callable[[np.ndarray, np.ndarray], bool],
+                    out_of_budget: Callable[[], bool]) -> np.ndarray:
     """Drop waypoints the path can skip with a free straight segment (greedy, farthest first)."""
     kept = [path[0]]
     i = 0
     while i < len(path) - 1:
         j = len(path) - 1
-        while j > i + 1 and (time.perf_counter() > deadline or not checker.motion_valid(path[i], path[j], resolution)):
+        while j > i + 1 and (out_of_budget() or not free(path[i], path[j])):
             j -= 1
         kept.append(path[j])
         i = j
@@ -46,24 +47,39 @@ def reduce_vertices(path: np.ndarray, checker: CollisionChecker, resolution: flo
 
 
 def shortcut(path: np.ndarray, checker: CollisionChecker, *, rng: np.random.Generator, resolution: float,
-             budget: float = 0.01, max_tries: int = 60) -> np.ndarray:
-    """Shorten ``path`` within ``budget`` seconds; every accepted segment is collision-checked.
+             check_budget: int = 1500, time_cap: float = 0.1, max_tries: int = 60) -> np.ndarray:
+    """Shorten ``path`` within a budget of collision checks; every accepted segment is checked.
+
+    The budget counts states checked, not seconds, so that the same seed gives the same path
+    on any machine; ``time_cap`` is only a safety net for an overloaded one.
 
     Args:
         path: (M, 6) valid path, rad.
         checker: configured collision checker.
         rng: picks the shortcut points.
         resolution: edge-check resolution, rad.
-        budget: wall-clock limit, seconds.
+        check_budget: states the smoothing may check.
+        time_cap: wall-clock limit, seconds.
         max_tries: random shortcut attempts at most.
 
     Returns:
         A path with the same ends, no longer than the input.
     """
-    deadline = time.perf_counter() + budget
-    out = reduce_vertices(np.asarray(path, dtype=float), checker, resolution, deadline)
+    deadline = time.perf_counter() + time_cap
+    spent = [0]
+
+    def out_of_budget() -> bool:
+        return spent[0] >= check_budget or time.perf_counter() > deadline
+
+    def free(qa: np.ndarray, qb: np.ndarray) -> bool:
+        # Charge the segment's full state count whatever the checker does (early exit,
+        # remembered edges), so the same seed spends the budget the same way.
+        spent[0] += int(np.ceil(np.linalg.norm(qb - qa) / resolution))
+        return checker.motion_valid(qa, qb, resolution)
+
+    out = reduce_vertices(np.asarray(path, dtype=float), free, out_of_budget)
     for _ in range(max_tries):
-        if len(out) < 3 or time.perf_counter() > deadline:
+        if len(out) < 3 or out_of_budget():
             break
         seg = np.linalg.norm(np.diff(out, axis=0), axis=1)
         cum = np.concatenate([[0.0], np.cumsum(seg)])
@@ -73,7 +89,7 @@ def shortcut(path: np.ndarray, checker: CollisionChecker, *, rng: np.random.Gene
             continue  # both on one segment: nothing to gain
         qa = out[ia] + (a - cum[ia]) / max(seg[ia], 1e-12) * (out[ia + 1] - out[ia])
         qb = out[ib] + (b - cum[ib]) / max(seg[ib], 1e-12) * (out[ib + 1] - out[ib])
-        if checker.motion_valid(qa, qb, resolution):
+        if free(qa, qb):
             out = np.vstack([out[: ia + 1], qa, qb, out[ib + 1:]])
             out = _drop_duplicates(out)
     return out
