@@ -34,6 +34,7 @@ class Checked:
     centre: np.ndarray
     """Re-centred hand offset along the closing axis, metres."""
     width: np.ndarray
+    """Object width between the two contact surfaces, metres."""
     antipodal: np.ndarray
     """Mean |cos| between contact normals and the closing axis, in [0, 1]."""
     contact_z: np.ndarray
@@ -86,11 +87,13 @@ def check(rot: np.ndarray, origins: np.ndarray, centre: np.ndarray, depth: np.nd
     anti, cz, cx = (np.zeros(len(rot)) for _ in range(3))
     a_r, z_r, x_r, enough = _antipodal(closing[rows], xs, ys, zs, n_y, width[rows], config)
     anti[rows], cz[rows], cx[rows] = a_r, z_r, x_r
+    contact_width = width.copy()
+    contact_width[rows] = _contact_width(closing[rows], ys, width[rows], config.contact_band)
     ok[rows] = alive & enough
     centre_out = centre + mid
     gap = _table_gap(rot, origins, centre_out, depth, width, plane, hand)
     ok &= gap >= config.table_clearance
-    return Checked(valid=ok, centre=centre_out, width=width, antipodal=anti, contact_z=cz, contact_x=cx,
+    return Checked(valid=ok, centre=centre_out, width=contact_width, antipodal=anti, contact_z=cz, contact_x=cx,
                    table_gap=gap)
 
 
@@ -102,6 +105,20 @@ def _collides(x: np.ndarray, y: np.ndarray, z: np.ndarray, hand: HandGeometry) -
         band = (np.abs(x) < half_x) & (ay >= y_lo) & (ay < y_hi) & (z <= front)
         hit |= band.any(axis=1)
     return hit
+
+
+def _contact_width(closing: np.ndarray, y: np.ndarray, extent: np.ndarray, band: float) -> np.ndarray:
+    """Return the width between the two contact bands' mean y (C,), metres.
+
+    The extremes of noisy points overstate the width by a few noise sigmas;
+    the means of the points within ``band`` of each extreme sit on the surfaces.
+    """
+    half = extent[:, None] / 2.0
+    left = closing & (y <= -half + band)
+    right = closing & (y >= half - band)
+    mean_l = np.where(left, y, 0.0).sum(axis=1) / np.maximum(left.sum(axis=1), 1)
+    mean_r = np.where(right, y, 0.0).sum(axis=1) / np.maximum(right.sum(axis=1), 1)
+    return np.minimum(mean_r - mean_l, extent)
 
 
 def _swept(x: np.ndarray, y: np.ndarray, z: np.ndarray, width: np.ndarray, hand: HandGeometry) -> np.ndarray:
