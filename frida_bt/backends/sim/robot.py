@@ -151,6 +151,7 @@ class SimArm:
         self._traj: Trajectory | None = None
         self._traj_start = 0.0
         self._generation = 0
+        self._sent_hold = False
         self.fault: str | None = None
         """Why the last trajectory was aborted ('blocked'), or None."""
 
@@ -237,6 +238,8 @@ class SimArm:
 
     def apply(self) -> None:
         """Send this physics step's motor targets; the world calls it before every step."""
+        if self._mode == "hold" and self._sent_hold:
+            return  # the motors keep the last targets; resending them every step is wasted time
         if self._mode == "track":
             q, qd = self._sample(self._now() + self._dt - self._traj_start)
         elif self._mode == "velocity":
@@ -246,6 +249,7 @@ class SimArm:
             q, qd = self._hold, self._qdot
         else:
             q, qd = self._hold, np.zeros(6)
+            self._sent_hold = True
         self._p.setJointMotorControlArray(
             self.model.body, self.model.arm_joints, self._p.POSITION_CONTROL,
             targetPositions=q.tolist(), targetVelocities=qd.tolist(), forces=list(self.model.max_forces),
@@ -296,6 +300,7 @@ class SimArm:
 
     def _set_mode_hold(self, q: np.ndarray) -> None:
         self._mode = "hold"
+        self._sent_hold = False
         self._hold = q.copy()
         self._traj = None
 
