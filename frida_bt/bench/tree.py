@@ -6,7 +6,10 @@ processes, and writes one JSON line.  ``branches`` counts, per recovery node,
 in how many runs it was used: a fallback (selector) child other than the
 first that was ticked, or a retry/try_each whose child failed and ran again.
 Phases are per-run wall ms per top-level phase (see :mod:`frida_bt.runtime`),
-summarised as p50 and p95 across runs.
+summarised as p50 and p95 across runs; ``compute_p50_ms`` is the per-run wall
+time outside physics (perception, grasps, planning, ticking) and
+``sim_per_wall`` the sim seconds per wall second of the runs.  ``--scene``
+picks the sim scene that every run lays out with its own seed.
 """
 
 from __future__ import annotations
@@ -22,6 +25,9 @@ from typing import Any
 
 WILSON_Z = 1.959963984540054
 """Two-sided 95% normal quantile."""
+PHYSICS_PHASE = "world.step"
+"""The phase that is physics (motion execution); every other phase is compute: perception,
+grasps, planning and the tree itself."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -33,6 +39,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--backend", default=None, help="sim | fake (default: sim once it exists)")
     parser.add_argument("--inject", default=None, help="fake backend failure script, for every run")
     parser.add_argument("--max-sim-time", type=float, default=600.0, help="per-run limit, sim seconds")
+    parser.add_argument("--scene", default=None, help="sim scene name or YAML file; each run lays it out with its seed")
 
 
 def wilson(successes: int, n: int, z: float = WILSON_Z) -> tuple[float, float]:
@@ -75,18 +82,20 @@ def _is_retry(node: Any) -> bool:
 
 
 def one_run(tree: str, params: dict[str, Any], backend: str, seed: int, inject: str | None,
-            max_sim_time: float) -> dict[str, Any]:
+            max_sim_time: float, scene: str | None = None) -> dict[str, Any]:
     """Run the tree once (in a worker) and return what the aggregate needs."""
     from frida_bt.runtime import load_tree, run
     from frida_bt.trace import Trace
 
     root = load_tree(tree, **params)
     trace = Trace(timings=False)
-    result = run(root, backends=backend, seed=seed, inject=inject, max_sim_time=max_sim_time, trace=trace)
+    result = run(root, backends=backend, seed=seed, inject=inject, max_sim_time=max_sim_time, trace=trace,
+                 scene=scene)
     trace.close()
     return {"seed": seed, "status": result.status, "code": result.failure.code if result.failure else None,
             "phases": result.phases, "sim_s": result.sim_time_s, "wall_s": result.wall_time_s,
-            "oracle": result.oracle, "branches": branches_used(root, trace.records)}
+            "oracle": result.oracle, "branches": branches_used(root, trace.records),
+            "compute_ms": sum(ms for name, ms in result.phases.items() if name != PHYSICS_PHASE)}
 
 
 def _pct(values: list[float], q: int) -> float:
@@ -114,6 +123,11 @@ def aggregate(runs: list[dict[str, Any]], wall_s: float) -> dict[str, Any]:
         "wall_s": round(wall_s, 3), "sim_s": round(sum(r["sim_s"] for r in runs), 3),
         "run_wall_p50_s": round(_pct([r["wall_s"] for r in runs], 50), 4) if n else 0.0,
     }
+    compute = [r["compute_ms"] for r in runs if "compute_ms" in r]
+    if compute:
+        run_wall = sum(r["wall_s"] for r in runs)
+        out.update(compute_p50_ms=round(_pct(compute, 50), 1), compute_p95_ms=round(_pct(compute, 95), 1),
+                   sim_per_wall=round(out["sim_s"] / run_wall, 3) if run_wall else 0.0)
     oracle = _oracle_aggregate([r["oracle"] for r in runs if r["oracle"]])
     if oracle:
         out["oracle"] = oracle
@@ -142,7 +156,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     backend, note = resolve_backend(args.backend)
     if note:
         Console(stderr=True).print(note, markup=False)
-    jobs = [(str(args.tree), params, backend, args.seed + i, args.inject, args.max_sim_time)
+    jobs = [(str(args.tree), params, backend, args.seed + i, args.inject, args.max_sim_time, args.scene)
             for i in range(args.scenes)]
     runs: list[dict[str, Any]] = []
     t0 = time.perf_counter()
@@ -159,6 +173,6 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
                     bar.advance(task)
     runs.sort(key=lambda r: r["seed"])
     out = {"bench": "tree", "tree": str(args.tree), "params": {k: str(v) for k, v in params.items()},
-           "backend": backend, "seed": args.seed, "workers": args.workers}
+           "backend": backend, "scene": args.scene, "seed": args.seed, "workers": args.workers}
     out.update(aggregate(runs, time.perf_counter() - t0))
     return out
