@@ -75,3 +75,26 @@ def test_an_untouched_object_is_placed_upright_on_the_table() -> None:
         verdict = world.oracle("cup")
         assert verdict["placed_upright"] and verdict["placed_on"] == "table"
         assert verdict["knocked_over"] == [] and not verdict["lifted"]
+
+
+def test_a_scripted_place_reads_as_placed_upright_on_the_table(scripted) -> None:
+    with one_object("can") as world:
+        arm = scripted(world)
+        assert arm.pick("can", lift=0.10) == [JobStatus.SUCCEEDED] * 5
+        assert not world.oracle("can")["placed_upright"]
+        carry = arm.fk(np.array(world.arm.joints()))
+        carry[:2, 3] = (-0.10, -0.40)
+        assert arm.move_line(carry, 2.0) is JobStatus.SUCCEEDED
+        down = carry.copy()
+        down[2, 3] -= 0.10 - 0.004  # 4 mm above where it was picked
+        assert arm.move_line(down, 1.5) is JobStatus.SUCCEEDED
+        assert arm.open_gripper() is JobStatus.SUCCEEDED
+        back = down.copy()
+        back[:3, 3] -= 0.10 * down[:3, 2]
+        assert arm.move_line(back, 1.0) is JobStatus.SUCCEEDED
+        world.step(0.5)
+        verdict = world.oracle("can")
+        assert verdict["placed_upright"] and verdict["placed_on"] == "table"
+        assert not verdict["held"] and verdict["knocked_over"] == []
+        x, y, _ = world.objects["can"].pose().position
+        assert np.hypot(x + 0.10, y + 0.40) < 0.01
