@@ -38,6 +38,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--iou-scenes", type=int, default=0, help="also measure cluster recovery over N scenes")
     parser.add_argument("--sim", action="store_true", help="measure recovery on SimWorld scenes (pybullet)")
     parser.add_argument("--gap", type=float, default=0.02, help="target-to-distractor gap, metres")
+    parser.add_argument("--primitives", type=int, default=0,
+                        help="also compare collision primitives (auto/box/spheres) on N scenes")
 
 
 def _frame(seed: int, width: int, height: int, gap: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -113,6 +115,8 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     peer["name"] = "same steps without cropping first"
     peer["ratio_p50"] = round(peer["p50_ms"] / max(out["p50_ms"], 1e-9), 2)
     out["peer"] = peer
+    if args.primitives:
+        out["primitives"] = compare_primitives(args.primitives, args.seed)
     if args.iou_scenes:
         if args.sim:
             out["recovery"] = {"source": "sim", **_recovery(sim_recovery(args.iou_scenes, args.seed))}
@@ -153,3 +157,57 @@ def sim_recovery(n: int, seed: int) -> list[float]:
                 except BackendError:
                     ious.append(0.0)
     return ious
+
+
+def _inside(samples: np.ndarray, obj: Any) -> np.ndarray:
+    """Which samples (M, 3) lie inside a CollisionObject (box, cylinder or sphere)."""
+    local = (samples - obj.pose.matrix()[:3, 3]) @ obj.pose.matrix()[:3, :3]
+    if obj.shape == "box":
+        return (np.abs(local) <= np.array(obj.dimensions) / 2).all(axis=1)
+    if obj.shape == "cylinder":
+        r, h = obj.dimensions
+        return (np.hypot(local[:, 0], local[:, 1]) <= r) & (np.abs(local[:, 2]) <= h / 2)
+    return np.linalg.norm(local, axis=1) <= obj.dimensions[0]
+
+
+def _truth_inside(samples: np.ndarray, shape: Any) -> np.ndarray:
+    from frida_bt.types import CollisionObject, Pose
+
+    if isinstance(shape, syn.Cylinder):
+        obj = CollisionObject("t", "cylinder", Pose((shape.x, shape.y, shape.z0 + shape.height / 2)),
+                              (shape.radius, shape.height))
+    else:
+        q = (0.0, 0.0, math.sin(shape.yaw / 2), math.cos(shape.yaw / 2))
+        obj = CollisionObject("t", "box", Pose((shape.x, shape.y, shape.z0 + shape.size[2] / 2), q), shape.size)
+    return _inside(samples, obj)
+
+
+def compare_primitives(n: int, seed: int) -> dict[str, Any]:
+    """Coverage of the true object volume, excess volume and primitive count for each primitive mode.
+
+    Monte Carlo over a box around the object: coverage = |true & prim| / |true| (1.0 means the
+    planner cannot hit the unseen back of the object), excess = |prim - true| / |true|.
+    """
+    rng = np.random.default_rng(seed)
+    rows: dict[str, list[tuple[float, float, int]]] = {"auto": [], "box": [], "spheres": []}
+    for s in range(n):
+        points, truth, point = _frame(seed + 20_000 + s, 640, 360, 0.05)
+        shape = syn.tabletop_scene(np.random.default_rng(seed + 20_000 + s), distractors=3, gap=0.05)[0].shapes[0]
+        r = syn.footprint_radius(shape) + 0.05
+        top = (shape.height if isinstance(shape, syn.Cylinder) else shape.size[2]) + 0.05
+        samples = rng.uniform([shape.x - r, shape.y - r, 0.0], [shape.x + r, shape.y + r, top], (20_000, 3))
+        inside = _truth_inside(samples, shape)
+        for mode in rows:
+            cluster = pick.pick_cluster(points, "obj", tuple(point), dataclasses.replace(PickConfig(), primitive=mode), s)
+            prims = [p for p in cluster.primitives if p.id == "obj" or p.id.startswith("obj_")]
+            covered = np.zeros(len(samples), dtype=bool)
+            for p in prims:
+                covered |= _inside(samples, p)
+            rows[mode].append((float((covered & inside).sum() / inside.sum()),
+                               float((covered & ~inside).sum() / inside.sum()), len(prims)))
+    out = {}
+    for mode, vals in rows.items():
+        a = np.array(vals)
+        out[mode] = {"coverage_p50": round(float(np.median(a[:, 0])), 3), "coverage_min": round(float(a[:, 0].min()), 3),
+                     "excess_p50": round(float(np.median(a[:, 1])), 3), "count_p50": float(np.median(a[:, 2]))}
+    return {"scenes": n, **out}
