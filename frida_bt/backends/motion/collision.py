@@ -115,7 +115,8 @@ class CollisionChecker:
     def motion_valid(self, qa: np.ndarray, qb: np.ndarray, resolution: float) -> bool:
         """Return True when the straight joint-space segment qa -> qb is free at ``resolution`` rad (L2).
 
-        The end state and every 8th state go first: a blocked edge is usually found there, cheaply.
+        On long edges the end state and every 8th state go first: a blocked edge is usually found
+        there, cheaply.
         Segments found free are remembered (both ways, until the scene or the allowed set changes),
         so re-validating a path made of checked segments -- OMPL's ``check()`` after smoothing --
         confirms each edge was checked without paying for it twice.
@@ -125,7 +126,7 @@ class CollisionChecker:
         if key in self._free_edges:
             return True
         states = interpolate(qa, qb, resolution, include_start=False)
-        if len(states) > 16:
+        if len(states) > 48:
             coarse = np.zeros(len(states), dtype=bool)
             coarse[::8] = True
             coarse[-1] = True

@@ -60,7 +60,7 @@ class PlannedPath:
 
 def plan_joint_path(planner: OMPLPlanner, checker: CollisionChecker, q_start: np.ndarray, q_goal: np.ndarray, *,
                     rng: np.random.Generator, planning_time: float, attempts: int,
-                    smoothing_budget: int = 1500) -> PlannedPath:
+                    smoothing_budget: int = 400) -> PlannedPath:
     """Run the pipeline for a joint goal; the checker must already be configured.
 
     Raises:

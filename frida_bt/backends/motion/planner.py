@@ -72,7 +72,7 @@ class MotionConfig:
     tolerance_orientation: float = 0.05
     joint_tolerance: float = 0.01
     resolution: float = 0.02
-    smoothing_budget: int = 1500
+    smoothing_budget: int = 400
     padding: float = 0.005
     octomap_resolution: float = 0.02
     tcp_velocity: float = PICK_VELOCITY

@@ -180,19 +180,21 @@ class RobotModel:
         """
         qs = np.atleast_2d(qs)
         n = qs.shape[0]
-        out = np.empty((n, 6, 4, 4))
+        out = np.zeros((n, 6, 4, 4))
+        out[:, :, 3, 3] = 1.0
         c, s = np.cos(qs), np.sin(qs)
-        t = np.broadcast_to(np.eye(4), (n, 4, 4))
+        rot = np.broadcast_to(np.eye(3), (n, 3, 3))
+        pos = np.zeros((n, 3))
         for i in range(6):
             m = self._joint_placements[i]
-            # M @ Rz(q) only mixes M's first two columns: no 4x4 product needed.
-            a = np.empty((n, 4, 4))
-            a[:, :, 0] = c[:, i, None] * m[:, 0] + s[:, i, None] * m[:, 1]
-            a[:, :, 1] = c[:, i, None] * m[:, 1] - s[:, i, None] * m[:, 0]
-            a[:, :, 2] = m[:, 2]
-            a[:, :, 3] = m[:, 3]
-            t = t @ a
-            out[:, i] = t
+            pos = pos + rot @ m[:3, 3]
+            # (R @ M_rot) @ Rz(q) only mixes the first two columns of R @ M_rot.
+            base = rot @ m[:3, :3]
+            ci, si = c[:, i, None], s[:, i, None]
+            rot = np.stack([ci * base[:, :, 0] + si * base[:, :, 1],
+                            ci * base[:, :, 1] - si * base[:, :, 0], base[:, :, 2]], axis=2)
+            out[:, i, :3, :3] = rot
+            out[:, i, :3, 3] = pos
         return out
 
     def random_configuration(self, rng: np.random.Generator) -> np.ndarray:

@@ -47,7 +47,7 @@ def reduce_vertices(path: np.ndarray, free: Callable[[np.ndarray, np.ndarray], b
 
 
 def shortcut(path: np.ndarray, checker: CollisionChecker, *, rng: np.random.Generator, resolution: float,
-             check_budget: int = 1500, time_cap: float = 0.1, max_tries: int = 60) -> np.ndarray:
+             check_budget: int = 400, time_cap: float = 0.1, max_tries: int = 60) -> np.ndarray:
     """Shorten ``path`` within a budget of collision checks; every accepted segment is checked.
 
     The budget counts states checked, not seconds, so that the same seed gives the same path
