@@ -340,6 +340,43 @@ def render_timeline(records: Iterable[dict[str, Any]], *, ticks: bool = False) -
     return "\n".join(lines) + "\n"
 
 
+def dump_text(records: Iterable[dict[str, Any]]) -> str:
+    """Render every record as text, one event per line, runs of quiet ticks folded (for golden files).
+
+    Unlike JSONL, a change to one node's status or one backend call changes one line, so a golden's
+    diff shows exactly what changed.
+    """
+    lines: list[str] = []
+    quiet: list[dict[str, Any]] = []
+
+    def fold() -> None:
+        if quiet:
+            first, last = quiet[0], quiet[-1]
+            span = f"tick {first['tick']}" if first is last else f"ticks {first['tick']}-{last['tick']}"
+            lines.append(f"{span} t={first['t']}..{last['t']}: no change")
+            quiet.clear()
+
+    for rec in records:
+        kind = rec.get("kind")
+        if kind == "tick" and len(rec) <= 3:
+            quiet.append(rec)
+            continue
+        fold()
+        if kind == "start":
+            head = {k: v for k, v in rec.items() if k not in ("kind", "nodes")}
+            lines.append("start " + json.dumps(head, sort_keys=True))
+        elif kind == "tick":
+            lines.append(f"tick {rec['tick']} t={rec['t']}")
+            lines += [line[1:] for line in _events(rec)]
+        else:
+            body = {k: v for k, v in rec.items() if k not in ("kind", "status_changes", "calls")}
+            lines.append("end " + json.dumps(body, sort_keys=True))
+            lines += [f"  {status:<8} {path}" for path, status in rec.get("status_changes", {}).items()]
+            lines += [line[1:] for line in _call_lines(rec)]
+    fold()
+    return "\n".join(lines) + "\n"
+
+
 def _label(path: str) -> str:
     depth = path.count("/")
     return "  " * depth + path.rsplit("/", 1)[-1]
@@ -350,12 +387,21 @@ def _tick_lines(records: list[dict[str, Any]]) -> Iterator[str]:
         if rec.get("kind") != "tick" or len(rec) <= 3:
             continue
         yield f"-- tick {rec['tick']} t={rec['t']}"
-        for path, status in rec.get("status", {}).items():
-            yield f"   {status:<8} {path}"
-        for path, msg in rec.get("feedback", {}).items():
-            yield f"   feedback {path}: {msg}"
-        for w in rec.get("bb", []):
-            yield f"   write    {w['key']} = {w['value']}"
-        for c in rec.get("calls", []):
-            args = f"({c['args']})" if "args" in c else ""
-            yield f"   call     {c['backend']}.{c['method']}{args} -> {c['outcome']}"
+        yield from _events(rec)
+
+
+def _events(rec: dict[str, Any]) -> Iterator[str]:
+    for path, status in rec.get("status", {}).items():
+        yield f"   {status:<8} {path}"
+    for path, msg in rec.get("feedback", {}).items():
+        yield f"   feedback {path}: {msg}"
+    for w in rec.get("bb", []):
+        yield f"   write    {w['key']} = {w['value']}"
+    yield from _call_lines(rec)
+
+
+def _call_lines(rec: dict[str, Any]) -> Iterator[str]:
+    for c in rec.get("calls", []):
+        args = f"({c['args']})" if "args" in c else ""
+        ms = f" [{c['ms']} ms]" if "ms" in c else ""
+        yield f"   call     {c['backend']}.{c['method']}{args} -> {c['outcome']}{ms}"

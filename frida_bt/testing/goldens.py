@@ -10,7 +10,6 @@ changed it.  On drift the failure shows a unified diff; running pytest with
 from __future__ import annotations
 
 import difflib
-import json
 import re
 from pathlib import Path
 from typing import Any
@@ -66,5 +65,7 @@ def diff(old: str, new: str, name: str) -> str:
 
 
 def trace_text(records: list[dict[str, Any]]) -> str:
-    """Serialise trace records as JSONL, one record per line, keys in a stable order."""
-    return "".join(json.dumps(r, sort_keys=False, ensure_ascii=False) + "\n" for r in records)
+    """Serialise trace records for a golden: one event per line (see :func:`frida_bt.trace.dump_text`)."""
+    from frida_bt.trace import dump_text
+
+    return dump_text(records)

@@ -89,7 +89,7 @@ def tree_trace_snapshot(goldens: Goldens) -> Callable[..., SnapshotRun]:
     """``check(path, params=None, backend='fake', inject=None, seed=0, name=None, **run_kwargs)``.
 
     Runs the tree, records its trace without timings and compares it with
-    ``__goldens__/<tree stem>[.<name>].trace.jsonl``.  ``backend`` is a bundle
+    ``__goldens__/<tree stem>[.<name>].trace.txt``.  ``backend`` is a bundle
     name or ready setup kwargs (e.g. fakes a previous run already used);
     ``run_kwargs`` go to :func:`frida_bt.runtime.run` (``inputs=``, ...).
     Returns a :class:`SnapshotRun` (``.result``, ``.records``, ``.ticked(path)``).
@@ -103,7 +103,7 @@ def tree_trace_snapshot(goldens: Goldens) -> Callable[..., SnapshotRun]:
         result = run(Path(path), dict(params or {}), backends=backend, inject=inject, seed=seed, trace=trace,
                      **run_kwargs)
         label = f"{_stem(path)}.{name}" if name else _stem(path)
-        goldens.check(f"{label}.trace.jsonl", trace_text(trace.records))
+        goldens.check(f"{label}.trace.txt", trace_text(trace.records))
         return SnapshotRun(result, trace.records)
 
     return check
