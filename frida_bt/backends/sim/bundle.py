@@ -13,9 +13,10 @@ Two things tie the parts to the world's ground truth:
 
 * the clock reads the world's sim time, so timeouts, the guarded descent and
   the run's ``sim_time_s`` all use the time physics has really advanced;
-* attaching an object in the planning scene also tells the world, whose
-  oracle then judges that object (the target of the task as commanded, not as
-  perceived) and stops counting finger contacts on it as arm collisions.
+* the object a pick clusters (or flat-grasps) while nothing is held, and the
+  object attached in the planning scene, become the world's target: its oracle
+  judges the object the task commanded, whatever the scene's default, and does
+  not count finger contacts on it as arm collisions.
 
 The robot model (about 1 s to build) is cached per process, so bench workers
 pay for it once.
@@ -36,6 +37,7 @@ from frida_bt.backends.perception.heatmap import HeatmapPlacing
 from frida_bt.backends.sim.world import SimConfig, SimWorld
 from frida_bt.clock import SimClock
 from frida_bt.errors import UsageError
+from frida_bt.types import Cluster, Point, Pose
 
 _WORLD_OPTIONS = ("camera_width", "camera_height", "camera_noise", "detector_noise", "target")
 """``make_sim_backends`` options that go to :class:`SimConfig`."""
@@ -92,6 +94,55 @@ class WorldMotion(PlannedMotion):
         return job
 
 
+class WorldPerception(CameraPerception):
+    """CameraPerception that tells the world which object the task is about, for its oracle.
+
+    Clustering a label for a pick (or estimating a flat grasp of it) while the
+    gripper carries nothing makes the nearest object with that label the
+    oracle's target, so ``object=can`` in the default scene is judged on the can.
+    """
+
+    def __init__(self, world: SimWorld, **kwargs: Any) -> None:
+        super().__init__(world.camera, world.detector, **kwargs)
+        self.world = world
+
+    def pick_cloud(self, label: str, point: Point) -> Job[Cluster]:
+        """Cluster the object at ``point``; it becomes the oracle's target when nothing is held."""
+        self._target(label, point.xyz)
+        return super().pick_cloud(label, point)
+
+    def flat_grasp(self, label: str, samples: int) -> Job[Pose]:
+        """Estimate a flat grasp of ``label``; it becomes the oracle's target when nothing is held."""
+        self._target(label, None)
+        return super().flat_grasp(label, samples)
+
+    def _target(self, label: str, near: tuple[float, float, float] | None) -> None:
+        if self.world.attached:
+            return
+        named = [(n, o) for n, o in self.world.objects.items() if o.label == label]
+        if not named:
+            return
+        if near is not None:
+            named.sort(key=lambda item: float(np.linalg.norm(np.subtract(item[1].pose().position, near))))
+        self.world.target = named[0][0]
+
+
+def allow_sleeping(world: SimWorld) -> None:
+    """Let resting objects (and particles) sleep: Bullet then skips them until something touches them.
+
+    Objects at rest on the table are most of the physics cost (a cup is 16 convex
+    parts); with sleeping, steps run about twice as fast in the default scene.  A
+    contact with the moving gripper wakes the island it touches, so grasps, pushes
+    and pours behave as before.
+    """
+    p = world.p
+    bodies = [o.body_id for o in world.objects.values()]
+    if world.particles is not None:
+        bodies += list(world.particles.bodies)
+    for body in bodies:
+        p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING, physicsClientId=world.client)
+
+
 def make_sim_backends(*, seed: int = 0, scene: str | None = None, gui: bool = False,
                       **options: Any) -> dict[str, Any]:
     """Build the sim world and every backend over it, seeded by ``seed``.
@@ -113,12 +164,13 @@ def make_sim_backends(*, seed: int = 0, scene: str | None = None, gui: bool = Fa
     if unknown:
         raise UsageError(f"backend 'sim': unknown option(s) {', '.join(unknown)}; known: {', '.join(_WORLD_OPTIONS)}")
     world = SimWorld(SimConfig(scene=scene or "default", seed=seed, gui=gui, **options))
+    allow_sleeping(world)
     rng = np.random.default_rng(seed)
     spawned = dict(zip(_SPAWN_KEYS, rng.spawn(len(_SPAWN_KEYS)), strict=True))
     motion = WorldMotion(world, rng=spawned["motion"])
     return {
         "world": world,
-        "perception": CameraPerception(world.camera, world.detector, rng=spawned["perception"]),
+        "perception": WorldPerception(world, rng=spawned["perception"]),
         "grasping": GpdGrasping(rng=spawned["grasping"], time_budget_s=GRASP_BUDGET_S),
         "placing": HeatmapPlacing(),
         "motion": motion,
@@ -128,4 +180,4 @@ def make_sim_backends(*, seed: int = 0, scene: str | None = None, gui: bool = Fa
     }
 
 
-__all__ = ["WorldClock", "WorldMotion", "make_sim_backends", "robot_model"]
+__all__ = ["WorldClock", "WorldMotion", "WorldPerception", "allow_sleeping", "make_sim_backends", "robot_model"]
