@@ -3,8 +3,9 @@
 FRIDA's pour_server tilts joint6 by 3 rad (clamped to +-0.99 pi, at least
 1 rad) toward the bowl and never rights the container (the manager's 5 s
 sleep was the hold); here the tilt, the hold on the injected clock and the
-return upright are one Job, and a failed pour fails the node (FRIDA ignored
-the pour result).
+return upright are one Job, a container held from above is tilted about a
+horizontal axis instead, and a failed pour fails the node (FRIDA ignored the
+pour result).
 """
 
 from __future__ import annotations
@@ -55,11 +56,19 @@ class MoveAboveBowl(_PoseMove):
 
 @BEHAVIOURS.register("pour")
 class Pour(Action):
-    """Tilt the wrist (joint6) toward the bowl by ``tilt``, hold, and turn it upright again."""
+    """Tilt the container toward the bowl, hold, and turn it upright again.
+
+    A container held from the side (approach near horizontal) tilts by turning
+    joint6 by ``tilt`` as FRIDA does.  One held from above would only spin
+    about its own axis that way (measured in the sim: no particle left the
+    cup), so it is tilted by ``pose_tilt`` about the grasp frame's horizontal
+    x axis with a planned pose move instead.
+    """
 
     @dataclass(frozen=True)
     class Params:
-        tilt: float = param(POUR_TILT, doc="joint6 rotation, rad", min=0.0, max=2 * math.pi)
+        tilt: float = param(POUR_TILT, doc="joint6 rotation for a side hold, rad", min=0.0, max=2 * math.pi)
+        pose_tilt: float = param(2.2, doc="tilt about the grasp x axis for a top hold, rad", min=0.0, max=math.pi)
         min_tilt: float = param(1.0, doc="fail when the joint range allows less, rad", min=0.0)
         hold: float = param(2.0, doc="time tilted, s (injected clock)", min=0.0)
         velocity: float = param(0.5, doc="velocity scaling 0..1", min=0.0, max=1.0)
@@ -74,27 +83,41 @@ class Pour(Action):
     def start(self) -> Job[object]:
         """Chain tilt, hold, upright."""
         motion = self.backends["motion"]
-        upright = tuple(motion.joints())
-        tilted = list(upright)
-        tilted[5] = self._tilted_joint6(upright[5])
-        options = MotionOptions(velocity=self.params.velocity)
-        return ChainJob("pour", [
-            lambda: motion.move_joints(tuple(tilted), options),
-            lambda: WaitJob("pour_hold", self.clock, self.params.hold),
-            lambda: motion.move_joints(upright, options),
-        ])
-
-    def _tilted_joint6(self, q6: float) -> float:
-        """Return joint6 turned toward the bowl, clamped to the joint range."""
         pose: Pose = self.ports.get("ee_target")  # type: ignore[assignment]
         bowl: Cluster = self.ports.get("bowl")  # type: ignore[assignment]
+        toward = geo.add(bowl.centroid, geo.scale(pose.position, -1.0))
+        options = MotionOptions(velocity=self.params.velocity)
+        if abs(geo.axis_z(pose)[2]) < 0.5:
+            upright = tuple(motion.joints())
+            tilted = upright[:5] + (self._tilted_joint6(upright[5], pose, toward),)
+            steps = [lambda: motion.move_joints(tilted, options), lambda: motion.move_joints(upright, options)]
+        else:
+            tilted_pose = self._tilted_pose(pose, toward)
+            steps = [lambda: motion.move_to_pose(tilted_pose, options), lambda: motion.move_to_pose(pose, options)]
+        hold = lambda: WaitJob("pour_hold", self.clock, self.params.hold)  # noqa: E731
+        return ChainJob("pour", [steps[0], hold, steps[1]])
+
+    def _tilted_joint6(self, q6: float, pose: Pose, toward: tuple[float, float, float]) -> float:
+        """Return joint6 turned toward the bowl, clamped to the joint range."""
         # Turning by +theta about the approach axis a moves the container's top
         # (world up) toward a x up: tilt that way when the bowl lies on that side.
-        toward = geo.cross(geo.axis_z(pose), (0.0, 0.0, 1.0))
-        offset = geo.add(bowl.centroid, geo.scale(pose.position, -1.0))
-        sign = 1.0 if geo.dot(toward, offset) >= 0.0 else -1.0
+        side = geo.cross(geo.axis_z(pose), (0.0, 0.0, 1.0))
+        sign = 1.0 if geo.dot(side, toward) >= 0.0 else -1.0
         target = max(-JOINT6_LIMIT, min(JOINT6_LIMIT, q6 + sign * self.params.tilt))
         if abs(target - q6) < self.params.min_tilt:
             raise BackendError(FailureKind.PLANNING, Code.PLAN_FAILED,
                                f"joint6 has only {abs(target - q6):.2f} rad left toward the bowl")
         return target
+
+    def _tilted_pose(self, pose: Pose, toward: tuple[float, float, float]) -> Pose:
+        """Return the pose tilted about its x axis, the way that turns the container's mouth toward the bowl."""
+        half = self.params.pose_tilt / 2.0
+        best = None
+        for sign in (1.0, -1.0):
+            q = geo.multiply(pose.orientation, (sign * math.sin(half), 0.0, 0.0, math.cos(half)))
+            mouth = geo.rotate(q, (0.0, 0.0, -1.0))  # held from above: the mouth faces the hand (-z)
+            score = geo.dot((mouth[0], mouth[1], 0.0), toward)
+            if best is None or score > best[0] + 1e-9:
+                best = (score, q)
+        assert best is not None
+        return Pose(pose.position, best[1], pose.frame)

@@ -29,7 +29,7 @@ ACTIONS = [
     ("move_to_place", {"above": 0.1}, ["place_point", "pick_result"], "motion", "move_to_pose", "ee_target"),
     ("go_to_hand", {}, ["hand_point"], "motion", "move_to_pose", "ee_target"),
     ("move_above_bowl", {}, ["bowl_cluster", "pick_result"], "motion", "move_to_pose", "ee_target"),
-    ("pour", {"hold": 0.1}, ["ee_target", "bowl_cluster"], "motion", "move_joints", None),
+    ("pour", {"hold": 0.1}, ["ee_target", "bowl_cluster"], "motion", "move_to_pose", None),  # a top hold
     ("open_gripper", {}, [], "gripper", "open", None),
     ("close_gripper", {}, [], "gripper", "close", None),
     ("add_collision_objects", {}, ["cluster"], "motion", "add_objects", None),
@@ -224,6 +224,25 @@ def test_pour_tilts_joint6_holds_and_rights_again(kit, values) -> None:
     tilted, upright = targets
     assert abs(tilted[5] - start[5]) >= 1.0 and abs(tilted[5]) <= 0.99 * math.pi + 1e-9
     assert upright == start and kw["motion"].joints() == start
+
+
+def test_pour_from_a_top_hold_tilts_the_pose_toward_the_bowl(kit, values) -> None:
+    from frida_bt.behaviours import geometry as geo
+
+    above = Pose((0.0, -0.5, 0.3), (0.0, 1.0, 0.0, 0.0))  # held from above, fingers along y, nearer than the bowl
+    kit.put("ee_target", above)
+    kit.put("bowl_cluster", values["bowl_cluster"])  # centred at (0, -0.62)
+    kw = kit.fakes()
+    poses = []
+    real = kw["motion"].move_to_pose
+    kw["motion"].move_to_pose = lambda pose, options: poses.append(pose) or real(pose, options)
+    assert kit.tick(kit.leaf("pour", hold=0.5, pose_tilt=2.0), kw)[0] is Status.SUCCESS
+    tilted, upright = poses
+    assert upright == above and tilted.position == above.position
+    mouth = geo.rotate(tilted.orientation, (0.0, 0.0, -1.0))
+    assert math.acos(max(-1.0, min(1.0, mouth[2]))) == pytest.approx(2.0)  # tilted 2 rad from up
+    # the tilt turns about the grasp x axis (world -x here), the way toward the bowl at -y
+    assert mouth[0] == pytest.approx(0.0) and mouth[1] < 0
 
 
 def test_wait_uses_the_injected_clock(kit) -> None:
