@@ -27,6 +27,9 @@ def test_scripted_grasp_lifts_and_holds_for_2_s(kind: str, scripted) -> None:
         arm = scripted(world)
         statuses = arm.pick(kind)
         assert statuses == [JobStatus.SUCCEEDED] * 5
+        spec = LIBRARY[kind]
+        if spec.shape == "cylinder" and spec.grasp == "side":
+            assert world.gripper.state().width == pytest.approx(2 * spec.dimensions[0], abs=0.003)
         world.step(2.0)
         verdict = world.oracle(kind)
         assert verdict["lifted"], verdict

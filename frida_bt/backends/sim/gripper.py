@@ -85,8 +85,20 @@ class SimGripper:
     def state(self) -> GripperState:
         """Return the current opening, whether both pads touch something, and whether it is shut."""
         drive = self.drive()
-        return GripperState(width=drive_to_width(drive), contact=bool(self.touching()),
-                            closed=drive >= DRIVE_CLOSED - 0.02)
+        return GripperState(width=self.width(), contact=bool(self.touching()), closed=drive >= DRIVE_CLOSED - 0.02)
+
+    def width(self) -> float:
+        """Return the pad-to-pad distance in metres, measured between the finger links' shapes.
+
+        Measured rather than read off the drive angle: under grip force the gear
+        constraints give a little, and the drive-angle table then reads 2-3 mm narrow.
+        """
+        left, right = self._model.finger_links
+        points = self._p.getClosestPoints(self._model.body, self._model.body, 0.2, left, right,
+                                          physicsClientId=self._client)
+        if not points:
+            return drive_to_width(self.drive())
+        return max(0.0, min(float(c[8]) for c in points))
 
     def touching(self) -> set[int]:
         """Return the bodies (other than the robot) that both finger pads touch."""
