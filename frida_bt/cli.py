@@ -13,9 +13,11 @@ library loads before a command needs it), so ``frida-bt validate`` stays fast.
 
 from __future__ import annotations
 
+import contextlib
 import json
+import os
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -98,7 +100,7 @@ def run(
     name = _backend_name(backend)
     screen = err if json_out == "-" else out
     live = LiveTree(screen, enabled=not quiet)
-    with live:
+    with _stdout_is_stderr(json_out == "-"), live:
         result = runtime.run(tree, typed, backends=name, seed=seed, scene=scene, trace=trace, record=record,
                              gui=gui, realtime=realtime, inject=inject, max_sim_time=max_sim_time,
                              on_tick=live.update)
@@ -110,6 +112,23 @@ def run(
             Path(json_out).write_text(json.dumps(data, indent=2) + "\n")
         print_result(screen, result)
     _exit(result.exit_code)
+
+
+@contextlib.contextmanager
+def _stdout_is_stderr(active: bool) -> Iterator[None]:
+    """Send everything written to fd 1 (C libraries too: pybullet prints its build time) to stderr."""
+    if not active:
+        yield
+        return
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        os.dup2(2, 1)
+        yield
+    finally:
+        sys.stdout.flush()
+        os.dup2(saved, 1)
+        os.close(saved)
 
 
 def _tree_params(tree: Path, args: list[str]) -> dict[str, Any]:

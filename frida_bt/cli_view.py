@@ -64,8 +64,9 @@ def print_result(console: Console, result: RunResult) -> None:
         console.print(Text(f"failure: {f.kind.value}/{f.code} at {f.node or '?'}: {f.message}", style="red"))
     if result.phases:
         table = Table("phase", "wall ms", box=None, pad_edge=False)
-        for name, ms in result.phases.items():
-            table.add_row(name, f"{ms:.1f}")
+        for name, ms in sorted(result.phases.items(), key=lambda kv: -kv[1]):
+            if ms >= 0.05:  # leaf types that never ran would only add noise
+                table.add_row(name, f"{ms:.1f}")
         console.print(table)
     from frida_bt.trace import summarize
 
