@@ -31,7 +31,7 @@ from . import oracles
 from .camera import CameraNoise, SimCamera
 from .detector import DetectorNoise, SimDetector
 from .furniture import Shelf, Table, build_mobile_base, build_shelf, build_table
-from .geometry import rpy_matrix, transform
+from .geometry import pose_transform, rpy_matrix, transform
 from .gripper import SimGripper
 from .objects import SimObject, spawn
 from .particles import Particles, ParticleSpec
@@ -233,9 +233,11 @@ class SimWorld:
         """Record ``name`` as attached to the gripper; ``weld`` also fixes it there (a debugging crutch)."""
         self.attached.add(name)
         if weld and name not in self._welds:
-            obj, eef = self.objects[name], self.arm.link_matrix(LINK_EEF)
-            local = np.linalg.inv(eef) @ obj.pose().matrix()
-            rel = Pose.from_matrix(local)
+            # Constraint frames are relative to the link's centre of mass, not its URDF frame.
+            com = self.p.getLinkState(self.robot.body, self.robot.eef_link, computeForwardKinematics=True,
+                                      physicsClientId=self.client)
+            obj = self.objects[name]
+            rel = Pose.from_matrix(np.linalg.inv(pose_transform(com[0], com[1])) @ obj.pose().matrix())
             self._welds[name] = self.p.createConstraint(
                 self.robot.body, self.robot.eef_link, obj.body_id, -1, self.p.JOINT_FIXED, [0, 0, 0],
                 rel.position, [0, 0, 0], rel.orientation, physicsClientId=self.client)

@@ -1,0 +1,65 @@
+"""SimWorld's clock, frames and bookkeeping."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from frida_bt.backends.sim.world import CONTROL_PERIOD, PHYSICS_HZ, SimConfig, SimWorld
+
+pytestmark = pytest.mark.sim
+
+
+@pytest.fixture(scope="module")
+def world():
+    w = SimWorld(SimConfig(scene="default", seed=0, camera_width=32, camera_height=24))
+    yield w
+    w.close()
+
+
+def test_step_advances_whole_physics_steps_and_reports_them(world) -> None:
+    start = world.now
+    assert world.control_period == CONTROL_PERIOD == pytest.approx(5 / PHYSICS_HZ)
+    assert world.step(world.control_period) == pytest.approx(5 / PHYSICS_HZ)
+    assert world.step(0.0) == pytest.approx(1 / PHYSICS_HZ)  # at least one step
+    assert world.step(0.1) == pytest.approx(24 / PHYSICS_HZ)
+    assert world.now - start == pytest.approx(30 / PHYSICS_HZ)
+
+
+def test_named_frames_are_consistent(world) -> None:
+    assert world.frame_pose("link_base").position == (0.0, 0.0, 0.0)
+    eef = world.frame_pose("link_eef").matrix()
+    assert np.allclose(world.frame_pose("xarm_gripper_base_link").matrix(), eef)
+    tcp = world.frame_pose("gripper_grasp_frame").matrix()
+    assert np.allclose(tcp, world.tcp_pose().matrix())
+    assert world.frame_pose("camera_optical").frame == "link_base"
+
+
+def test_furniture_and_objects_are_named_and_clear_of_the_arm(world) -> None:
+    names = world.body_names()
+    assert names[world.table.body_id] == "table" and world.robot.body not in names
+    assert set(world.objects) <= set(names.values())
+    # The table must not reach the arm base: its near edge is in front of the base link.
+    base_min_y = world.p.getAABB(world.robot.body, 0, physicsClientId=world.client)[0][1]
+    assert world.table.centre[1] + world.table.size[1] / 2 < base_min_y
+    assert world.shelf is None
+
+
+def test_attach_with_weld_carries_the_object_and_detach_releases_it(world) -> None:
+    world.arm.reset()
+    world.step(0.1)
+    name = "cup"
+    world.attach(name, weld=True)
+    assert name in world.attached
+    relative = np.linalg.inv(world.frame_pose("link_eef").matrix()) @ world.objects[name].pose().matrix()
+    start = np.array(world.objects[name].pose().position)
+    world.arm.set_joint_velocities([0.0, -0.3, 0.0, 0.0, 0.0, 0.0])  # lean back: the cup rises
+    world.step(1.0)
+    world.arm.stop()
+    moved = np.linalg.inv(world.frame_pose("link_eef").matrix()) @ world.objects[name].pose().matrix()
+    assert np.abs(moved[:3, 3] - relative[:3, 3]).max() < 0.01
+    assert world.objects[name].pose().position[2] > start[2] + 0.05
+    world.detach(name)
+    world.step(1.0)
+    assert name not in world.attached
+    assert world.objects[name].bottom_z() == pytest.approx(world.table.top_z, abs=0.01)  # it fell back down
