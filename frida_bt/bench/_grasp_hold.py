@@ -151,7 +151,8 @@ class HoldTrials:
         for what, path in (("transfer", transfer), ("approach", down)):
             error = self._move(world, np.asarray(path))
             if error:
-                return f"{what}: {error}"
+                hits = ",".join(sorted(world.monitor.arm_collisions))
+                return f"{what}: {error}" + (f" [{hits}]" if hits else "")
         _run(world, world.gripper.close())
         self._move(world, np.asarray(up))  # a blocked lift still leaves the oracle to judge
         world.run_for(HOLD)

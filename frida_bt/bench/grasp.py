@@ -10,6 +10,8 @@ Three measurements in one run:
   SimWorld scenes; the sim camera plus the open3d perception give the
   cluster; the generator runs every config in ``--configs`` and the best
   score across them is the top-1 (latency is per generator call);
+* latencies are wall time (``p50_ms``) and, because a shared machine inflates
+  wall time, also the process's CPU time (``p50_cpu_ms``);
 * hold rate: the top-1 is carried out by a scripted IK executor (no planner;
   see ``_grasp_hold.py``) and the world's oracle says whether the object was
   lifted and still held after 2 s.
@@ -81,6 +83,7 @@ class _Proposer:
     def __init__(self, fn: Any) -> None:
         self.fn = fn
         self.ms: list[float] = []
+        self.cpu_ms: list[float] = []
         self.valid: list[int] = []
 
     def __call__(self, cluster: Cluster) -> tuple[Grasp, ...]:
@@ -91,16 +94,19 @@ def _gpd_proposer(gen: GpdGrasping, configs: list[str], k: int) -> _Proposer:
     def propose(rec: _Proposer, cluster: Cluster) -> tuple[Grasp, ...]:
         best: tuple[Grasp, ...] = ()
         last: BackendError | None = None
+        valid = 0
         for config in configs:
-            start = time.perf_counter()
+            start, cpu = time.perf_counter(), time.process_time()
             try:
                 found = gen.compute(cluster, config, k)
             except BackendError as e:
                 found, last = (), e
             rec.ms.append(1e3 * (time.perf_counter() - start))
+            rec.cpu_ms.append(1e3 * (time.process_time() - cpu))
+            valid += int(gen.last_stats.get("valid", 0))
             if found and (not best or found[0].score > best[0].score):
                 best = found
-                rec.valid.append(int(gen.last_stats.get("valid", 0)))
+        rec.valid.append(valid)  # valid candidates of this cluster, over the configs tried
         if not best:
             assert last is not None
             raise last
@@ -114,6 +120,7 @@ def _baseline_proposer(peer: CentroidTopGrasping) -> _Proposer:
         start = time.perf_counter()
         grasp = peer.grasp(cluster)
         rec.ms.append(1e3 * (time.perf_counter() - start))
+        rec.cpu_ms.append(rec.ms[-1])
         rec.valid.append(1)
         return (grasp,)
 
@@ -139,6 +146,7 @@ def _hold(trials: Any, objects: list[str], args: argparse.Namespace, proposer: _
         held_total += held
         n_total += args.trials
     return {"n": n_total, "p50_ms": _pct(proposer.ms, 50), "p95_ms": _pct(proposer.ms, 95),
+            "p50_cpu_ms": _pct(proposer.cpu_ms, 50),
             "valid_candidates_min": min(proposer.valid) if proposer.valid else 0,
             "top1_hold_rate": round(held_total / max(1, n_total), 4), "per_object": per_object}
 
@@ -149,13 +157,14 @@ def _synthetic(args: argparse.Namespace, configs: list[str]) -> dict[str, Any]:
     shapes = list(synthetic.LIBRARY.items())
     rng = np.random.default_rng(args.seed)
     ms: list[float] = []
+    cpu_ms: list[float] = []
     valid: list[int] = []
     points: list[int] = []
     for run in range(args.synthetic_runs + 1):
         name, (shape, dims) = shapes[run % len(shapes)]
         cluster = synthetic.make_cluster(shape, dims, (float(rng.uniform(-0.1, 0.1)), -0.45), rng, count=5000,
                                          yaw=float(rng.uniform(0, np.pi)), label=name)
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.process_time()
         try:
             gen.compute(cluster, configs[run % len(configs)], args.max_candidates)
             count = int(gen.last_stats.get("valid", 0))
@@ -163,10 +172,11 @@ def _synthetic(args: argparse.Namespace, configs: list[str]) -> dict[str, Any]:
             count = 0
         if run > 0:
             ms.append(1e3 * (time.perf_counter() - start))
+            cpu_ms.append(1e3 * (time.process_time() - cpu))
             valid.append(count)
             points.append(len(cluster.points))
-    return {"n": len(ms), "p50_ms": _pct(ms, 50), "p95_ms": _pct(ms, 95),
-            "valid_candidates_min": min(valid) if valid else 0,
+    return {"n": len(ms), "p50_ms": _pct(ms, 50), "p95_ms": _pct(ms, 95), "p50_cpu_ms": _pct(cpu_ms, 50),
+            "p95_cpu_ms": _pct(cpu_ms, 95), "valid_candidates_min": min(valid) if valid else 0,
             "valid_candidates_median": float(np.median(valid)) if valid else 0.0,
             "points_median": float(np.median(points)) if points else 0.0}
 

@@ -35,4 +35,4 @@ def test_unknown_key_is_an_error_naming_it() -> None:
 
 def test_weights_override_only_what_is_given() -> None:
     cfg = config_from_dict("x", {"scoring": {"weights": {"reach": 1.0}}})
-    assert cfg.weights["reach"] == 1.0 and cfg.weights["antipodal"] == pytest.approx(0.30)
+    assert cfg.weights["reach"] == 1.0 and cfg.weights["antipodal"] == pytest.approx(0.25)

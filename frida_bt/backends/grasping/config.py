@@ -68,7 +68,8 @@ class GraspConfig:
     table_clearance: float = 0.004
     # scoring
     weights: dict[str, float] = field(default_factory=lambda: {
-        "antipodal": 0.30, "centring": 0.20, "approach": 0.20, "clearance": 0.15, "reach": 0.15})
+        "antipodal": 0.25, "centring": 0.15, "approach": 0.15, "clearance": 0.10, "balance": 0.20,
+        "reach": 0.15})
     min_separation: float = 0.008
     """Grasps closer than this (and within ``min_separation_angle``) to a better one are dropped."""
     min_separation_angle: float = math.radians(15.0)

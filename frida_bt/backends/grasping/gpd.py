@@ -211,7 +211,8 @@ def _merge(parts: list, cluster: Cluster, cfg: GraspConfig, hand: HandGeometry) 
     checked = filters.Checked(**{k: np.concatenate([getattr(p[2], k) for p in parts])
                                  for k in filters.Checked.__dataclass_fields__})
     rot = _canonical(rot, pos)
-    terms = scoring.score_terms(rot, pos, checked, hand, cfg)
+    centroid = np.asarray(cluster.points, dtype=np.float64).mean(axis=0)
+    terms = scoring.score_terms(rot, pos, checked, hand, cfg, centroid)
     return GraspSet(rotation=rot, position=pos, width=checked.width, score=scoring.combine(terms, cfg), terms=terms)
 
 

@@ -1,6 +1,6 @@
 """Grasp score and ranking (replaces GPD's CNN step; the score is kept, never thrown away).
 
-``score = sum_k w_k q_k / sum_k w_k`` over five terms, each in [0, 1]:
+``score = sum_k w_k q_k / sum_k w_k`` over six terms, each in [0, 1]:
 
 * ``antipodal``: mean |cos| between the contact normals and the closing axis,
   rescaled so the friction-cone edge is 0 and perfect opposition is 1;
@@ -10,6 +10,9 @@
   0 at ``max_angle``;
 * ``clearance``: half the lateral room left by the open fingers
   ((opening - width) / opening) and half the table clearance (saturating at 2 cm);
+* ``balance``: how close the grasp is to the object's centre of mass, seen
+  from above: 1 on the vertical line through the cluster's centroid, 0 at
+  ``BALANCE_RANGE`` from it (a mug taken by its handle twists out of the pads);
 * ``reach``: an IK reachability value when a reach function is given
   (``GpdGrasping(reach=...)``), else a proxy: approaches from the arm's side
   and from above are easy (0.5 * (1 + a . r) scaled by 1 - max(0, a_z), with
@@ -34,12 +37,15 @@ SHOULDER = np.array([0.0, 0.0, 0.267])
 REACH_MAX = 0.70
 """Beyond this distance from the shoulder the xArm6 cannot place its TCP, metres."""
 
-TERMS = ("antipodal", "centring", "approach", "clearance", "reach")
+BALANCE_RANGE = 0.05
+"""Horizontal distance from the centroid at which the balance term reaches 0, metres."""
+
+TERMS = ("antipodal", "centring", "approach", "clearance", "balance", "reach")
 
 
 def score_terms(rot: np.ndarray, positions: np.ndarray, checked: Checked, hand: HandGeometry,
-                config: GraspConfig) -> dict[str, np.ndarray]:
-    """Return each score term (C,) of placed, filtered grasps."""
+                config: GraspConfig, centroid: np.ndarray) -> dict[str, np.ndarray]:
+    """Return each score term (C,) of placed, filtered grasps; ``centroid`` is the object's, link_base."""
     pad_top = hand.tip_open - 0.045
     pad_mid, pad_half = 0.5 * (pad_top + hand.tip_open), 0.5 * (hand.tip_open - pad_top)
     along = 1.0 - np.abs(checked.contact_z - pad_mid) / pad_half
@@ -54,6 +60,7 @@ def score_terms(rot: np.ndarray, positions: np.ndarray, checked: Checked, hand: 
         "centring": np.clip(along, 0.0, 1.0) * np.clip(across, 0.0, 1.0),
         "approach": np.clip((cos - cos_max) / max(1e-9, 1.0 - cos_max), 0.0, 1.0),
         "clearance": np.clip(0.5 * room + 0.5 * table, 0.0, 1.0),
+        "balance": np.clip(1.0 - np.linalg.norm(positions[:, :2] - centroid[:2], axis=1) / BALANCE_RANGE, 0.0, 1.0),
         "reach": reach_proxy(rot[:, :, 2], positions),
     }
 

@@ -17,4 +17,4 @@ filters:
   min_contacts: 4
   table_clearance: 0.006
 scoring:
-  weights: {antipodal: 0.30, centring: 0.20, approach: 0.30, clearance: 0.10, reach: 0.10}
+  weights: {antipodal: 0.25, centring: 0.15, approach: 0.25, clearance: 0.05, balance: 0.20, reach: 0.10}

@@ -16,4 +16,4 @@ filters:
   min_contacts: 4
   table_clearance: 0.004
 scoring:
-  weights: {antipodal: 0.30, centring: 0.20, approach: 0.20, clearance: 0.15, reach: 0.15}
+  weights: {antipodal: 0.25, centring: 0.15, approach: 0.15, clearance: 0.10, balance: 0.20, reach: 0.15}
