@@ -101,3 +101,17 @@ def test_a_scripted_place_reads_as_placed_upright_on_the_table(scripted) -> None
         assert not verdict["held"] and verdict["knocked_over"] == []
         x, y, _ = world.objects["can"].pose().position
         assert np.hypot(x + 0.10, y + 0.40) < 0.01
+
+
+def test_a_bottle_on_the_shelf_board_is_picked_frontally(scripted) -> None:
+    with SimWorld(SimConfig(scene="shelf", seed=1, camera_width=32, camera_height=24)) as world:
+        assert world.shelf is not None and world.oracle("bottle")["placed_on"] == "shelf:1"
+        arm = scripted(world)
+        grasp = arm.grasp_pose("bottle")
+        grasp[2, 3] = world.shelf.levels[1] + 0.09
+        arm.grasp_pose = lambda name: grasp
+        assert arm.pick("bottle", lift=0.08) == [JobStatus.SUCCEEDED] * 5
+        world.step(2.0)
+        verdict = world.oracle("bottle")
+        assert verdict["lifted"] and verdict["held"] and verdict["held_for_s"] >= 2.0
+        assert verdict["arm_collisions"] == []
