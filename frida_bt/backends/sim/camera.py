@@ -126,14 +126,20 @@ class SimCamera:
         return np.where(invalid, np.nan, depth)
 
     def deproject(self, frame: RGBDFrame, mask: np.ndarray | None = None) -> np.ndarray:
-        """Return the valid pixels (optionally only where ``mask``) as (N, 3) float64 points in link_base."""
+        """Return the valid pixels (optionally only where ``mask``) as (N, 3) float64 points in link_base.
+
+        Points come in row-major pixel order.
+        """
         valid = np.isfinite(frame.depth)
         if mask is not None:
             valid &= mask
-        z = frame.depth[valid]
-        points = self._rays_for(frame)[valid] * z[:, None]
+        index = np.flatnonzero(valid)
+        z = frame.depth.reshape(-1)[index]
+        rays = self._rays_for(frame).reshape(-1, 3)[index]
         m = frame.camera_pose.matrix()
-        return np.ascontiguousarray(points @ m[:3, :3].T + m[:3, 3], dtype=np.float64)
+        # (ray * z) @ R^T + t, with z folded into the rotation per point.
+        points = (rays @ m[:3, :3].T) * z[:, None] + m[:3, 3]
+        return np.ascontiguousarray(points, dtype=np.float64)
 
     def point_cloud(self, frame: RGBDFrame) -> np.ndarray:
         """Return the frame's valid points in link_base as (N, 3) float64, the robot's own points removed."""
