@@ -198,7 +198,8 @@ def compare_primitives(n: int, seed: int) -> dict[str, Any]:
         samples = rng.uniform([shape.x - r, shape.y - r, 0.0], [shape.x + r, shape.y + r, top], (20_000, 3))
         inside = _truth_inside(samples, shape)
         for mode in rows:
-            cluster = pick.pick_cluster(points, "obj", tuple(point), dataclasses.replace(PickConfig(), primitive=mode), s)
+            config = dataclasses.replace(PickConfig(), primitive=mode)
+            cluster = pick.pick_cluster(points, "obj", tuple(point), config, s)
             prims = [p for p in cluster.primitives if p.id == "obj" or p.id.startswith("obj_")]
             covered = np.zeros(len(samples), dtype=bool)
             for p in prims:
@@ -208,6 +209,7 @@ def compare_primitives(n: int, seed: int) -> dict[str, Any]:
     out = {}
     for mode, vals in rows.items():
         a = np.array(vals)
-        out[mode] = {"coverage_p50": round(float(np.median(a[:, 0])), 3), "coverage_min": round(float(a[:, 0].min()), 3),
+        out[mode] = {"coverage_p50": round(float(np.median(a[:, 0])), 3),
+                     "coverage_min": round(float(a[:, 0].min()), 3),
                      "excess_p50": round(float(np.median(a[:, 1])), 3), "count_p50": float(np.median(a[:, 2]))}
     return {"scenes": n, **out}

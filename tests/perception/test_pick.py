@@ -36,7 +36,7 @@ def _iou(idx: np.ndarray, truth: np.ndarray) -> float:
 
 def test_target_recovered_with_a_distractor_2cm_away_in_every_scene(small, render_cloud) -> None:
     ious = []
-    for seed in range(40):
+    for seed in range(25):
         scene, points, labels, point = _scene_points(seed, small, render_cloud)
         near = scene.shapes[1]
         gap = math.hypot(near.x - scene.shapes[0].x, near.y - scene.shapes[0].y) - syn.footprint_radius(

@@ -123,8 +123,6 @@ class FlatConfig:
     """Least pixels added around the detection box (a quarter of the box's size if more)."""
     max_depth: float = 3.0
     """Depth beyond this is invalid (also drops the far-plane pixels of a sim render)."""
-    table_percentile: float = 40.0
-    """Height percentile of ROI points taken as a first table guess (most ROI pixels are table)."""
     plane_distance: float = 0.004
     min_height: float = 0.0015
     """Object points stand at least this high above the table (FRIDA: 1 mm nearer in depth)."""

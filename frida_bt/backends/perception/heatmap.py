@@ -157,7 +157,7 @@ def score_map(plane: PlaneCloud, request: PlaceRequest, config: HeatmapConfig) -
     hard = obstacles if plane.obstacles is not None else empty
     allowed = surface & ~_dilate(hard, r + request.clearance / config.grid + margin) & ~_dilate(empty, r + margin)
     d_base = np.linalg.norm(grid.centres - base, axis=-1)
-    if request.prefer_closest and not request.is_shelf:
+    if request.prefer_closest:
         on = d_base[allowed]
         if len(on):
             score *= np.clip((on.max() - d_base) / max(on.max() - on.min(), 1e-9), 0.0, 1.0) ** 3 + 1e-6
@@ -211,7 +211,8 @@ class HeatmapPlacing:
         """Keep the heatmap settings (FRIDA's defaults unless given)."""
         self.config = config if config is not None else HeatmapConfig()
 
-    def place_points(self, plane: PlaneCloud, request: PlaceRequest, max_candidates: int) -> ComputeJob[tuple[Point, ...]]:
+    def place_points(self, plane: PlaneCloud, request: PlaceRequest,
+                     max_candidates: int) -> ComputeJob[tuple[Point, ...]]:
         """Return ranked place points on ``plane``, best first.  Fails with NO_PLACE_POINT."""
         return ComputeJob("heatmap_place", lambda: place_points(plane, request, self.config, max_candidates))
 
