@@ -5,7 +5,7 @@ list, so that the answer is a (N, n_pairs) mask over coal's pairs.  A pair
 left False is certainly free (its spheres contain its hulls); a True pair goes
 to coal.  All spheres are tested against all primitives of a kind in one numpy
 call (cylinders as their bounding boxes: conservative), and against each
-other by the Gram trick.
+other pair by pair.
 """
 
 from __future__ import annotations
@@ -48,10 +48,11 @@ class BroadPhase:
                 self_parts.append(((ia[:, None] * n + ib[None, :]).ravel(), k))
         self.self_flat, self.self_pairs, self.self_starts = _grouped(self_parts)
         self.env_flat, self.env_pairs, self.env_starts = _grouped(env_parts)
-        sa, sb = np.divmod(self.self_flat, n)
-        r2 = np.full((n, n), -1.0)  # sphere pairs outside a checked pair never "hit"
-        r2[sa, sb] = (r[sa] + r[sb]) ** 2
-        self.self_r2 = r2
+        self.self_a, self.self_b = np.divmod(self.self_flat, n)
+        self.self_r2 = (r[self.self_a] + r[self.self_b]) ** 2
+        # With one sphere per geometry every group has one member and reduceat is not needed.
+        self.self_single = len(self.self_starts) == len(self.self_flat)
+        self.env_single = len(self.env_starts) == len(self.env_flat)
 
     def _primitives(self, scene: PlanningScene, names: list[str]) -> None:
         prims = [n for n in names if n != "octomap"]
@@ -59,7 +60,9 @@ class BroadPhase:
         ball_names = [n for n in prims if scene.objects[n].shape == "sphere"]
         self.columns = box_names + ball_names + (["octomap"] if "octomap" in names else [])
         inv = np.array([np.linalg.inv(scene.objects[n].pose.matrix()) for n in box_names]).reshape(-1, 4, 4)
-        self.box_rot, self.box_trans = inv[:, :3, :3], inv[:, :3, 3]
+        # All boxes' frames in one (3, 3B) matrix: one product places every sphere in every box.
+        self.box_w = inv[:, :3, :3].transpose(2, 0, 1).reshape(3, -1)
+        self.box_t = inv[:, :3, 3].reshape(-1)
         self.box_half = np.array([bounding_half_sizes(scene.objects[n]) + scene.padding
                                   for n in box_names]).reshape(-1, 3)
         self.ball_c = np.array([scene.objects[n].pose.position for n in ball_names]).reshape(-1, 3)
@@ -75,20 +78,22 @@ class BroadPhase:
         r = self.spheres.radii
         out = np.zeros((len(qs), n_pairs), dtype=bool)
         if len(self.self_flat):
-            sq = (centres * centres).sum(-1)
-            d2 = sq[:, :, None] + sq[:, None, :] - 2.0 * (centres @ centres.transpose(0, 2, 1))
-            hits = (d2 < self.self_r2).reshape(len(qs), -1)[:, self.self_flat]
-            out[:, self.self_pairs] = np.logical_or.reduceat(hits, self.self_starts, axis=1)
+            diff = centres[:, self.self_a] - centres[:, self.self_b]
+            hits = np.einsum("npi,npi->np", diff, diff) < self.self_r2
+            out[:, self.self_pairs] = hits if self.self_single else np.logical_or.reduceat(
+                hits, self.self_starts, axis=1)
         if len(self.env_flat):
             hits = self._env_hits(centres, r).reshape(len(qs), -1)[:, self.env_flat]
-            out[:, self.env_pairs] = np.logical_or.reduceat(hits, self.env_starts, axis=1)
+            out[:, self.env_pairs] = hits if self.env_single else np.logical_or.reduceat(
+                hits, self.env_starts, axis=1)
         return out
 
     def _env_hits(self, centres: np.ndarray, r: np.ndarray) -> np.ndarray:
         """Return (N, S, n_columns): sphere s may touch scene column c."""
         cols = []
         if len(self.box_half):
-            local = np.tensordot(centres, self.box_rot, axes=([2], [2])) + self.box_trans
+            n, k = centres.shape[:2]
+            local = (centres @ self.box_w + self.box_t).reshape(n, k, -1, 3)
             excess = np.maximum(np.abs(local) - self.box_half, 0.0)
             cols.append((excess * excess).sum(-1) < (r**2)[None, :, None])
         if len(self.ball_r):

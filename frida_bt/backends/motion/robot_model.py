@@ -110,6 +110,11 @@ class RobotModel:
         self._frame_ids = {name: model.getFrameId(name) for name in TARGET_LINKS}
         # Fixed parent-joint placements, for batched numpy FK (see fk_batch).
         self._joint_placements = np.stack([model.jointPlacements[i].homogeneous for i in range(1, 7)])
+        e_cos, e_sin, e_one = np.zeros((4, 4)), np.zeros((4, 4)), np.diag([0.0, 0.0, 1.0, 1.0])
+        e_cos[0, 0] = e_cos[1, 1] = 1.0
+        e_sin[1, 0], e_sin[0, 1] = 1.0, -1.0
+        # M_i @ Rz(q) = cos(q) M_i e_cos + sin(q) M_i e_sin + M_i e_one, for each joint i.
+        self._fk_terms = tuple(self._joint_placements @ e for e in (e_cos, e_sin, e_one))
 
     # ------------------------------------------------------------------ construction
 
@@ -169,8 +174,10 @@ class RobotModel:
     def fk_batch(self, qs: np.ndarray) -> np.ndarray:
         """Return joint placements for many configurations at once.
 
-        All six arm joints revolve about their local z (checked in :meth:`load`'s
-        tests), so ``T_i = T_{i-1} @ M_i @ Rz(q_i)``, vectorised over configs.
+        All six arm joints revolve about their local z, so ``M_i @ Rz(q)`` is linear in
+        ``(cos q, sin q, 1)``: every joint's local transform for every configuration comes from
+        three precomputed matrices in one expression, then five batched products chain them.
+        Few numpy calls matter more than flops for the small batches the planner checks.
 
         Args:
             qs: (N, 6) configurations, rad.
@@ -179,22 +186,12 @@ class RobotModel:
             (N, 6, 4, 4) transforms link_base <- joint i frame, metres.
         """
         qs = np.atleast_2d(qs)
-        n = qs.shape[0]
-        out = np.zeros((n, 6, 4, 4))
-        out[:, :, 3, 3] = 1.0
-        c, s = np.cos(qs), np.sin(qs)
-        rot = np.broadcast_to(np.eye(3), (n, 3, 3))
-        pos = np.zeros((n, 3))
-        for i in range(6):
-            m = self._joint_placements[i]
-            pos = pos + rot @ m[:3, 3]
-            # (R @ M_rot) @ Rz(q) only mixes the first two columns of R @ M_rot.
-            base = rot @ m[:3, :3]
-            ci, si = c[:, i, None], s[:, i, None]
-            rot = np.stack([ci * base[:, :, 0] + si * base[:, :, 1],
-                            ci * base[:, :, 1] - si * base[:, :, 0], base[:, :, 2]], axis=2)
-            out[:, i, :3, :3] = rot
-            out[:, i, :3, 3] = pos
+        kc, ks, k1 = self._fk_terms
+        local = np.cos(qs)[:, :, None, None] * kc + np.sin(qs)[:, :, None, None] * ks + k1
+        out = np.empty_like(local)
+        out[:, 0] = local[:, 0]
+        for i in range(1, 6):
+            np.matmul(out[:, i - 1], local[:, i], out=out[:, i])
         return out
 
     def random_configuration(self, rng: np.random.Generator) -> np.ndarray:

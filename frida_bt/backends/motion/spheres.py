@@ -136,9 +136,8 @@ def world_centres(placements: np.ndarray, spheres: SphereSet) -> np.ndarray:
     Returns:
         (N, S, 3) centres, metres.
     """
-    per_sphere = placements[:, spheres.joint]
-    rot, trans = per_sphere[..., :3, :3], per_sphere[..., :3, 3]
-    return (rot @ spheres.centres[:, :, None])[..., 0] + trans
+    per_sphere = placements[:, spheres.joint, :3, :]  # (N, S, 3, 4)
+    return (per_sphere[..., :3] @ spheres.centres[:, :, None])[..., 0] + per_sphere[..., 3]
 
 
 def box_distance(centres: np.ndarray, inv_pose: np.ndarray, half: np.ndarray) -> np.ndarray:
