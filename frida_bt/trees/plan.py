@@ -62,6 +62,8 @@ class Planner:
         """``require``: plan for building (every param has its value; an optional one without default is null)."""
         self.problems: list[Problem] = []
         self.require = require
+        self.complete = True
+        """False when a node could not be planned (unknown behaviour, ...): dataflow checks would mislead."""
 
     def tree(self, tree: TreeSpec, values: dict[str, Any]) -> PlanNode | None:
         """Plan ``tree`` with its params' ``values`` (Unbound where not yet known)."""
@@ -74,14 +76,20 @@ class Planner:
         path = f"{parent}/{spec.name}" if parent else spec.name
         plan = PlanNode(spec, spec.name, path, scope)
         if spec.is_leaf:
-            return plan if self._leaf(plan) else None
+            if self._leaf(plan):
+                return plan
+            self.complete = False
+            return None
         plan.settings = structural_settings(spec, scope, self.problems)
         for key in ("candidates", "item"):
             if isinstance(plan.settings.get(key), str):
                 plan.keys[key] = scope.key(plan.settings[key])
         kids = [self.node(c, scope, path) for c in spec.children]
         plan.children = [k for k in kids if k is not None]
-        return plan if len(plan.children) == len(kids) else None
+        if len(plan.children) == len(kids):
+            return plan
+        self.complete = False
+        return None
 
     # ------------------------------------------------------------------ includes
     def _include(self, spec: NodeSpec, scope: Scope, parent: str) -> PlanNode | None:
@@ -146,6 +154,8 @@ class Planner:
         spec = plan.spec
         if spec.type not in BEHAVIOURS:
             self._unknown_behaviour(spec)
+            for f in spec.fields.values():
+                plan.scope.resolve(f.value, self.problems)  # still report unknown $refs
             return False
         cls = BEHAVIOURS.get(spec.type)
         before = len(self.problems)
@@ -156,14 +166,13 @@ class Planner:
             return False
         values, exact = self._leaf_values(spec, info, plan.scope)
         plan.cls, plan.wiring = cls, self._wiring(spec, cls, plan.scope)
-        if len(self.problems) > before:
-            return False
-        if exact:
+        # A leaf with bad fields stays in the plan (params None): its ports still take part in the
+        # dataflow checks, and the builder never runs while any problem is recorded.
+        if exact and len(self.problems) == before:
             try:
                 plan.params = cls.Params(**values)
             except Exception as e:  # noqa: BLE001 - Params.__post_init__ may reject a combination
                 self.problems.append(Problem(spec.mark, f"params of '{spec.type}' rejected: {e}"))
-                return False
         return True
 
     def _unknown_behaviour(self, spec: NodeSpec) -> None:

@@ -46,7 +46,7 @@ def check_spec(tree: TreeSpec, params: Mapping[str, Any] | None = None, *, requi
     planner = Planner(require=require)
     plan = planner.tree(tree, values)
     problems += planner.problems
-    if plan is not None and flow:
+    if plan is not None and flow and planner.complete:
         problems += check_flow(tree, plan)
         problems += check_key_types(plan)
         problems += check_try_each(plan, key_types(plan))

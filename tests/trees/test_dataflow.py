@@ -93,4 +93,5 @@ def test_a_read_modify_write_port_keeps_its_one_remapped_key(write) -> None:
     assert root.decorated.children[1].ports.key_of("target") == root.key("p")
     bad = write("tree: t\nroot: {t_refine: {inputs: {target: a}, outputs: {target: b}}}\n", "bad.yaml")
     assert [p.message for p in validate_file(bad)] == [
+        "'t_refine' (input 'target') reads 'a' before it is written",
         "port 'target' of 't_refine' is an input and an output, so it has one key: got 'a' and 'b'"]

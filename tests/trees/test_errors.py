@@ -243,3 +243,18 @@ def test_include_param_binding_errors(write) -> None:
         f"{at(path, 5, 'many')}: param 'n' of '{sub}': expected int, got string 'many'",
         f"{at(path, 5, 'objct')}: unknown param 'objct' of '{sub}' (did you mean 'object'?)",
     ]
+
+
+def test_a_bad_field_does_not_hide_dataflow_problems(write) -> None:
+    path = write("tree: t\nroot:\n  sequence:\n    - t_probe: {label: x, attempts: 0}\n    - t_use\n"
+                 "    - t_prbe: {label: $nope}\n")
+    assert problems(path) == [
+        f"{at(path, 4, '0')}: field 'attempts' of 't_probe': 0 is below the minimum 1",
+        f"{at(path, 6, 't_prbe')}: unknown behaviour 't_prbe' (did you mean 't_probe'?)",
+        f"{at(path, 6, '$nope')}: unknown param '$nope'",
+    ]  # an unknown behaviour might write anything: no dataflow verdicts then
+    path = write("tree: t\nroot:\n  sequence:\n    - t_probe: {label: x, attempts: 0}\n    - t_use\n", "b.yaml")
+    assert problems(path) == [
+        f"{at(path, 4, '0')}: field 'attempts' of 't_probe': 0 is below the minimum 1",
+        f"{at(path, 5, 't_use')}: 'sequence/t_use' (input 'cand') reads 't_cand' before it is written",
+    ]
