@@ -124,3 +124,25 @@ def test_camera_perception_pick_and_place_clouds() -> None:
     assert abs(plane.height) < 0.002 and plane.obstacles is not None and len(plane.obstacles) > 50
     far = perception.pick_cloud("can", Point((0.6, -1.2, 0.0)))
     assert far.poll() is JobStatus.FAILED and far.failure.code == Code.NO_CLUSTER
+
+
+def test_same_generator_seed_gives_the_same_answers_and_threads_are_set() -> None:
+    import open3d as o3d
+
+    from frida_bt.backends.perception.config import PerceptionConfig
+
+    scene, _ = syn.tabletop_scene(np.random.default_rng(9), distractors=2, gap=0.02)
+    t = scene.shapes[0]
+    results = []
+    for _ in range(2):
+        camera = SyntheticCamera(scene, syn.look_at(syn.TABLE_STARE_EYE, (t.x, t.y, 0.0)),
+                                 syn.zed_intrinsics(480, 270), np.random.default_rng(3), noise=0.002)
+        perception = CameraPerception(camera, LabelDetector({"obj": 1}), PerceptionConfig(threads=1),
+                                      rng=np.random.default_rng(42))
+        assert o3d.utility.get_max_threads() == 1
+        job = perception.pick_cloud("obj", Point((t.x, t.y, 0.03)))
+        assert job.poll() is JobStatus.SUCCEEDED
+        results.append(job.result())
+    assert results[0].plane == results[1].plane and np.array_equal(results[0].points, results[1].points)
+    CameraPerception(camera, LabelDetector({}))  # back to the default two threads
+    assert o3d.utility.get_max_threads() == 2
