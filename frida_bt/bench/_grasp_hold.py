@@ -34,6 +34,7 @@ MAX_JUMP = 0.5
 """A joint step between consecutive straight-line waypoints larger than this is a wrist flip, rad."""
 PERIODIC = (0, 3, 5)
 REACH_RESTARTS = 3
+RESTART_REACH = 0.2
 AREA = {"x": (-0.12, 0.12), "y": (-0.50, -0.40)}
 """Where trial objects stand: in reach and in view of the camera at table_stare, metres."""
 
@@ -71,8 +72,10 @@ class HoldTrials:
     def reach(self, seed_q: np.ndarray, rng: np.random.Generator) -> Any:
         """Return a reach function for ``GpdGrasping(reach=...)``: IK of the grasp and its pre-grasp.
 
-        1.0 when both solve (a few restarts only: the check must stay cheap) and the
-        two configurations are close (the straight approach will not flip the wrist).
+        1.0 when the pre-grasp solves from ``seed_q`` itself (the arm keeps its
+        IK branch, so the scripted transfer stays short), RESTART_REACH when only
+        a random restart finds it (another branch: a long, risky joint sweep), 0
+        when it does not solve or the grasp is a wrist flip away from it.
         """
         from frida_bt.backends.motion.ik import IKOptions
 
@@ -88,7 +91,7 @@ class HoldTrials:
                     continue
                 b = self.ik.solve(pose, a.q, rng=rng, options=quick)
                 if b.success and np.abs(_unwrap(b.q, a.q) - a.q).max() <= 2.0 * MAX_JUMP:
-                    out[i] = 1.0
+                    out[i] = 1.0 if a.attempts == 1 else RESTART_REACH
             return out
 
         return reach

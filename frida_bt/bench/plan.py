@@ -9,9 +9,11 @@ at the check resolution.  Seeded: the same ``--seed`` gives the same queries.
 
 ``p50_ms`` / ``p95_ms``: time to a validated, smoothed path ready to time and
 execute (the pipeline ``PlannedMotion`` runs: RRTConnect, budgeted shortcuts,
-OMPL ``check()``); ``plan_p50_ms``: RRTConnect alone.  ``checks_per_s``:
-states checked per second of pipeline time.  Every output path is re-checked
-densely (``recheck_resolution``) and an invalid one counts as a failure.
+OMPL ``check()``); ``plan_p50_ms``: RRTConnect alone (0 when the straight
+line is free; here it never is).  Times are over every query that returned
+a path.  ``checks_per_s``: states checked per second of pipeline time.  Every
+output path is re-checked densely (``recheck_resolution``) and an invalid one
+counts as a failure in ``success_rate``.
 
 ``--vs pyroboplan`` runs pyroboplan 1.3.1 in its own venv (``--peer-venv``,
 made on first use) on the same model, pairs, obstacles and queries, at the
@@ -118,36 +120,38 @@ def _run_ours(robot: Any, checker: Any, planner: Any, queries: list, rng: np.ran
     from frida_bt.backends.motion.smoothing import path_length
     from frida_bt.errors import BackendError
 
-    total, plan, lengths, ok, invalid, checks, busy = [], [], [], 0, 0, 0, 0.0
+    total, plan, lengths, valid, checks, busy = [], [], [], [], 0, 0.0
     for q0, q1 in queries:
         c0 = checker.checks
         t0 = time.perf_counter()
         try:
             res = plan_joint_path(planner, checker, q0, q1, rng=rng, planning_time=args.planning_time, attempts=1)
         except BackendError:
-            total.append((time.perf_counter() - t0) * 1e3)
             continue
         elapsed = time.perf_counter() - t0
         checks += checker.checks - c0
         busy += elapsed
-        if not checker.path_valid(res.path, args.recheck_resolution):
-            invalid += 1
-            continue
-        ok += 1
         total.append(elapsed * 1e3)
         plan.append(res.plan_time * 1e3)
         lengths.append(path_length(res.path))
-    return summary(total, plan, ok, invalid, len(queries), checks, busy, lengths)
+        valid.append(checker.path_valid(res.path, args.recheck_resolution))
+    return summary(total, plan, valid, len(queries), checks, busy, lengths)
 
 
-def summary(total: list[float], plan: list[float], ok: int, invalid: int, n: int, checks: int, busy: float,
+def summary(total: list[float], plan: list[float], valid: list[bool], n: int, checks: int, busy: float,
             lengths: list[float]) -> dict[str, Any]:
-    """The common keys of ours and the peer's results."""
+    """The common keys of ours and the peer's results.
+
+    Times are over every query that returned a path (valid or not: an invalid path cost the
+    same time); ``success_rate`` counts only valid paths, over all queries.
+    """
     def pct(values: list[float], q: float) -> float | None:
         return round(float(np.percentile(values, q)), 2) if values else None
 
-    return {"success_rate": round(ok / max(n, 1), 4), "invalid_paths": invalid,
-            "p50_ms": pct(total, 50), "p95_ms": pct(total, 95),
+    ok = [t for t, v in zip(total, valid) if v]
+    return {"success_rate": round(sum(valid) / max(n, 1), 4), "returned": len(total),
+            "invalid_paths": len(valid) - sum(valid),
+            "p50_ms": pct(total, 50), "p95_ms": pct(total, 95), "p50_valid_ms": pct(ok, 50),
             "plan_p50_ms": pct(plan, 50), "plan_p95_ms": pct(plan, 95),
             "checks_per_s": round(checks / busy) if busy > 0 else None,
             "path_length_p50_rad": pct(lengths, 50)}

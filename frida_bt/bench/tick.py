@@ -5,9 +5,10 @@ one call scripted to ``hang`` (``--hang``, default the gripper's ``close``,
 deep inside the grasp loop; every call when the tree never makes that one),
 so after a few warm-up ticks it sits in a fixed RUNNING state and every tick
 visits the same nodes.  The py_trees
-mirror copies its structure (composites with the same memory and policy,
-a PassThrough per decorator) with built-in leaves that return what each
-frida leaf returned in the steady state.  Both trees are ticked in
+mirror copies the part of the tree a steady tick visits: composites with the
+same class, memory and policy, each decorator as the py_trees decorator that
+maps its child's status to its own, leaves as built-ins returning their
+steady status; so both trees visit the same nodes with the same statuses.  Both trees are ticked in
 alternating blocks in one process; the figures are medians over blocks of
 microseconds per tick.  ``ratio`` = frida / py_trees (target <= 1.15).
 """
@@ -49,22 +50,42 @@ class _Counter(py_trees.visitors.VisitorBase):
         self.seen[id(behaviour)] = behaviour.status
 
 
-def mirror(node: py_trees.behaviour.Behaviour, status_of: dict[int, Status]) -> py_trees.behaviour.Behaviour:
-    """Copy ``node``'s structure with py_trees built-ins; leaves return ``status_of`` (default SUCCESS)."""
-    kids = [mirror(c, status_of) for c in node.children]
+_LEAF = {Status.RUNNING: py_trees.behaviours.Running, Status.FAILURE: py_trees.behaviours.Failure,
+         Status.SUCCESS: py_trees.behaviours.Success}
+
+_TRANSFORM = {
+    (Status.FAILURE, Status.SUCCESS): py_trees.decorators.FailureIsSuccess,
+    (Status.SUCCESS, Status.FAILURE): py_trees.decorators.SuccessIsFailure,
+    (Status.RUNNING, Status.SUCCESS): py_trees.decorators.RunningIsSuccess,
+    (Status.RUNNING, Status.FAILURE): py_trees.decorators.RunningIsFailure,
+    (Status.FAILURE, Status.RUNNING): py_trees.decorators.FailureIsRunning,
+    (Status.SUCCESS, Status.RUNNING): py_trees.decorators.SuccessIsRunning,
+}
+"""py_trees' decorator that maps (child status, decorator status); equal statuses pass through."""
+
+
+def mirror(node: py_trees.behaviour.Behaviour, seen: dict[int, Status]) -> py_trees.behaviour.Behaviour:
+    """Copy the part of ``node`` that a steady tick visits (``seen``: id -> status) with py_trees built-ins.
+
+    Composites keep their class, memory and policy; a decorator becomes the py_trees decorator that
+    maps its child's status to its own; a leaf returns its steady status.  Children the steady tick
+    never reaches are left out, so both trees visit the same nodes with the same statuses.
+    """
+    status = seen[id(node)]
+    kids = [c for c in node.children if id(c) in seen]
+    copies = [mirror(c, seen) for c in kids]
     if isinstance(node, py_trees.composites.Parallel):
-        return py_trees.composites.Parallel(node.name, policy=node.policy, children=kids)
+        return py_trees.composites.Parallel(node.name, policy=node.policy, children=copies)
     if isinstance(node, py_trees.composites.Selector):
-        return py_trees.composites.Selector(node.name, memory=node.memory, children=kids)
+        return py_trees.composites.Selector(node.name, memory=node.memory, children=copies)
     if isinstance(node, py_trees.composites.Sequence):
-        return py_trees.composites.Sequence(node.name, memory=node.memory, children=kids)
-    if len(kids) == 1:
-        return py_trees.decorators.PassThrough(node.name, child=kids[0])
-    if kids:
-        return py_trees.composites.Sequence(node.name, memory=True, children=kids)
-    leaf = {Status.RUNNING: py_trees.behaviours.Running, Status.FAILURE: py_trees.behaviours.Failure}.get(
-        status_of.get(id(node), Status.SUCCESS), py_trees.behaviours.Success)
-    return leaf(node.name)
+        return py_trees.composites.Sequence(node.name, memory=node.memory, children=copies)
+    if len(copies) == 1:
+        decorator = _TRANSFORM.get((seen[id(kids[0])], status), py_trees.decorators.PassThrough)
+        return decorator(name=node.name, child=copies[0])
+    if copies:
+        return py_trees.composites.Sequence(node.name, memory=True, children=copies)
+    return _LEAF[status](node.name)
 
 
 def _script(hang: str) -> str:
