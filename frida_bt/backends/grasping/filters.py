@@ -26,6 +26,10 @@ from frida_bt.backends.grasping.frames import signed_height
 from frida_bt.backends.grasping.hand import HandGeometry
 
 
+SWEEP_MARGIN = 0.003
+"""Extra back-off beyond what the closing tips need, metres."""
+
+
 @dataclass(frozen=True, eq=False)
 class Checked:
     """Filter results per candidate (arrays of length C)."""
@@ -41,6 +45,9 @@ class Checked:
     """Mean z of the contacts in the grasp frame (0 = pad centre), metres."""
     contact_x: np.ndarray
     table_gap: np.ndarray
+    retreat: np.ndarray
+    """How far the hand must back off along the approach so that the closing tips miss
+    the points beside the grasped part (0 when they already do), metres."""
     """Lowest hand corner above the table plane, metres."""
 
 
@@ -63,7 +70,7 @@ def check(rot: np.ndarray, origins: np.ndarray, centre: np.ndarray, depth: np.nd
     """
     if len(rot) == 0:
         empty = np.zeros(0)
-        return Checked(np.zeros(0, dtype=bool), empty, empty, empty, empty, empty, empty)
+        return Checked(np.zeros(0, dtype=bool), empty, empty, empty, empty, empty, empty, empty)
     x, y, z = local if local is not None else local_coords(cloud, origins, rot)
     y = y - centre[:, None]
     z = z - depth[:, None]
@@ -75,14 +82,17 @@ def check(rot: np.ndarray, origins: np.ndarray, centre: np.ndarray, depth: np.nd
     y_lo = np.where(closing, y, np.inf).min(axis=1)
     y_hi = np.where(closing, y, -np.inf).max(axis=1)
     has = np.isfinite(y_lo)
-    mid = np.where(has, 0.5 * (y_lo + y_hi), 0.0)
-    width = np.where(has, y_hi - y_lo, 0.0)
+    y_lo, y_hi = np.where(has, y_lo, 0.0), np.where(has, y_hi, 0.0)  # rows without material: no inf - inf
+    mid = 0.5 * (y_lo + y_hi)
+    width = y_hi - y_lo
     ok = has & ~foreign & (width >= config.min_aperture) & (width <= config.max_aperture)
     # The point-wise tests below run only on the rows still alive: most rows
     # die on width or material, and each test is a pass over (C, N).
     rows = np.flatnonzero(ok)
     xs, ys, zs = x[rows], y[rows] - mid[rows, None], z[rows]
-    alive = ~(_collides(xs, ys, zs, hand) | _swept(xs, ys, zs, width[rows], hand))
+    retreat = np.zeros(len(rot))
+    retreat[rows] = _swept(xs, ys, zs, width[rows], hand)
+    alive = ~_collides(xs, ys, zs, hand) & (retreat[rows] <= 0.0)
     n_y = np.einsum("nk,ck->cn", normals.astype(np.float32), rot[rows, :, 1].astype(np.float32))
     anti, cz, cx = (np.zeros(len(rot)) for _ in range(3))
     a_r, z_r, x_r, enough = _antipodal(closing[rows], xs, ys, zs, n_y, width[rows], config)
@@ -94,7 +104,7 @@ def check(rot: np.ndarray, origins: np.ndarray, centre: np.ndarray, depth: np.nd
     gap = _table_gap(rot, origins, centre_out, depth, width, plane, hand)
     ok &= gap >= config.table_clearance
     return Checked(valid=ok, centre=centre_out, width=contact_width, antipodal=anti, contact_z=cz, contact_x=cx,
-                   table_gap=gap)
+                   table_gap=gap, retreat=retreat)
 
 
 def _collides(x: np.ndarray, y: np.ndarray, z: np.ndarray, hand: HandGeometry) -> np.ndarray:
@@ -122,16 +132,18 @@ def _contact_width(closing: np.ndarray, y: np.ndarray, extent: np.ndarray, band:
 
 
 def _swept(x: np.ndarray, y: np.ndarray, z: np.ndarray, width: np.ndarray, hand: HandGeometry) -> np.ndarray:
-    """Return (C,) whether closing on ``width`` drives a finger tip into a point.
+    """Return (C,) how far the hand must back off so that closing on ``width`` hits no point.
 
     The pads slide forward while they close (``HandGeometry.tip_z``): a point
     beside the grasped part, just beyond the open tips (a bottle's shoulder under
-    its neck), is hit although the open hand clears it.
+    its neck), is hit although the open hand clears it.  0 when nothing is hit.
     """
     tip = hand.tip_z(width)[:, None]
     outer = hand.opening / 2.0 + hand.finger_thickness
     beside = (np.abs(y) > width[:, None] / 2.0 + 0.002) & (np.abs(y) < outer)
-    return ((np.abs(x) < hand.finger_half_x) & beside & (z > hand.tip_open) & (z <= tip)).any(axis=1)
+    hit = (np.abs(x) < hand.finger_half_x) & beside & (z > hand.tip_open) & (z <= tip)
+    need = np.where(hit, tip - z, 0.0).max(axis=1, initial=0.0)
+    return np.where(need > 0.0, need + SWEEP_MARGIN, 0.0)
 
 
 def _antipodal(closing: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray, n_y: np.ndarray,

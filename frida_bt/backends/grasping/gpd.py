@@ -147,11 +147,35 @@ class GpdGrasping:
         stats["placed"] += float(placed.valid.sum())
         sel = np.flatnonzero(placed.valid)
         rot, origins = chunk.rotation[sel], origins[sel]
-        checked = filters.check(rot, origins, placed.centre[sel], placed.depth[sel], cloud, cloud_normals,
-                                is_object, cluster.plane, self._hand, cfg, local=tuple(v[sel] for v in local))
+        depth = placed.depth[sel]
+        local_sel = tuple(v[sel] for v in local)
+        checked = filters.check(rot, origins, placed.centre[sel], depth, cloud, cloud_normals,
+                                is_object, cluster.plane, self._hand, cfg, local=local_sel)
+        checked, depth = self._back_off(checked, depth, rot, origins, local_sel, cloud, cloud_normals, is_object,
+                                        cluster, cfg)
         ok = checked.valid
-        position = origins + rot[:, :, 1] * checked.centre[:, None] + rot[:, :, 2] * placed.depth[sel][:, None]
+        position = origins + rot[:, :, 1] * checked.centre[:, None] + rot[:, :, 2] * depth[:, None]
         return rot[ok], position[ok], _subset(checked, ok)
+
+    def _back_off(self, checked: filters.Checked, depth: np.ndarray, rot: np.ndarray, origins: np.ndarray,
+                  local: tuple[np.ndarray, ...], cloud: np.ndarray, cloud_normals: np.ndarray,
+                  is_object: np.ndarray, cluster: Cluster, cfg: GraspConfig) -> tuple[filters.Checked, np.ndarray]:
+        """Re-check, shallower, the hands whose closing tips would hit something (a bottle's neck).
+
+        The hand search pushes as deep as the open hand allows; one back-off by
+        the measured overlap lets the tips close above the obstacle instead.
+        """
+        redo = np.flatnonzero(~checked.valid & (checked.retreat > 0.0))
+        if len(redo) == 0:
+            return checked, depth
+        depth = depth.copy()
+        depth[redo] -= checked.retreat[redo]
+        again = filters.check(rot[redo], origins[redo], checked.centre[redo], depth[redo], cloud, cloud_normals,
+                              is_object, cluster.plane, self._hand, cfg, local=tuple(v[redo] for v in local))
+        fields = {k: getattr(checked, k).copy() for k in filters.Checked.__dataclass_fields__}
+        for k in fields:
+            fields[k][redo] = getattr(again, k)
+        return filters.Checked(**fields), depth
 
     def _with_reach(self, found: GraspSet, cfg: GraspConfig, max_candidates: int) -> np.ndarray:
         """Replace the reach proxy by the reach function on the best few grasps."""
