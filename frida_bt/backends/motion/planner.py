@@ -160,6 +160,9 @@ class PlannedMotion:
         """
         link = options.target_link or "gripper_grasp_frame"
         self.model.frame_id(link)  # unknown link -> ValueError -> BACKEND_ERROR with the known names
+        if pose.frame != "link_base":
+            raise BackendError(FailureKind.PLANNING, Code.PLAN_FAILED,
+                               f"pose is in frame '{pose.frame}'; this backend takes link_base poses")
         target = pose.matrix()
         if options.planner_id == "cartesian":
             return self._cartesian(target, link, options)

@@ -1,0 +1,165 @@
+"""PlannedMotion's protocol on a kinematic driver: failure codes, scene edits, octomap, cancel."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import pytest
+
+from frida_bt.backends.base import JobStatus
+from frida_bt.backends.jobs import StepJob
+from frida_bt.constants import NAMED_POSES
+from frida_bt.types import CollisionObject, FailureKind, MotionOptions, Pose, Trajectory
+
+pytestmark = pytest.mark.sim
+
+DOWN = (1.0, 0.0, 0.0, 0.0)
+
+
+class KinematicArm:
+    """An ArmDriver that jumps along the trajectory one sample per poll (no physics)."""
+
+    def __init__(self, q: Sequence[float]) -> None:
+        self.q = np.array(q, dtype=float)
+        self.stopped = 0
+        self.executed: list[Trajectory] = []
+
+    def joints(self) -> tuple[float, ...]:
+        return tuple(self.q)
+
+    def efforts(self) -> tuple[float, ...]:
+        return (0.0,) * 6
+
+    def execute(self, trajectory: Trajectory) -> StepJob[None]:
+        self.executed.append(trajectory)
+        samples = iter(trajectory.positions)
+
+        def step() -> object:
+            nxt = next(samples, None)
+            if nxt is None:
+                return None
+            self.q = np.array(nxt)
+            return StepJob.PENDING
+
+        return StepJob("execute", step, on_cancel=self.stop)
+
+    def set_joint_velocities(self, qdot: Sequence[float]) -> None:
+        pass
+
+    def stop(self) -> None:
+        self.stopped += 1
+
+
+class CloudSource:
+    """A FrameSource returning a fixed cloud."""
+
+    def __init__(self, points: np.ndarray) -> None:
+        self.points = points
+
+    def capture(self) -> object:
+        return object()
+
+    def point_cloud(self, frame: object) -> np.ndarray:
+        return self.points
+
+
+@pytest.fixture
+def arm():
+    return KinematicArm(NAMED_POSES["table_stare"])
+
+
+@pytest.fixture
+def motion(robot, arm):
+    from frida_bt.backends.motion.planner import PlannedMotion
+    from tests.motion.conftest import table_objects
+
+    wall = np.random.default_rng(0).uniform([-0.3, -0.42, 0.0], [0.3, -0.40, 0.5], (4000, 3))
+    return PlannedMotion(robot, arm, rng=np.random.default_rng(1), objects=table_objects(),
+                         frames=CloudSource(wall))
+
+
+def _finish(job, limit=20000):
+    for _ in range(limit):
+        if job.poll() is not JobStatus.RUNNING:
+            return job.poll()
+    raise AssertionError("job did not finish")
+
+
+def test_move_to_pose_reaches_the_target_link_pose(motion, robot, arm) -> None:
+    for link in ("gripper_grasp_frame", "link_eef"):
+        goal = Pose((-0.2, -0.35, 0.3), DOWN)
+        assert _finish(motion.move_to_pose(goal, MotionOptions(target_link=link))) is JobStatus.SUCCEEDED
+        np.testing.assert_allclose(robot.fk(arm.q, link)[:3, 3], goal.position, atol=1e-4)
+
+
+def test_a_joint_goal_already_reached_does_not_move(motion, arm) -> None:
+    job = motion.move_joints(np.array(NAMED_POSES["table_stare"]) + 0.005, MotionOptions())
+    assert _finish(job) is JobStatus.SUCCEEDED and arm.executed == []
+
+
+@pytest.mark.parametrize(("call", "code"), [
+    (lambda m: m.move_to_pose(Pose((1.5, 0.0, 0.3), DOWN), MotionOptions()), "IK_FAILED"),
+    (lambda m: m.move_to_pose(Pose((-0.2, -0.35, 0.3), DOWN), MotionOptions(planner_id="CHOMP")), "PLAN_FAILED"),
+    (lambda m: m.move_joints([4.0, 0, 0, 0, 0, 0], MotionOptions()), "PLAN_FAILED"),
+    (lambda m: m.move_joints([-np.pi / 2, 0, 0, 0, 0, 0], MotionOptions()), "COLLISION"),
+])
+def test_planning_failures_carry_their_codes(motion, arm, call, code) -> None:
+    job = call(motion)
+    assert _finish(job) is JobStatus.FAILED
+    assert job.failure.kind is FailureKind.PLANNING and job.failure.code == code
+    assert arm.executed == []
+
+
+def test_unknown_planner_message_lists_the_known_ones(motion) -> None:
+    job = motion.move_to_pose(Pose((-0.2, -0.35, 0.3), DOWN), MotionOptions(planner_id="CHOMP"))
+    _finish(job)
+    assert job.failure.message == "unknown planner_id 'CHOMP'; known: '', 'RRTConnect', 'cartesian'"
+
+
+def test_cartesian_into_the_table_is_incomplete_unless_allowed(motion, arm) -> None:
+    assert _finish(motion.move_to_pose(Pose((-0.2, -0.35, 0.15), DOWN), MotionOptions())) is JobStatus.SUCCEEDED
+    into = Pose((-0.2, -0.35, -0.05), DOWN)
+    job = motion.move_to_pose(into, MotionOptions(planner_id="cartesian"))
+    assert _finish(job) is JobStatus.FAILED
+    assert job.failure.code == "CARTESIAN_INCOMPLETE" and "collision at" in job.failure.message
+    job = motion.move_to_pose(into, MotionOptions(planner_id="cartesian", allowed_contacts=("table",)))
+    assert _finish(job) is JobStatus.SUCCEEDED
+
+
+def test_octomap_update_blocks_and_clear_frees_a_configuration(motion, robot) -> None:
+    from frida_bt.backends.motion.ik import IKSolver
+
+    motion.checker.configure()
+    inside_wall = Pose((0.1, -0.41, 0.25), DOWN).matrix()  # the cloud's wall is at y = -0.41
+    q = IKSolver(robot).solve(inside_wall, np.array(NAMED_POSES["table_stare"]), rng=np.random.default_rng(0),
+                              valid=motion.checker.valid).q
+    assert motion.checker.valid(q)
+    assert _finish(motion.update_octomap()) is JobStatus.SUCCEEDED
+    assert len(motion.scene.octomap) > 100
+    assert not motion.checker.valid(q)
+    assert any("octomap" in pair for pair in motion.checker.collisions(q))
+    assert _finish(motion.clear_octomap()) is JobStatus.SUCCEEDED and len(motion.scene.octomap) == 0
+    assert motion.checker.valid(q)
+
+
+def test_scene_edits_and_their_preconditions(motion) -> None:
+    box = CollisionObject("box", "box", Pose((0.3, -0.6, 0.05)), (0.1, 0.1, 0.1))
+    assert motion.add_objects([box]).poll() is JobStatus.SUCCEEDED
+    bad = motion.attach("ghost")
+    assert bad.poll() is JobStatus.FAILED and bad.failure.kind is FailureKind.PRECONDITION
+    assert "cannot attach 'ghost': not in the planning scene" in bad.failure.message
+    assert motion.attach("box").poll() is JobStatus.SUCCEEDED and "box" in motion.scene.attached
+    assert motion.detach("box").poll() is JobStatus.SUCCEEDED and "box" in motion.scene.objects
+    assert motion.remove_objects(["box"]).poll() is JobStatus.SUCCEEDED and "box" not in motion.scene.objects
+    cone = motion.add_objects([CollisionObject("c", "cone", Pose((0, 0, 0)), (1.0,))])
+    assert cone.poll() is JobStatus.FAILED and "unknown shape 'cone'" in cone.failure.message
+
+
+def test_cancel_cancels_execution_and_stops_the_driver(motion, arm) -> None:
+    job = motion.move_joints(NAMED_POSES["front_stare"], MotionOptions())
+    for _ in range(5):
+        job.poll()
+    assert job.poll() is JobStatus.RUNNING
+    job.cancel()
+    assert job.poll() is JobStatus.CANCELED and arm.stopped >= 1
