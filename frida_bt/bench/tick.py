@@ -5,10 +5,11 @@ one call scripted to ``hang`` (``--hang``, default the gripper's ``close``,
 deep inside the grasp loop; every call when the tree never makes that one),
 so after a few warm-up ticks it sits in a fixed RUNNING state and every tick
 visits the same nodes.  The py_trees
-mirror copies the part of the tree a steady tick visits: composites with the
-same class, memory and policy, each decorator as the py_trees decorator that
-maps its child's status to its own, leaves as built-ins returning their
-steady status; so both trees visit the same nodes with the same statuses.  Both trees are ticked in
+mirror has the same size and visits the same nodes with the same statuses:
+composites with the same class, memory and policy, each decorator as the
+py_trees decorator that maps its child's status to its own, leaves as
+built-ins returning their steady status, and subtrees a steady tick never
+reaches as fillers of the same size.  Both trees are ticked in
 alternating blocks in one process; the figures are medians over blocks of
 microseconds per tick.  ``ratio`` = frida / py_trees (target <= 1.15).
 """
@@ -65,27 +66,39 @@ _TRANSFORM = {
 
 
 def mirror(node: py_trees.behaviour.Behaviour, seen: dict[int, Status]) -> py_trees.behaviour.Behaviour:
-    """Copy the part of ``node`` that a steady tick visits (``seen``: id -> status) with py_trees built-ins.
+    """Copy ``node`` with py_trees built-ins so that a tick visits the same nodes (``seen``: id -> status).
 
     Composites keep their class, memory and policy; a decorator becomes the py_trees decorator that
-    maps its child's status to its own; a leaf returns its steady status.  Children the steady tick
-    never reaches are left out, so both trees visit the same nodes with the same statuses.
+    maps its child's status to its own; a leaf returns its steady status.  Subtrees the steady tick
+    never reaches become fillers of the same size (py_trees walks the whole tree every tick, so size
+    matters) that return what lets the warm-up reach the same running node.
     """
     status = seen[id(node)]
-    kids = [c for c in node.children if id(c) in seen]
-    copies = [mirror(c, seen) for c in kids]
+    need = Status.FAILURE if isinstance(node, py_trees.composites.Selector) else Status.SUCCESS
+    copies = [mirror(c, seen) if id(c) in seen else _filler(c, need) for c in node.children]
     if isinstance(node, py_trees.composites.Parallel):
         return py_trees.composites.Parallel(node.name, policy=node.policy, children=copies)
     if isinstance(node, py_trees.composites.Selector):
         return py_trees.composites.Selector(node.name, memory=node.memory, children=copies)
     if isinstance(node, py_trees.composites.Sequence):
         return py_trees.composites.Sequence(node.name, memory=node.memory, children=copies)
-    if len(copies) == 1:
-        decorator = _TRANSFORM.get((seen[id(kids[0])], status), py_trees.decorators.PassThrough)
+    if len(copies) == 1 and id(node.children[0]) in seen:
+        decorator = _TRANSFORM.get((seen[id(node.children[0])], status), py_trees.decorators.PassThrough)
         return decorator(name=node.name, child=copies[0])
-    if copies:
-        return py_trees.composites.Sequence(node.name, memory=True, children=copies)
     return _LEAF[status](node.name)
+
+
+def _filler(node: py_trees.behaviour.Behaviour, status: Status) -> py_trees.behaviour.Behaviour:
+    """A subtree of as many nodes as ``node``'s that returns ``status`` when ticked."""
+    size = len(list(node.iterate()))
+    if size == 1:
+        return _LEAF[status](node.name)
+    wrap = py_trees.decorators.SuccessIsFailure if status is Status.FAILURE else py_trees.decorators.PassThrough
+    if size == 2:
+        return wrap(name=node.name, child=py_trees.behaviours.Success("filler"))
+    body = py_trees.composites.Sequence("filler", memory=True,
+                                        children=[py_trees.behaviours.Success(f"f{i}") for i in range(size - 2)])
+    return wrap(name=node.name, child=body)
 
 
 def _script(hang: str) -> str:
@@ -150,6 +163,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     f_med, p_med = statistics.median(fr), statistics.median(pt)
     return {
         "bench": "tick", "tree": str(args.tree), "nodes": len(list(root.iterate())),
+        "py_trees_nodes": len(list(plain.root.iterate())),
         "visited_per_tick": len(steady.seen), "py_trees_visited_per_tick": len(plain_steady.seen),
         "n": args.blocks * args.ticks, "blocks": args.blocks,
         "frida_us_per_tick": round(f_med, 3), "py_trees_us_per_tick": round(p_med, 3),
