@@ -8,6 +8,7 @@ it.  At validate time a required param may have no value yet; it is then an
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -59,7 +60,7 @@ class Scope:
 
     def _ref(self, ref: Ref, problems: list[Problem]) -> tuple[Any, bool]:
         if ref.is_constant:
-            known = constants.public_constants()
+            known = _constants()
             if ref.name in known:
                 return _frozen(known[ref.name]), True
             guess = closest(ref.name, known)
@@ -89,6 +90,11 @@ def ref_mismatch(value: Any, scope: Scope, expected: str) -> str:
     ptype = scope.values[r.name].ptype
     article = "an" if ptype[0] in "aeiou" else "a"
     return f"expected {expected}, got '${r.name}' ({article} {ptype} param)"
+
+
+@functools.cache
+def _constants() -> dict[str, Any]:
+    return constants.public_constants()
 
 
 def _frozen(value: Any) -> Any:

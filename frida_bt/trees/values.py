@@ -10,6 +10,7 @@ YAML lists become tuples because Params are frozen and hashable.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import types
 import typing
 from typing import Any
@@ -135,8 +136,9 @@ class FieldInfo:
     choices: tuple[Any, ...] | None = None
 
 
+@functools.cache
 def params_fields(params_cls: type) -> dict[str, FieldInfo]:
-    """Return the fields of a frozen Params dataclass with their resolved types and metadata."""
+    """Return the fields of a frozen Params dataclass with their resolved types and metadata (cached per class)."""
     hints = typing.get_type_hints(params_cls)
     out = {}
     for f in dataclasses.fields(params_cls):

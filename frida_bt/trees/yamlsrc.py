@@ -31,8 +31,8 @@ def mark_of(file: str, mark: Any) -> SourceMark:
     return SourceMark(file, mark.line + 1, mark.column + 1)
 
 
-class _PlainLoader(yaml.SafeLoader):
-    """A SafeLoader whose composer refuses tags, anchors and aliases."""
+class _Refusing:
+    """Composer hook refusing tags, anchors and aliases (mixed into a loader before its Composer)."""
 
     file = "<string>"
 
@@ -49,7 +49,31 @@ class _PlainLoader(yaml.SafeLoader):
         if tag not in (None, "!"):
             raise YamlRejected(Problem(where, f"YAML tags are not allowed ('{tag}')",
                                        "trees are plain data: remove the tag"))
-        return super().compose_node(parent, index)
+        return super().compose_node(parent, index)  # type: ignore[misc]
+
+
+class _PlainLoader(_Refusing, yaml.SafeLoader):
+    """The pure-Python SafeLoader with the refusing composer."""
+
+
+try:
+    from yaml._yaml import CParser
+except ImportError:  # PyYAML built without libyaml: the pure-Python parser is used
+    CParser = None
+
+if CParser is not None:
+
+    class _FastLoader(_Refusing, yaml.composer.Composer, CParser, yaml.resolver.Resolver):  # type: ignore[misc]
+        """libyaml's parser (about 3x faster) under PyYAML's Python composer, which keeps the marks."""
+
+        def __init__(self, stream: str) -> None:
+            CParser.__init__(self, stream)
+            yaml.composer.Composer.__init__(self)
+            yaml.resolver.Resolver.__init__(self)
+
+    _Loader: type = _FastLoader
+else:
+    _Loader = _PlainLoader
 
 
 def compose(text: str, file: str) -> yaml.Node | None:
@@ -57,7 +81,7 @@ def compose(text: str, file: str) -> yaml.Node | None:
     loader = None
     try:
         # The reader checks the whole text for unprintable characters as it is built.
-        loader = _PlainLoader(text)
+        loader = _Loader(text)
         loader.file = file
         return loader.get_single_node()
     except YamlRejected:
