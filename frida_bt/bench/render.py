@@ -4,7 +4,9 @@
 
 Renders ``--n`` frames of a scene from ``table_stare`` (after one warm-up
 frame) and reports the render time (``capture()``: TinyRenderer plus depth
-linearisation) and the point-cloud time (``point_cloud()``) separately.
+linearisation) and the point-cloud time (``point_cloud()``) separately, in
+wall milliseconds; ``cpu_p50_ms`` is the render's median CPU time of this
+process, which a busy shared machine inflates much less than wall time.
 """
 
 from __future__ import annotations
@@ -32,11 +34,12 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     with SimWorld(SimConfig(scene=args.scene, seed=args.seed, camera_width=args.width,
                             camera_height=args.height)) as world:
         world.camera.capture()
-        render, cloud, points = [], [], 0
+        render, cloud, cpu, points = [], [], [], 0
         for _ in range(args.n):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             frame = world.camera.capture()
             t1 = time.perf_counter()
+            cpu.append((time.process_time() - c0) * 1e3)
             points = len(world.camera.point_cloud(frame))
             t2 = time.perf_counter()
             render.append((t1 - t0) * 1e3)
@@ -45,5 +48,6 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     r, c = np.array(render), np.array(cloud)
     return {"bench": "render", "width": args.width, "height": args.height, "n": args.n, "scene": args.scene,
             "p50_ms": round(float(np.percentile(r, 50)), 2), "p95_ms": round(float(np.percentile(r, 95)), 2),
+            "cpu_p50_ms": round(float(np.percentile(cpu, 50)), 2),
             "cloud_p50_ms": round(float(np.percentile(c, 50)), 2),
             "cloud_p95_ms": round(float(np.percentile(c, 95)), 2), "points": points}

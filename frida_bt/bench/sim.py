@@ -6,6 +6,11 @@ The arm sweeps between ``table_stare`` and ``front_stare`` (tracked at the
 physics rate) while the gripper opens and closes, stepping one control period
 per tick as the runtime does, for ``--seconds`` of sim time.  The oracle's
 contact monitor is on.  ``--scene pour`` adds the 20 pour particles.
+
+``realtime_factor`` is sim seconds per wall second.  On a shared machine it
+mostly measures the other processes, so the line also has
+``cpu_realtime_factor`` (sim seconds per second of this process's CPU time)
+and ``tick_realtime_factor_p50`` (one control period over the median tick).
 """
 
 from __future__ import annotations
@@ -44,7 +49,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         poses = [np.array(NAMED_POSES["table_stare"]), np.array(NAMED_POSES["front_stare"])]
         job, gripper, leg = None, world.gripper.close(), 0
         ticks: list[float] = []
-        wall0 = time.perf_counter()
+        wall0, cpu0 = time.perf_counter(), time.process_time()
         while world.now < args.seconds:
             if job is None or job.poll() is not JobStatus.RUNNING:
                 leg += 1
@@ -54,10 +59,12 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
             t0 = time.perf_counter()
             world.step(world.control_period)
             ticks.append((time.perf_counter() - t0) * 1e3)
-        wall = time.perf_counter() - wall0
+        wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
         sim_s = world.now
     ms = np.array(ticks)
     return {"bench": "sim", "scene": args.scene, "sim_s": round(sim_s, 3), "wall_s": round(wall, 3),
             "realtime_factor": round(sim_s / wall, 2), "steps_per_s": round(sim_s * 240 / wall, 1),
+            "cpu_realtime_factor": round(sim_s / cpu, 2),
+            "tick_realtime_factor_p50": round(world.control_period * 1e3 / float(np.percentile(ms, 50)), 2),
             "tick_p50_ms": round(float(np.percentile(ms, 50)), 3), "tick_p95_ms": round(float(np.percentile(ms, 95)), 3),
             "legs": leg}

@@ -149,6 +149,8 @@ class SimArm:
         self._hold = np.zeros(6)
         self._qdot = np.zeros(6)
         self._traj: Trajectory | None = None
+        self._targets: list[np.ndarray] = []
+        self._target_velocities: list[np.ndarray] = []
         self._traj_start = 0.0
         self._generation = 0
         self._sent_hold = False
@@ -214,6 +216,7 @@ class SimArm:
         self._mode = "track"
         self._traj = trajectory
         self._traj_start = self._now()
+        self._resample(trajectory)
         self.fault = None
         return StepJob("execute", lambda: self._watch(generation), on_cancel=self._cancel_from(generation))
 
@@ -241,7 +244,8 @@ class SimArm:
         if self._mode == "hold" and self._sent_hold:
             return  # the motors keep the last targets; resending them every step is wasted time
         if self._mode == "track":
-            q, qd = self._sample(self._now() + self._dt - self._traj_start)
+            k = min(int(round((self._now() - self._traj_start) / self._dt)), len(self._targets) - 1)
+            q, qd = self._targets[k], self._target_velocities[k]
         elif self._mode == "velocity":
             # Integrate a position target instead of pure velocity control so that
             # gravity cannot make the arm sag while it moves.
@@ -255,24 +259,29 @@ class SimArm:
             targetPositions=q.tolist(), targetVelocities=qd.tolist(), forces=list(self.model.max_forces),
             positionGains=[POSITION_GAIN] * 6, velocityGains=[VELOCITY_GAIN] * 6, physicsClientId=self._client)
 
-    def _sample(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+    def _resample(self, traj: Trajectory) -> None:
+        # Targets for every physics step of the trajectory, computed once: the k-th
+        # step applies the sample at (k + 1) dt, and apply() only indexes a row.
+        steps = int(np.ceil(traj.duration / self._dt)) + 1
+        t = np.minimum(np.arange(1, steps + 1) * self._dt, traj.duration)
+        self._targets = [np.array(row) for row in np.stack(
+            [np.interp(t, traj.times, traj.positions[:, i]) for i in range(6)], axis=1)]
+        velocities = np.stack([np.interp(t, traj.times, traj.velocities[:, i]) for i in range(6)], axis=1)
+        velocities[t >= traj.duration] = 0.0
+        self._target_velocities = [np.array(row) for row in velocities]
+
+    def _sample(self, t: float) -> np.ndarray:
         traj = self._traj
         assert traj is not None
         if t >= traj.duration:
-            return np.asarray(traj.positions[-1], dtype=float), np.zeros(6)
-        # One searchsorted and a lerp of all joints: this runs at every physics step.
-        i = int(np.clip(np.searchsorted(traj.times, t, side="right"), 1, len(traj.times) - 1))
-        t0, t1 = traj.times[i - 1], traj.times[i]
-        a = 0.0 if t1 <= t0 else min(1.0, max(0.0, (t - t0) / (t1 - t0)))
-        q = traj.positions[i - 1] + a * (traj.positions[i] - traj.positions[i - 1])
-        qd = traj.velocities[i - 1] + a * (traj.velocities[i] - traj.velocities[i - 1])
-        return np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
+            return np.asarray(traj.positions[-1], dtype=float)
+        return np.array([np.interp(t, traj.times, traj.positions[:, i]) for i in range(6)])
 
     def _watch(self, generation: int) -> Any:
         if generation != self._generation:
             raise BackendError(FailureKind.CANCELED, Code.CANCELED, "trajectory preempted by a newer arm command")
         elapsed = self._now() - self._traj_start
-        target, _ = self._sample(elapsed)
+        target = self._sample(elapsed)
         error = float(np.abs(target - np.asarray(self.joints())).max())
         assert self._traj is not None
         if error > TRACKING_LIMIT:
