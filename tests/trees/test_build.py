@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+from pathlib import Path
 
 import py_trees
 import pytest
@@ -232,3 +233,35 @@ def test_parse_cli_params_types(write) -> None:
     ]
     assert info.value.problems[0].hint == ("params of 't': b: bool = False, f: float = 1.0, names: list[str] = (), "
                                            "xs: list[float] = (0.0,), n: int = 1")
+
+
+def test_includes_resolve_in_extra_search_dirs_first_match_wins(write, tmp_path) -> None:
+    write("tree: lib\nroot: {t_script: {name: from_lib}}\n", "lib/common.yaml")
+    path = write("tree: t\nroot:\n  include: {tree: common.yaml}\n", "main/t.yaml")
+    root = load_tree(path, search_path=[tmp_path / "lib"])
+    # the included root takes the include's name: by default the included tree's name
+    assert root.decorated.name == "lib" and type(root.decorated).__name__ == "Scripted"
+    write("tree: local\nroot: t_script\n", "main/common.yaml")
+    assert load_tree(path, search_path=[tmp_path / "lib"]).decorated.name == "local"
+
+
+def test_a_loaded_tree_embeds_in_a_host_tree(write) -> None:
+    root = load_tree(write("tree: t\nroot: {sequence: {name: s, children: [t_script, {t_script: {ticks: [R], eventually: F}}]}}\n"))
+    host = py_trees.composites.Sequence("host", memory=True, children=[py_trees.behaviours.Success("before"), root])
+    assert run(host, 2) == [R, F]
+    assert root.last_failure().node == "s/t_script_2"  # paths start at the file's root, not the host's
+
+
+def test_render_tree_tool(write, tmp_path, capsys) -> None:
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("render_tree", Path(__file__).parents[2] / "tools" / "render_tree.py")
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
+    path = write("tree: t\nparams:\n  o: {type: str, required: true}\nroot: {t_probe: {label: $o}}\n")
+    assert tool.main([str(path), "--format", "mermaid"]) == 0
+    assert 't_probe["t_probe<br/>label: $o"]' in capsys.readouterr().out
+    assert tool.main([str(path), "o=cup", "-f", "ascii", "-o", str(tmp_path / "out.txt")]) == 0
+    assert (tmp_path / "out.txt").read_text() == "--> t_probe\n"
+    assert tool.main([str(path), "x=1"]) == 2
+    assert "unknown param 'x'" in capsys.readouterr().err
