@@ -63,3 +63,13 @@ def test_attach_with_weld_carries_the_object_and_detach_releases_it(world) -> No
     world.step(1.0)
     assert name not in world.attached
     assert world.objects[name].bottom_z() == pytest.approx(world.table.top_z, abs=0.01)  # it fell back down
+
+
+def test_an_object_pushed_off_the_table_lands_on_the_floor_and_is_reported() -> None:
+    spec = {"name": "edge", "objects": [{"kind": "can", "x": 0.0, "y": -0.45, "yaw": 0.0}]}
+    with SimWorld(SimConfig(scene=spec, seed=0, camera_width=32, camera_height=24)) as w:
+        can = w.objects["can"]
+        w.p.resetBasePositionAndOrientation(can.body_id, (0.75, -0.45, 0.2), (0, 0, 0, 1), physicsClientId=w.client)
+        w.step(1.5)
+        assert w.oracle("can")["fell_off"] == ["can"]
+        assert can.bottom_z() == pytest.approx(w.table.top_z - 0.73, abs=0.01)  # resting on the floor

@@ -1,8 +1,8 @@
 """Static furniture: the table in front of the arm, an optional shelf, FRIDA's mobile base.
 
-All are fixed compounds of boxes.  There is deliberately no floor plane: the
-camera's render time is pixel fill, and a large textured plane alone costs
-~65 ms at 640x480 (stack notes section 2).
+All are fixed compounds of boxes.  The floor is collision-only, with no
+visual: the camera's render time is pixel fill, and a large textured plane
+alone costs ~65 ms at 640x480 (stack notes section 2).
 """
 
 from __future__ import annotations
@@ -77,6 +77,13 @@ def build_shelf(p: Any, client: int, centre: tuple[float, float], size: tuple[fl
     body = _fixed(p, client, tuple(parts), (centre[0], centre[1], base), (0.85, 0.8, 0.7, 1.0))
     p.changeDynamics(body, -1, lateralFriction=0.8, physicsClientId=client)
     return Shelf(centre, size, tuple(levels), height, body)
+
+
+def build_floor(p: Any, client: int, top_z: float) -> int:
+    """Create an invisible floor under the table (collision only: it costs no render time)."""
+    shape = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=client)
+    z = top_z - TABLE_THICKNESS - TABLE_HEIGHT
+    return int(p.createMultiBody(0.0, shape, -1, [0.0, 0.0, z], physicsClientId=client))
 
 
 def build_mobile_base(p: Any, client: int, height: float = 0.521) -> int:

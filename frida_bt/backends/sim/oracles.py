@@ -12,7 +12,7 @@ state into the ``oracle`` dict of ``run --json``:
 * ``pour_ratio``/``spilled``: particles in the bowl / outside both containers;
 * ``arm_collisions``: 'link:other' pairs that touched (the fingers on the
   target or an attached object are grasping, not colliding); ``knocked_over``: objects that started upright and
-  now lie tilted by more than 45 deg.
+  now lie tilted by more than 45 deg; ``fell_off``: objects on the floor.
 """
 
 from __future__ import annotations
@@ -85,6 +85,11 @@ def knocked_over(world: SimWorld) -> list[str]:
                   if o.shape != "sphere" and n not in held and _tilt(world, n) > KNOCKED_OVER_TILT)
 
 
+def fell_off(world: SimWorld) -> list[str]:
+    """Return the objects lying below the table top (dropped to the floor)."""
+    return sorted(n for n, o in world.objects.items() if o.bottom_z() < world.table.top_z - 0.1)
+
+
 def placed_on(world: SimWorld, name: str) -> str | None:
     """Return 'table' or 'shelf:<level>' when ``name`` rests on it, upright, untouched, in reach; else None."""
     obj = world.objects[name]
@@ -111,7 +116,8 @@ def evaluate(world: SimWorld, monitor: Monitor, target: str | None) -> dict[str,
     name = target if target in world.objects else (held_now[0] if held_now else None)
     out: dict[str, Any] = {"target": name, "held_objects": held_now, "lifted": False, "lift_height": 0.0,
                            "held": False, "held_for_s": 0.0, "placed_upright": False, "placed_on": None,
-                           "arm_collisions": sorted(monitor.arm_collisions), "knocked_over": knocked_over(world)}
+                           "arm_collisions": sorted(monitor.arm_collisions), "knocked_over": knocked_over(world),
+                           "fell_off": fell_off(world)}
     if name is not None:
         since = monitor.held_since.get(name)
         surface = placed_on(world, name)

@@ -30,7 +30,7 @@ from frida_bt.types import Pose
 from . import oracles
 from .camera import CameraNoise, SimCamera
 from .detector import DetectorNoise, SimDetector
-from .furniture import Shelf, Table, build_mobile_base, build_shelf, build_table
+from .furniture import Shelf, Table, build_floor, build_mobile_base, build_shelf, build_table
 from .geometry import pose_transform, rpy_matrix, transform
 from .gripper import SimGripper
 from .objects import SimObject, spawn
@@ -139,6 +139,7 @@ class SimWorld:
         self.shelf: Shelf | None = None if not s else build_shelf(
             self.p, self.client, tuple(s["centre"]), tuple(s["size"]), tuple(s["levels"]), float(s["height"]))
         self.mobile_base = build_mobile_base(self.p, self.client)
+        self.floor = build_floor(self.p, self.client, self.table.top_z)
         self.objects: dict[str, SimObject] = {}
         for placed in lay.objects:
             pose = Pose(placed.position, (0.0, 0.0, math.sin(placed.yaw / 2), math.cos(placed.yaw / 2)))
@@ -201,6 +202,7 @@ class SimWorld:
         names = {o.body_id: n for n, o in self.objects.items()}
         names[self.table.body_id] = "table"
         names[self.mobile_base] = "mobile_base"
+        names[self.floor] = "floor"
         if self.shelf is not None:
             names[self.shelf.body_id] = "shelf"
         if self.particles is not None:
