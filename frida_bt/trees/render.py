@@ -159,7 +159,7 @@ def _label(node: Behaviour) -> str:
     cls = type(node).__name__
     if isinstance(node, py_trees.composites.Composite):
         memory = getattr(node, "memory", None)
-        extra = "" if memory is not False else "<br/>reactive"
+        extra = "" if memory is not False or isinstance(node, Guard) else "<br/>reactive"
         if isinstance(node, py_trees.composites.Parallel):
             policy = "one" if isinstance(node.policy, py_trees.common.ParallelPolicy.SuccessOnOne) else "all"
             extra = f"<br/>policy: {policy}"
