@@ -244,7 +244,8 @@ def scene(
     module = "frida_bt.backends.sim.snapshot"
     if importlib.util.find_spec(module) is None:
         raise UsageError(f"scenes need the sim backend, which is not available yet (no module {module})")
-    data = importlib.import_module(module).snapshot(name, seed=seed, png=snapshot)
+    with _stdout_is_stderr(json_out == "-"):
+        data = importlib.import_module(module).snapshot(name, seed=seed, png=snapshot)
     text = json.dumps(data, indent=2) + "\n"
     if json_out == "-":
         sys.stdout.write(text)
