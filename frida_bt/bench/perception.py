@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import math
+import os
 import time
 from typing import Any
 
@@ -109,7 +110,8 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     peer_config = dataclasses.replace(config, crop_xy=1e6, crop_z=1e6)
     pick.segment(frames[0][0], tuple(frames[0][2]), config, seed=0)  # warm-up: open3d import, allocations
     out: dict[str, Any] = {"bench": "perception", "points": int(frames[0][0].shape[0]),
-                           "image": f"{width}x{height}", "threads": args.threads}
+                           "image": f"{width}x{height}", "threads": args.threads,
+                           "load_avg_1m": round(os.getloadavg()[0], 2)}  # the machine is shared: say how busy
     out.update(_time(frames, config, args.runs))
     peer = _time(frames, peer_config, args.runs)
     peer["name"] = "same steps without cropping first"

@@ -106,6 +106,11 @@ def test_close_to_is_honoured_not_dropped() -> None:
     with pytest.raises(BackendError) as e:  # FRIDA silently lost close_to; a missing point is an error here
         heatmap.place_points(plane, PlaceRequest(close_to="cup"), HeatmapConfig(), 1)
     assert e.value.failure.code == Code.MISSING_INPUT and "cup" in e.value.failure.message
+    for side in ("left", "sideways"):
+        with pytest.raises(BackendError) as e:
+            heatmap.place_points(plane, PlaceRequest(side=side, close_point=None if side == "left" else Point(
+                (0.0, -0.6, 0.0))), HeatmapConfig(), 1)
+        assert e.value.failure.code == Code.MISSING_INPUT
     cup = (0.3, -0.8)
     near = heatmap.place_points(_with_obstacle(plane, *cup, 0.04),
                                 PlaceRequest(close_to="cup", close_point=Point((*cup, 0.05))), HeatmapConfig(), 1)[0]

@@ -67,6 +67,7 @@ def test_sim_flat_grasp_is_on_each_handle() -> None:
             handle = obj.spec.parts[0]  # the library's cutlery: part 0 is the handle, long axis +x
             assert abs(local[0] - handle.position[0]) <= handle.size[0] / 2, obj.label
             assert abs(local[1]) <= handle.size[1] / 2 + 0.004, obj.label
+            assert abs(local[2] + obj.spec.dimensions[2] / 2 - 0.003) < 0.002  # 3 mm above the table
             long_axis = obj.pose().matrix()[:3, 0]
             assert abs(grasp[:3, 1] @ long_axis) < 0.05  # fingers close across the handle
 
@@ -91,3 +92,24 @@ def test_sim_place_point_is_clear_of_every_object() -> None:
 def test_sim_cluster_recovery_over_200_scenes() -> None:
     ious = np.array(sim_recovery(200, 0))
     assert np.mean(ious >= 0.8) >= 0.99, (len(ious), np.sort(ious)[:10])
+
+
+def _handle_hit(world, perception, obj) -> bool:
+    job = perception.flat_grasp(obj.label, 10)
+    while job.poll() is JobStatus.RUNNING:
+        pass
+    if job.poll() is not JobStatus.SUCCEEDED:
+        return False
+    local = np.linalg.inv(obj.pose().matrix()) @ np.append(job.result().matrix()[:3, 3], 1.0)
+    handle = obj.spec.parts[0]
+    return abs(local[0] - handle.position[0]) <= handle.size[0] / 2 and abs(local[1]) <= handle.size[1] / 2 + 0.004
+
+
+@pytest.mark.slow
+def test_sim_flat_grasp_finds_the_handle_in_95_percent_of_seeded_poses() -> None:
+    hits = []
+    for seed in range(20):
+        with _world("cutlery", seed) as world:
+            perception = CameraPerception(world.camera, world.detector, rng=np.random.default_rng(seed))
+            hits += [_handle_hit(world, perception, o) for o in world.objects.values() if o.spec.grasp == "flat"]
+    assert np.mean(hits) >= 0.95, (len(hits), sum(hits))

@@ -192,6 +192,12 @@ def place_points(plane: PlaneCloud, request: PlaceRequest, config: HeatmapConfig
     if request.close_to and request.close_point is None:
         raise BackendError(FailureKind.PERCEPTION, Code.MISSING_INPUT,
                            f"close_to '{request.close_to}' has no close_point: detect it first and pass its point")
+    if request.side and request.close_point is None:
+        raise BackendError(FailureKind.PERCEPTION, Code.MISSING_INPUT,
+                           f"close_by side '{request.side}' has no close_point: detect the reference object first")
+    if request.side not in SIDES:
+        raise BackendError(FailureKind.PERCEPTION, Code.MISSING_INPUT,
+                           f"unknown side {request.side!r}; known: {', '.join(s for s in SIDES if s)}")
     frame = request.close_point.frame if request.close_point is not None else "link_base"
     if request.side == "top" and request.close_point is not None:
         return (request.close_point,)
