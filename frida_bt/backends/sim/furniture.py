@@ -82,8 +82,12 @@ def build_shelf(p: Any, client: int, centre: tuple[float, float], size: tuple[fl
 def build_floor(p: Any, client: int, top_z: float) -> int:
     """Create an invisible floor under the table (collision only: it costs no render time)."""
     shape = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=client)
+    # Without a visual shape TinyRenderer draws the collision plane; give it a
+    # speck of a visual far below instead.
+    speck = p.createVisualShape(p.GEOM_SPHERE, radius=1e-4, visualFramePosition=[0.0, 0.0, -50.0],
+                                physicsClientId=client)
     z = top_z - TABLE_THICKNESS - TABLE_HEIGHT
-    return int(p.createMultiBody(0.0, shape, -1, [0.0, 0.0, z], physicsClientId=client))
+    return int(p.createMultiBody(0.0, shape, speck, [0.0, 0.0, z], physicsClientId=client))
 
 
 def build_mobile_base(p: Any, client: int, height: float = 0.521) -> int:
