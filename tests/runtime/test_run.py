@@ -98,3 +98,26 @@ def test_to_json_has_design_fields(make_tree: Any, backends: dict[str, Any]) -> 
     assert list(data) == ["status", "failure", "outputs", "ticks", "sim_time_s", "wall_time_s", "phases", "seed",
                           "oracle"]
     assert data["outputs"] == {"count": 1} and data["oracle"] is None
+
+
+def test_realtime_paces_sim_time_to_the_wall_clock(make_tree: Any, backends: dict[str, Any]) -> None:
+    result = run(make_tree({"ticks": 6}), backends=backends, realtime=True)
+    assert result.ticks == 6
+    assert result.wall_time_s >= 5 * 0.02 - 0.005  # five periods between six ticks, slept out
+
+
+def test_wall_clock_ticks_at_the_control_rate(make_tree: Any, motion: Any) -> None:
+    from frida_bt.clock import WallClock
+
+    result = run(make_tree({"ticks": 3}), backends={"motion": motion}, clock=WallClock())
+    assert result.ticks == 3
+    assert result.sim_time_s >= 2 * 0.02 - 0.005  # a robot's clock: real seconds passed between ticks
+
+
+def test_params_with_a_loaded_tree_are_refused(make_tree: Any, backends: dict[str, Any]) -> None:
+    import pytest
+
+    from frida_bt.errors import UsageError
+
+    with pytest.raises(UsageError, match="params go to load_tree"):
+        run(make_tree({"ticks": 1}), {"object": "cup"}, backends=backends)
