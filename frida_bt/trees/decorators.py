@@ -191,18 +191,17 @@ class TryEach(_Records, py_trees.decorators.Decorator):
                                    f"{len(self._items)} candidates"))
 
 
-class Guard(_Records, py_trees.composites.Sequence):
+class Guard(_Records, py_trees.composites.Composite):
     """Tick ``when`` every tick first; run ``child`` only while ``when`` succeeds.
 
-    A guard is a reactive sequence of (when, child) -- it subclasses Sequence so that py_trees'
-    renders draw it as one -- except that while ``when`` is RUNNING the child waits (it is not
-    stopped), and a failing ``when`` that recorded no failure records GUARD_FAILED.
+    Like a reactive sequence of (when, child), except that while ``when`` is RUNNING the child
+    waits (it is not stopped), and a failing ``when`` that recorded no failure records GUARD_FAILED.
     """
 
     def __init__(self, name: str, when: py_trees.behaviour.Behaviour, child: py_trees.behaviour.Behaviour, *,
                  namespace: str) -> None:
         """``when`` is a condition subtree; ``child`` is what it guards."""
-        super().__init__(name, memory=False, children=[when, child])
+        super().__init__(name, [when, child])
         self.when, self.child = when, child
         self._init_records(name, namespace)
 
