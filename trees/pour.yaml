@@ -9,6 +9,7 @@ params:
   bowl: {type: str, default: bowl, doc: label of the bowl to pour into}
   object_already_grasped: {type: bool, default: false, doc: the container is already in the gripper}
   hold: {type: float, default: 2.0, min: 0.0, max: 30.0, doc: seconds tilted}
+  pour_height: {type: float, default: 0.15, min: 0.0, max: 0.5, doc: "grasp frame above the bowl rim while pouring, m"}
 outputs: [pick_result]
 root:
   sequence:
@@ -33,7 +34,7 @@ root:
               children:
                 - detect: {label: $bowl, outputs: {target: bowl}}
                 - cluster_object: {inputs: {target: bowl}, outputs: {cluster: bowl_cluster}}
-      - move_above_bowl
+      - move_above_bowl: {height: $pour_height}
       - timeout:
           name: pour_limit
           seconds: 120.0

@@ -29,11 +29,16 @@ JOINT6_LIMIT = 0.99 * math.pi
 
 @BEHAVIOURS.register("move_above_bowl")
 class MoveAboveBowl(_PoseMove):
-    """Hold the container over the bowl's centroid, its bottom ``height`` above the rim, pick orientation kept."""
+    """Hold the container over the bowl's centroid, the grasp frame ``height`` above the rim (FRIDA's pour pose).
+
+    The container's bottom is kept ``clearance`` above the rim even when the
+    grasp is higher on it than ``height`` allows.
+    """
 
     @dataclass(frozen=True)
     class Params:
-        height: float = param(POUR_HEIGHT, doc="container bottom above the bowl rim, m", min=0.0, max=0.5)
+        height: float = param(POUR_HEIGHT, doc="grasp frame above the bowl rim, m", min=0.0, max=0.5)
+        clearance: float = param(0.03, doc="least gap between the container's bottom and the rim, m", min=0.0)
         planner: str = param("RRTConnect", doc="planner", choices=PLANNERS)
         allow: tuple[str, ...] = param((), doc="more scene ids the arm may touch")
         velocity: float = param(0.0, doc="velocity scaling 0..1 (0 = default)", min=0.0, max=1.0)
@@ -50,7 +55,7 @@ class MoveAboveBowl(_PoseMove):
         held: PickResult = self.ports.get("pick_result")  # type: ignore[assignment]
         cx, cy, _ = bowl.centroid
         rim = float(bowl.points[:, 2].max())
-        z = rim + self.params.height + held.object_pick_height
+        z = rim + max(self.params.height, held.object_pick_height + self.params.clearance)
         return Pose((cx, cy, z), held.pick_pose.orientation, held.pick_pose.frame)
 
 
