@@ -92,7 +92,9 @@ class NodeReader:
             elif ntype == INCLUDE and key in ("params", "remap"):
                 fields[key] = FieldSpec(key, self._include_map(key, vnode), mark_of(self.file, vnode.start_mark), kmark)
             else:
-                fields[key] = FieldSpec(key, plain(vnode, self.file), mark_of(self.file, vnode.start_mark), kmark)
+                items = (tuple(mark_of(self.file, n.start_mark) for n in vnode.value)
+                         if isinstance(vnode, yaml.SequenceNode) else ())
+                fields[key] = FieldSpec(key, plain(vnode, self.file), mark_of(self.file, vnode.start_mark), kmark, items)
         children = self._children(ntype, mark, slots)
         if children is None:
             return None

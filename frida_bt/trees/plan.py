@@ -19,7 +19,7 @@ from frida_bt.trees.header import closest, unknown
 from frida_bt.trees.scope import BAD, Scope, Unbound, check_value, params_hint, ref_mismatch
 from frida_bt.trees.settings import structural_settings
 from frida_bt.trees.spec import COMMON_FIELDS, INCLUDE, STRUCTURAL, NodeSpec, TreeSpec
-from frida_bt.trees.values import FieldInfo, Mismatch, check_range, coerce_field, coerce_param, params_fields, type_name
+from frida_bt.trees.values import FieldInfo, Mismatch, coerce_field, coerce_param, params_fields, range_problem, type_name
 
 
 @dataclass
@@ -199,11 +199,11 @@ class Planner:
                 value = coerce_field(value, fi.annotation)
             except Mismatch as e:
                 why = str(e) if ok else ref_mismatch(f.value, scope, type_name(fi.annotation))
-                self.problems.append(Problem(f.mark, f"field '{name}' of '{spec.type}': {why}", hint))
+                self.problems.append(Problem(f.item_mark(e.index), f"field '{name}' of '{spec.type}': {why}", hint))
                 continue
-            why = check_range(value, fi.min, fi.max, fi.choices) if ok else ""
+            why, index = range_problem(value, fi.min, fi.max, fi.choices) if ok else ("", None)
             if why:
-                self.problems.append(Problem(f.mark, f"field '{name}' of '{spec.type}': {why}", hint))
+                self.problems.append(Problem(f.item_mark(index), f"field '{name}' of '{spec.type}': {why}", hint))
                 continue
             values[name], exact = value, exact and ok
         for name, fi in info.items():

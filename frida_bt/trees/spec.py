@@ -68,6 +68,14 @@ class FieldSpec:
     """Where the value starts (what a bad value's problem points at)."""
     key_mark: SourceMark
     """Where the key starts (what an unknown field's problem points at)."""
+    items: tuple[SourceMark, ...] = ()
+    """Where each item starts, when the value is a list (what a bad item's problem points at)."""
+
+    def item_mark(self, index: int | None) -> SourceMark:
+        """Return the mark of list item ``index``, or of the whole value."""
+        if index is not None and 0 <= index < len(self.items):
+            return self.items[index]
+        return self.mark
 
 
 @dataclass(frozen=True)

@@ -27,7 +27,14 @@ _FALSE = ("false", "0", "no", "off")
 
 
 class Mismatch(ValueError):
-    """A value does not fit the declared type; the message says what was expected."""
+    """A value does not fit the declared type; the message says what was expected.
+
+    ``index`` is the position of the offending item when the value is a list.
+    """
+
+    def __init__(self, message: str, index: int | None = None) -> None:
+        super().__init__(message)
+        self.index = index
 
 
 def is_number(value: Any) -> bool:
@@ -70,15 +77,24 @@ def sample_param(ptype: str) -> Any:
 
 def check_range(value: Any, lo: float | None, hi: float | None, choices: tuple[Any, ...] | None) -> str:
     """Return why ``value`` is out of range or not among ``choices``, or ''."""
+    return range_problem(value, lo, hi, choices)[0]
+
+
+def range_problem(value: Any, lo: float | None, hi: float | None,
+                  choices: tuple[Any, ...] | None) -> tuple[str, int | None]:
+    """Return (why ``value`` is out of range, the list index of the bad item or None); ('', None) if fine."""
     items = value if isinstance(value, tuple) else (value,)
-    for v in items:
+    for i, v in enumerate(items):
+        why = ""
         if choices is not None and v not in choices:
-            return f"{v!r} is not one of {', '.join(repr(c) for c in choices)}"
-        if lo is not None and is_number(v) and v < lo:
-            return f"{v!r} is below the minimum {lo:g}"
-        if hi is not None and is_number(v) and v > hi:
-            return f"{v!r} is above the maximum {hi:g}"
-    return ""
+            why = f"{v!r} is not one of {', '.join(repr(c) for c in choices)}"
+        elif lo is not None and is_number(v) and v < lo:
+            why = f"{v!r} is below the minimum {lo:g}"
+        elif hi is not None and is_number(v) and v > hi:
+            why = f"{v!r} is above the maximum {hi:g}"
+        if why:
+            return why, i if isinstance(value, tuple) else None
+    return "", None
 
 
 def parse_cli_value(text: str, ptype: str) -> Any:
@@ -207,13 +223,18 @@ def _coerce_union(value: Any, tp: Any, args: tuple[Any, ...]) -> Any:
 def _coerce_tuple(value: Any, tp: Any, args: tuple[Any, ...]) -> tuple[Any, ...]:
     if not isinstance(value, (list, tuple)):
         raise Mismatch(f"expected {type_name(tp)}, got {describe(value)} {_short(value)}")
-    if len(args) == 2 and args[1] is Ellipsis:
-        return tuple(coerce_field(v, args[0]) for v in value)
-    if args and len(args) != len(value):
+    if args and args[-1] is not Ellipsis and len(args) != len(value):
         raise Mismatch(f"expected {type_name(tp)}, got a list of {len(value)}")
     if not args:
         return _freeze(value)
-    return tuple(coerce_field(v, a) for v, a in zip(value, args))
+    types_ = [args[0]] * len(value) if args[-1] is Ellipsis else list(args)
+    out = []
+    for i, (v, a) in enumerate(zip(value, types_)):
+        try:
+            out.append(coerce_field(v, a))
+        except Mismatch as e:
+            raise Mismatch(str(e), i) from None
+    return tuple(out)
 
 
 def _freeze(value: Any) -> Any:

@@ -40,6 +40,7 @@ class ProbeParams:
     mode: str = param("top", choices=("top", "side"))
     offset: float = param(0.0, doc="metres")
     labels: tuple[str, ...] = param((), doc="more labels")
+    weights: tuple[float, ...] = param((), min=0.0, doc="non-negative")
 
 
 class Scripted(Leaf):

@@ -59,7 +59,12 @@ def test_wrong_param_type(write) -> None:
 
 def test_list_of_wrong_items(write) -> None:
     path = write("tree: t\nroot:\n  t_probe: {label: x, labels: [a, 3]}\n")
-    assert problems(path) == [f"{at(path, 3, '[')}: field 'labels' of 't_probe': expected str, got int 3"]
+    assert problems(path) == [f"{at(path, 3, '3')}: field 'labels' of 't_probe': expected str, got int 3"]
+
+
+def test_out_of_range_list_item_points_at_the_item(write) -> None:
+    path = write("tree: t\nroot:\n  t_probe:\n    label: x\n    weights:\n      - 0.5\n      - -1\n")
+    assert problems(path) == [f"{path}:7:9: field 'weights' of 't_probe': -1.0 is below the minimum 0"]
 
 
 def test_out_of_range_and_not_in_choices(write) -> None:
