@@ -63,10 +63,12 @@ def key_uses(plan: PlanNode) -> dict[str, list[Use]]:
     for p in plan.walk():
         if p.cls is None:
             continue
-        for direction, ports, given in (("input", p.cls.inputs, p.spec.inputs), ("output", p.cls.outputs, p.spec.outputs)):
+        sides = (("input", p.cls.inputs, p.spec.inputs), ("output", p.cls.outputs, p.spec.outputs))
+        for direction, ports, given in sides:
             for port in ports:
                 mark = given[port.name].mark if port.name in given else p.spec.mark
-                uses.setdefault(p.wiring[port.name], []).append(Use(port.key, mark, f"{direction} '{port.name}' of '{p.path}'"))
+                who = f"{direction} '{port.name}' of '{p.path}'"
+                uses.setdefault(p.wiring[port.name], []).append(Use(port.key, mark, who))
     return uses
 
 

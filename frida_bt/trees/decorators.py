@@ -48,7 +48,8 @@ class _Records:
     def _init_records(self, name: str, namespace: str, reads: dict[str, tuple[str, Key]] | None = None,
                       writes: dict[str, tuple[str, Key]] | None = None) -> None:
         self.namespace = namespace
-        self.ports = PortAccess(name, namespace, reads or {}, {**(writes or {}), _RECORD: (LAST_FAILURE.name, LAST_FAILURE)})
+        record = {_RECORD: (LAST_FAILURE.name, LAST_FAILURE)}
+        self.ports = PortAccess(name, namespace, reads or {}, {**(writes or {}), **record})
         self.clock = WallClock()
         self.failure = None
 
@@ -171,7 +172,8 @@ class TryEach(_Records, py_trees.decorators.Decorator):
             last = self.stored_failure()
             why = f"; last: {last.code}: {last.message}" if last is not None else ""
             kind = last.kind if last is not None else FailureKind.EXECUTION
-            return self.record(Failure(kind, self.exhausted_code, f"{tried} of {len(self._items)} candidates failed{why}"))
+            message = f"{tried} of {len(self._items)} candidates failed{why}"
+            return self.record(Failure(kind, self.exhausted_code, message))
         if self._over_budget():
             return self._budget_spent()
         self._index += 1

@@ -135,7 +135,8 @@ class Loader:
         return None
 
 
-def load_spec_problems(path: Path | str, search_path: Sequence[Path | str] = ()) -> tuple[TreeSpec | None, list[Problem]]:
+def load_spec_problems(path: Path | str,
+                       search_path: Sequence[Path | str] = ()) -> tuple[TreeSpec | None, list[Problem]]:
     """Load a tree file; return the spec (None when unreadable) and every problem."""
     loader = Loader(path, search_path)
     spec = loader.load()

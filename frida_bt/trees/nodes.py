@@ -94,7 +94,8 @@ class NodeReader:
             else:
                 items = (tuple(mark_of(self.file, n.start_mark) for n in vnode.value)
                          if isinstance(vnode, yaml.SequenceNode) else ())
-                fields[key] = FieldSpec(key, plain(vnode, self.file), mark_of(self.file, vnode.start_mark), kmark, items)
+                value = plain(vnode, self.file)
+                fields[key] = FieldSpec(key, value, mark_of(self.file, vnode.start_mark), kmark, items)
         children = self._children(ntype, mark, slots)
         if children is None:
             return None

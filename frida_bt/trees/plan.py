@@ -19,7 +19,9 @@ from frida_bt.trees.header import closest, unknown
 from frida_bt.trees.scope import BAD, Scope, Unbound, check_value, params_hint, ref_mismatch
 from frida_bt.trees.settings import structural_settings
 from frida_bt.trees.spec import COMMON_FIELDS, INCLUDE, STRUCTURAL, NodeSpec, TreeSpec
-from frida_bt.trees.values import FieldInfo, Mismatch, coerce_field, coerce_param, params_fields, range_problem, type_name
+from frida_bt.trees.values import (
+    FieldInfo, Mismatch, coerce_field, coerce_param, params_fields, range_problem, type_name,
+)
 
 
 @dataclass
@@ -227,8 +229,9 @@ class Planner:
         for name, default in defaults.items():
             chosen = [g[name] for g, side in ((spec.inputs, ins), (spec.outputs, outs)) if name in side and name in g]
             if len({f.value for f in chosen}) > 1:
+                a, b = chosen[0].value, chosen[1].value
                 self.problems.append(Problem(chosen[1].mark, f"port '{name}' of '{spec.type}' is an input and an "
-                                             f"output, so it has one key: got '{chosen[0].value}' and '{chosen[1].value}'"))
+                                             f"output, so it has one key: got '{a}' and '{b}'"))
             wiring[name] = scope.key(chosen[0].value if chosen else default)
         return wiring
 

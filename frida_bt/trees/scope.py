@@ -110,7 +110,8 @@ def params_hint(tree: TreeSpec) -> str:
     return f"params of '{tree.name}': " + ", ".join(p.describe() for p in tree.params.values())
 
 
-def bind_params(tree: TreeSpec, given: Mapping[str, Any] | None, *, require: bool) -> tuple[dict[str, Any], list[Problem]]:
+def bind_params(tree: TreeSpec, given: Mapping[str, Any] | None, *,
+                require: bool) -> tuple[dict[str, Any], list[Problem]]:
     """Return the values of ``tree``'s params from ``given`` and defaults, and the problems.
 
     ``require``: a required param without a value is a problem (load time)

@@ -69,13 +69,13 @@ def structural_settings(spec: NodeSpec, scope: Scope, problems: list[Problem]) -
         value, exact = scope.resolve(f.value, problems)
         if value is BAD:
             continue
-        why = _check(value, rule, exact)
-        if isinstance(why, str) and not exact:
+        value, why = _check(value, rule, exact)
+        if why and not exact:
             why = ref_mismatch(f.value, scope, type_name(rule.type))
-        if isinstance(why, str):
+        if why:
             problems.append(Problem(f.mark, f"field '{name}' of '{spec.type}': {why}"))
             continue
-        out[name] = why[0]
+        out[name] = value
     for name, rule in rules.items():
         if name in out or name in spec.fields:
             continue
@@ -87,14 +87,15 @@ def structural_settings(spec: NodeSpec, scope: Scope, problems: list[Problem]) -
     return out
 
 
-def _check(value: Any, rule: Rule, exact: bool) -> tuple[Any] | str:
+def _check(value: Any, rule: Rule, exact: bool) -> tuple[Any, str]:
+    """Return (the value as the rule's type, why it does not fit or '')."""
     try:
         value = coerce_field(value, rule.type)
     except Mismatch as e:
-        return str(e)
+        return None, str(e)
     if not exact:
-        return (value,)
+        return value, ""  # an unbound $param: its type fits, its range is checked once it has a value
     why = check_range(value, rule.min, None, rule.choices)
     if not why and rule.positive and value <= 0:
         why = f"{value!r} must be greater than 0"
-    return why or (value,)
+    return value, why
