@@ -177,12 +177,17 @@ class TryEach(_Records, py_trees.decorators.Decorator):
         if self._over_budget():
             return self._budget_spent()
         self._index += 1
-        self._offer()
-        return Status.RUNNING
+        problem = self._offer()
+        return Status.RUNNING if problem is None else self.record(problem)
 
-    def _offer(self) -> None:
-        self.ports.set("item", self._items[self._index])
+    def _offer(self) -> Failure | None:
+        try:
+            self.ports.set("item", self._items[self._index])
+        except TypeError as e:  # a candidate of the wrong type: a failure of the run, not an exception out of tick()
+            self._early = Failure(FailureKind.PRECONDITION, Code.MISSING_INPUT, str(e))
+            return self._early
         self.feedback_message = f"trying candidate {self._index + 1} of {len(self._items)}"
+        return None
 
     def _over_budget(self) -> bool:
         return self.budget is not None and self.clock.now() - self._start >= self.budget

@@ -265,3 +265,12 @@ def test_render_tree_tool(write, tmp_path, capsys) -> None:
     assert (tmp_path / "out.txt").read_text() == "--> t_probe\n"
     assert tool.main([str(path), "x=1"]) == 2
     assert "unknown param 'x'" in capsys.readouterr().err
+
+
+def test_try_each_with_candidates_of_the_wrong_type_fails_without_raising(write) -> None:
+    root = load_tree(write("tree: t\ninputs: [given]\nroot:\n  try_each: {candidates: given, item: t_cand, child: t_use}\n"))
+    root.set_inputs({"given": ("not a point",)})
+    assert run(root, 1) == [F]
+    failure = root.last_failure()
+    assert (failure.kind, failure.code, failure.node) == (FailureKind.PRECONDITION, Code.MISSING_INPUT, "try_each")
+    assert "takes Point, got str" in failure.message

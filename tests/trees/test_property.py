@@ -1,7 +1,7 @@
 """Property: any text, and any generated YAML tree document, loads to a TreeRoot or a TreeConfigError.
 
-Nothing else may escape: no YAMLError, KeyError, TypeError or RecursionError,
-and a tree that loads ticks without raising.
+Nothing else may escape: no YAMLError, KeyError, TypeError or RecursionError;
+a tree that loads renders the same twice and ticks without raising.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 
 from frida_bt.clock import SimClock
 from frida_bt.errors import TreeConfigError
-from frida_bt.trees import TreeRoot, load_tree
+from frida_bt.trees import TreeRoot, load_tree, render
 
 TYPES = ["t_script", "t_probe", "t_plan", "t_use", "t_arm", "t_grip", "t_check", "t_prbe", "sequence", "selector",
          "fallback", "parallel", "retry", "repeat", "timeout", "invert", "force_success", "force_failure", "guard",
@@ -107,6 +107,9 @@ def load_and_tick(text: str, params: dict | None) -> None:
             assert all(p.mark.file.startswith(tmp) for p in e.problems)
             return
         assert isinstance(root, TreeRoot)
+        again = load_tree(d / "self.yaml", params)
+        for fmt in ("unicode", "mermaid"):
+            assert render(root, fmt) == render(again, fmt), "renders are deterministic"
         tree = py_trees.trees.BehaviourTree(root)
         clock = SimClock()
         tree.setup(clock=clock)
