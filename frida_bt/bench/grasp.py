@@ -160,6 +160,7 @@ def _synthetic(args: argparse.Namespace, configs: list[str]) -> dict[str, Any]:
     cpu_ms: list[float] = []
     valid: list[int] = []
     points: list[int] = []
+    by_shape: dict[str, list[int]] = {}
     for run in range(args.synthetic_runs + 1):
         name, (shape, dims) = shapes[run % len(shapes)]
         cluster = synthetic.make_cluster(shape, dims, (float(rng.uniform(-0.1, 0.1)), -0.45), rng, count=5000,
@@ -175,10 +176,12 @@ def _synthetic(args: argparse.Namespace, configs: list[str]) -> dict[str, Any]:
             cpu_ms.append(1e3 * (time.process_time() - cpu))
             valid.append(count)
             points.append(len(cluster.points))
+            by_shape.setdefault(f"{name}/{configs[run % len(configs)]}", []).append(count)
     return {"n": len(ms), "p50_ms": _pct(ms, 50), "p95_ms": _pct(ms, 95), "p50_cpu_ms": _pct(cpu_ms, 50),
             "p95_cpu_ms": _pct(cpu_ms, 95), "valid_candidates_min": min(valid) if valid else 0,
             "valid_candidates_median": float(np.median(valid)) if valid else 0.0,
-            "points_median": float(np.median(points)) if points else 0.0}
+            "points_median": float(np.median(points)) if points else 0.0,
+            "valid_min_by_shape": {k: min(v) for k, v in sorted(by_shape.items())}}
 
 
 def _pct(values: list[float], q: float) -> float | None:
