@@ -199,64 +199,86 @@ def run(tree: str | Path | Any, params: Mapping[str, Any] | None = None, *,
 def _run_loop(root: Any, kwargs: dict[str, Any], tracer: Any, *, cancel: Cancel, inputs: Mapping[str, Any] | None,
               max_sim_time: float, realtime: bool, seed: int, on_tick: Callable[[TickView], None] | None,
               header: dict[str, Any]) -> RunResult:
-    if tracer is not None:
-        kwargs = tracer.wrap_backends(kwargs)
-    clock, world, recorder = kwargs["clock"], kwargs.get("world"), kwargs["recorder"]
-    period = float(getattr(world, "control_period", CONTROL_PERIOD))
-    bt = py_trees.trees.BehaviourTree(root)
-    phases = _Phases(root)
-    bt.add_visitor(phases)
-    if tracer is not None:
-        tracer.attach(bt, root, getattr(root, "namespace", "/"))
-    bt.setup(**kwargs)
-    if inputs:
-        root.set_inputs(dict(inputs))
-    if tracer is not None:
-        tracer.begin(tree=root.name, seed=seed, **header)
-    view = TickView(bt, root)
-    wall0, t0, world_ms = time.perf_counter(), clock.now(), 0.0
-    failure: Failure | None = None
+    loop = _Loop(root, tracer.wrap_backends(kwargs) if tracer is not None else kwargs, tracer)
+    loop.start(inputs, header={"tree": root.name, "seed": seed, **header})
     try:
+        failure = loop.spin(cancel, max_sim_time, realtime, on_tick)
+    finally:
+        _make_safe(loop.bt, root, loop.kwargs)
+    return loop.result(failure, seed)
+
+
+class _Loop:
+    """One run's tick loop: the tree, its backends, clock, trace and timings."""
+
+    def __init__(self, root: Any, kwargs: dict[str, Any], tracer: Any) -> None:
+        self.root, self.kwargs, self.tracer = root, kwargs, tracer
+        self.clock, self.world, self.recorder = kwargs["clock"], kwargs.get("world"), kwargs["recorder"]
+        self.period = float(getattr(self.world, "control_period", CONTROL_PERIOD))
+        self.bt = py_trees.trees.BehaviourTree(root)
+        self.phases = _Phases(root)
+        self.bt.add_visitor(self.phases)
+        self.view = TickView(self.bt, root)
+        self.wall0 = self.t0 = self.world_ms = 0.0
+
+    def start(self, inputs: Mapping[str, Any] | None, header: dict[str, Any]) -> None:
+        """Set the tree up with the backends, write the inputs, start the clocks."""
+        if self.tracer is not None:
+            self.tracer.attach(self.bt, self.root, getattr(self.root, "namespace", "/"))
+        self.bt.setup(**self.kwargs)
+        if inputs:
+            self.root.set_inputs(dict(inputs))
+        if self.tracer is not None:
+            self.tracer.begin(**header)
+        self.wall0, self.t0 = time.perf_counter(), self.clock.now()
+
+    def spin(self, cancel: Cancel, max_sim_time: float, realtime: bool,
+             on_tick: Callable[[TickView], None] | None) -> Failure | None:
+        """Tick until the tree ends; return the runtime's own failure (canceled, timed out) or None."""
+        name = self.root.name
         while True:
             if _canceled(cancel):
-                failure = Failure(FailureKind.CANCELED, "CANCELED", "the run was canceled", root.name)
-                break
-            now = clock.now() - t0
-            recorder.set_time(now)
-            bt.tick()
-            view.tick, view.sim_time, view.changed = view.tick + 1, now, phases.changed
-            if tracer is not None:
-                rec = tracer.tick(view.tick, now)
-                for path, status in rec.get("status", {}).items():
-                    recorder.log_status(path, status)
+                return Failure(FailureKind.CANCELED, "CANCELED", "the run was canceled", name)
+            now = self.clock.now() - self.t0
+            self._tick(now)
             if on_tick is not None:
-                on_tick(view)
-            if root.status in (Status.SUCCESS, Status.FAILURE):
-                break
-            if now + period > max_sim_time + 1e-9:  # the next tick would start past the limit
-                failure = Failure(FailureKind.TIMEOUT, "TIMEOUT", f"no result within {max_sim_time:g} s", root.name)
-                break
-            world_ms += _advance(clock, world, period, realtime, wall0, t0)
-    finally:
-        _make_safe(bt, root, kwargs)
-    status = root.status if failure is None else Status.FAILURE
-    if status is Status.FAILURE and failure is None:
-        failure = root.last_failure() or Failure(FailureKind.EXECUTION, "UNKNOWN", "the tree failed without a reason",
-                                                 root.name)
-    ms = dict(phases.ms)
-    if world is not None:
-        ms["world.step"] = world_ms
-    result = RunResult(
-        status="SUCCESS" if status is Status.SUCCESS else "FAILURE", failure=failure, outputs=dict(root.outputs()),
-        ticks=view.tick, sim_time_s=clock.now() - t0, wall_time_s=time.perf_counter() - wall0,
-        phases=ms, seed=seed, oracle=_oracle(world),
-    )
-    if tracer is not None:
-        tracer.end(**result.to_json(timings=tracer.timings))
-    recorder.set_time(result.sim_time_s)
-    recorder.log_text("run", f"{result.status}" + (f" {result.failure.code} at {result.failure.node}: "
-                                                   f"{result.failure.message}" if result.failure else ""))
-    return result
+                on_tick(self.view)
+            if self.root.status in (Status.SUCCESS, Status.FAILURE):
+                return None
+            if now + self.period > max_sim_time + 1e-9:  # the next tick would start past the limit
+                return Failure(FailureKind.TIMEOUT, "TIMEOUT", f"no result within {max_sim_time:g} s", name)
+            self.world_ms += _advance(self.clock, self.world, self.period, realtime, self.wall0, self.t0)
+
+    def _tick(self, now: float) -> None:
+        self.recorder.set_time(now)
+        self.bt.tick()
+        self.view.tick, self.view.sim_time, self.view.changed = self.view.tick + 1, now, self.phases.changed
+        if self.tracer is not None:
+            rec = self.tracer.tick(self.view.tick, now)
+            for path, status in rec.get("status", {}).items():
+                self.recorder.log_status(path, status)
+
+    def result(self, failure: Failure | None, seed: int) -> RunResult:
+        """Build the RunResult; write the trace's end record and the recording's last line."""
+        root = self.root
+        status = root.status if failure is None else Status.FAILURE
+        if status is Status.FAILURE and failure is None:
+            failure = root.last_failure() or Failure(FailureKind.EXECUTION, "UNKNOWN",
+                                                     "the tree failed without a reason", root.name)
+        ms = dict(self.phases.ms)
+        if self.world is not None:
+            ms["world.step"] = self.world_ms
+        result = RunResult(
+            status="SUCCESS" if status is Status.SUCCESS else "FAILURE", failure=failure,
+            outputs=dict(root.outputs()), ticks=self.view.tick, sim_time_s=self.clock.now() - self.t0,
+            wall_time_s=time.perf_counter() - self.wall0, phases=ms, seed=seed, oracle=_oracle(self.world),
+        )
+        if self.tracer is not None:
+            self.tracer.end(**result.to_json(timings=self.tracer.timings))
+        self.recorder.set_time(result.sim_time_s)
+        self.recorder.log_text("run", result.status + (f" {failure.code} at {failure.node}: {failure.message}"
+                                                       if failure else ""))
+        return result
 
 
 def _advance(clock: Clock, world: Any, period: float, realtime: bool, wall0: float, t0: float) -> float:

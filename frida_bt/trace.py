@@ -21,12 +21,10 @@ import dataclasses
 import enum
 import json
 import time
-from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import IO, Any
 
 import py_trees
-from py_trees.common import Status
 
 TASK_BACKENDS = ("perception", "grasping", "placing", "motion", "gripper")
 """The setup kwargs whose calls a trace records (not world, clock, rng, recorder)."""
@@ -303,105 +301,6 @@ class Trace:
             self._file.flush()
 
 
-# --------------------------------------------------------------------------- reading back
+from frida_bt.timeline import dump_text, read_trace, render_timeline  # noqa: E402 - re-exported
 
-_MARK = {"RUNNING": "R", "SUCCESS": "S", "FAILURE": "F", "INVALID": "-"}
-
-
-def read_trace(path: str | Path) -> list[dict[str, Any]]:
-    """Return the records of a JSONL trace file."""
-    with open(path) as f:
-        return [json.loads(line) for line in f if line.strip()]
-
-
-def render_timeline(records: Iterable[dict[str, Any]], *, ticks: bool = False) -> str:
-    """Render a trace as the tree with each node's status changes (``R@3`` = RUNNING at tick 3).
-
-    With ``ticks`` the per-tick events (blackboard writes, backend calls, feedback) follow.
-    """
-    records = list(records)
-    start = next((r for r in records if r.get("kind") == "start"), {"nodes": []})
-    end = next((r for r in records if r.get("kind") == "end"), {})
-    changes: dict[str, list[str]] = {n["path"]: [] for n in start["nodes"]}
-    for rec in records:
-        if rec.get("kind") == "tick":
-            for path, status in rec.get("status", {}).items():
-                changes.setdefault(path, []).append(f"{_MARK.get(status, '?')}@{rec['tick']}")
-    width = max((len(_label(p)) for p in changes), default=10) + 2
-    head = f"{start.get('tree', '?')}: {end.get('status', '?')} after {end.get('ticks', '?')} ticks, " \
-           f"{end.get('sim_time_s', '?')} s sim"
-    lines = [head]
-    if end.get("failure"):
-        f = end["failure"]
-        lines.append(f"failure: {f['kind']}/{f['code']} at {f['node']}: {f['message']}")
-    lines += [f"{_label(p):<{width}}{' '.join(c) or '(never ticked)'}" for p, c in changes.items()]
-    if ticks:
-        lines += list(_tick_lines(records))
-    return "\n".join(lines) + "\n"
-
-
-def dump_text(records: Iterable[dict[str, Any]]) -> str:
-    """Render every record as text, one event per line, runs of quiet ticks folded (for golden files).
-
-    Unlike JSONL, a change to one node's status or one backend call changes one line, so a golden's
-    diff shows exactly what changed.
-    """
-    lines: list[str] = []
-    quiet: list[dict[str, Any]] = []
-
-    def fold() -> None:
-        if quiet:
-            first, last = quiet[0], quiet[-1]
-            span = f"tick {first['tick']}" if first is last else f"ticks {first['tick']}-{last['tick']}"
-            lines.append(f"{span} t={first['t']}..{last['t']}: no change")
-            quiet.clear()
-
-    for rec in records:
-        kind = rec.get("kind")
-        if kind == "tick" and len(rec) <= 3:
-            quiet.append(rec)
-            continue
-        fold()
-        if kind == "start":
-            head = {k: v for k, v in rec.items() if k not in ("kind", "nodes")}
-            lines.append("start " + json.dumps(head, sort_keys=True))
-        elif kind == "tick":
-            lines.append(f"tick {rec['tick']} t={rec['t']}")
-            lines += [line[1:] for line in _events(rec)]
-        else:
-            body = {k: v for k, v in rec.items() if k not in ("kind", "status_changes", "calls")}
-            lines.append("end " + json.dumps(body, sort_keys=True))
-            lines += [f"  {status:<8} {path}" for path, status in rec.get("status_changes", {}).items()]
-            lines += [line[1:] for line in _call_lines(rec)]
-    fold()
-    return "\n".join(lines) + "\n"
-
-
-def _label(path: str) -> str:
-    depth = path.count("/")
-    return "  " * depth + path.rsplit("/", 1)[-1]
-
-
-def _tick_lines(records: list[dict[str, Any]]) -> Iterator[str]:
-    for rec in records:
-        if rec.get("kind") != "tick" or len(rec) <= 3:
-            continue
-        yield f"-- tick {rec['tick']} t={rec['t']}"
-        yield from _events(rec)
-
-
-def _events(rec: dict[str, Any]) -> Iterator[str]:
-    for path, status in rec.get("status", {}).items():
-        yield f"   {status:<8} {path}"
-    for path, msg in rec.get("feedback", {}).items():
-        yield f"   feedback {path}: {msg}"
-    for w in rec.get("bb", []):
-        yield f"   write    {w['key']} = {w['value']}"
-    yield from _call_lines(rec)
-
-
-def _call_lines(rec: dict[str, Any]) -> Iterator[str]:
-    for c in rec.get("calls", []):
-        args = f"({c['args']})" if "args" in c else ""
-        ms = f" [{c['ms']} ms]" if "ms" in c else ""
-        yield f"   call     {c['backend']}.{c['method']}{args} -> {c['outcome']}{ms}"
+__all__ = ["Trace", "dump_text", "node_paths", "preorder", "read_trace", "render_timeline", "summarize"]

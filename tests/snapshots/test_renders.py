@@ -10,7 +10,7 @@ import pytest
 TREES = sorted((Path(__file__).resolve().parents[2] / "trees").glob("*.yaml"))
 
 
-def test_every_tree_has_goldens() -> None:
+def test_there_are_trees_to_snapshot() -> None:
     assert TREES, "no tree files found in trees/"
 
 
