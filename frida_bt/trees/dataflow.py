@@ -15,6 +15,7 @@ keys certainly written when it starts to two sets: certainly written when it
 * try_each's child also sees its ``item`` key.
 
 A required input port must be in the set its node starts from, on every path.
+A node that starts from ``None`` can never run, which is reported too.
 """
 
 from __future__ import annotations
@@ -85,6 +86,7 @@ class Flow:
 
     def __init__(self, plan: PlanNode) -> None:
         self.problems: list[Problem] = []
+        self._dead: set[str] = set()
         self._writers: dict[str, list[str]] = {}
         for p in plan.walk():
             for port in p.cls.outputs if p.cls is not None else ():
@@ -95,6 +97,7 @@ class Flow:
     def run(self, p: PlanNode, s: Keys) -> tuple[Keys, Keys]:
         """Return the (success, failure) key sets of ``p`` started with ``s`` written."""
         if s is None:
+            self._unreachable(p)
             return None, None
         for key, mark in p.needs:
             self._require(key, s, mark, f"include '{p.path}'")
@@ -103,6 +106,16 @@ class Flow:
             return self._leaf(p, s)
         handler = getattr(self, "_" + {"fallback": "selector"}.get(p.type, p.type))
         return handler(p, s)
+
+    def _unreachable(self, p: PlanNode) -> None:
+        # Reported once per parent: the first sibling that can never start stands for those after it.
+        parent = p.path.rpartition("/")[0]
+        if parent in self._dead:
+            return
+        self._dead.add(parent)
+        self.problems.append(Problem(p.spec.mark, f"'{p.path}' can never run",
+                                     "what runs before it never succeeds (e.g. force_failure in a sequence) "
+                                     "or never fails (e.g. force_success in a selector)"))
 
     def _require(self, key: str, s: frozenset[str], mark: SourceMark, who: str) -> None:
         if key in s:

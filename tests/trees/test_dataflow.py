@@ -95,3 +95,13 @@ def test_a_read_modify_write_port_keeps_its_one_remapped_key(write) -> None:
     assert [p.message for p in validate_file(bad)] == [
         "'t_refine' (input 'target') reads 'a' before it is written",
         "port 'target' of 't_refine' is an input and an output, so it has one key: got 'a' and 'b'"]
+
+
+@pytest.mark.parametrize("root, dead", [
+    ("{sequence: [{force_failure: {child: t_script}}, t_script, t_arm]}", "sequence/t_script"),
+    ("{selector: [{force_success: {child: t_script}}, t_arm, t_grip]}", "selector/t_arm"),
+    ("{guard: {when: {force_failure: {child: t_check}}, child: t_arm}}", "guard/t_arm"),
+])
+def test_nodes_that_can_never_run(write, root, dead) -> None:
+    path = write(f"tree: t\nroot: {root}\n")
+    assert [p.message for p in validate_file(path)] == [f"'{dead}' can never run"]
