@@ -2,7 +2,9 @@
 
     frida-bt bench plan --n 200 --vs pyroboplan --json -
 
-Scene: the sim's table, a wall, a pillar and a low box on it.  Queries: pairs
+Scene: the sim's table, a wall, a pillar and a low box on it.  We plan with
+PlannedMotion's 5 mm padding (``--padding``); every path, ours and the
+peer's, is judged on the unpadded boxes the peer plans with.  Queries: pairs
 of collision-free IK solutions of grasp-frame poses over the table (tilted up
 to 60 deg from top-down, any yaw) whose straight joint-space segment collides
 at the check resolution.  Seeded: the same ``--seed`` gives the same queries.
@@ -54,6 +56,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--planning-time", type=float, default=1.0, help="seconds per attempt")
     parser.add_argument("--peer-venv", default=".venv-peer", help="the peer's virtualenv (made when missing)")
     parser.add_argument("--recheck-resolution", type=float, default=0.005, help="dense re-check, rad")
+    parser.add_argument("--padding", type=float, default=0.005, help="our planning padding, metres")
 
 
 def run(args: argparse.Namespace) -> dict[str, Any]:
@@ -65,21 +68,28 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     from frida_bt.backends.motion.scene import PlanningScene
 
     robot = RobotModel.load()
-    scene = PlanningScene(padding=0.0)  # the peer gets the same boxes unpadded
+    # We plan with PlannedMotion's 5 mm padding and judge every output on the true boxes, which
+    # is also what the peer plans and is judged on: padding only makes our problem harder.
+    scene, truth = PlanningScene(padding=args.padding), PlanningScene(padding=0.0)
     scene.add(tabletop_objects())
-    checker = CollisionChecker(robot, scene)
+    truth.add(tabletop_objects())
+    checker, judge = CollisionChecker(robot, scene), CollisionChecker(robot, truth)
     checker.configure()
+    judge.configure()
     rng = np.random.default_rng(args.seed)
     queries = make_queries(robot, IKSolver(robot), checker, rng, args.n)
-    ours = _run_ours(robot, checker, OMPLPlanner(robot, checker, resolution=RESOLUTION), queries, rng, args)
-    out: dict[str, Any] = {"bench": "plan", "n": args.n, "seed": args.seed, "resolution": RESOLUTION, **ours}
+    planner = OMPLPlanner(robot, checker, resolution=RESOLUTION)
+    ours = _run_ours(checker, judge, planner, queries, rng, args)
+    out: dict[str, Any] = {"bench": "plan", "n": args.n, "seed": args.seed, "resolution": RESOLUTION,
+                           "padding": args.padding, "recheck_resolution": args.recheck_resolution, **ours}
     if args.vs == "pyroboplan":
         from frida_bt.bench.peers import pyroboplan_peer
 
-        peer = pyroboplan_peer.run_peer(robot, checker, scene, queries, RESOLUTION, args)
+        peer = pyroboplan_peer.run_peer(robot, judge, truth, queries, RESOLUTION, args)
         out["peer"] = peer
         if peer.get("p50_ms"):
             out["speedup_p50"] = round(peer["p50_ms"] / max(out["p50_ms"], 1e-9), 1)
+            out["speedup_cpu_p50"] = round(peer["cpu_p50_ms"] / max(out["cpu_p50_ms"], 1e-9), 1)
     return out
 
 
@@ -114,36 +124,38 @@ def _tabletop_pose(rng: np.random.Generator) -> np.ndarray:
     return pose
 
 
-def _run_ours(robot: Any, checker: Any, planner: Any, queries: list, rng: np.random.Generator,
+def _run_ours(checker: Any, judge: Any, planner: Any, queries: list, rng: np.random.Generator,
               args: argparse.Namespace) -> dict[str, Any]:
     from frida_bt.backends.motion.pipeline import plan_joint_path
     from frida_bt.backends.motion.smoothing import path_length
     from frida_bt.errors import BackendError
 
-    total, plan, lengths, valid, checks, busy = [], [], [], [], 0, 0.0
+    total, cpu, plan, lengths, valid, checks, busy = [], [], [], [], [], 0, 0.0
     for q0, q1 in queries:
         c0 = checker.checks
-        t0 = time.perf_counter()
+        t0, p0 = time.perf_counter(), time.process_time()
         try:
             res = plan_joint_path(planner, checker, q0, q1, rng=rng, planning_time=args.planning_time, attempts=1)
         except BackendError:
             continue
-        elapsed = time.perf_counter() - t0
+        elapsed, spent = time.perf_counter() - t0, time.process_time() - p0
         checks += checker.checks - c0
         busy += elapsed
         total.append(elapsed * 1e3)
+        cpu.append(spent * 1e3)
         plan.append(res.plan_time * 1e3)
         lengths.append(path_length(res.path))
-        valid.append(checker.path_valid(res.path, args.recheck_resolution))
-    return summary(total, plan, valid, len(queries), checks, busy, lengths)
+        valid.append(judge.path_valid(res.path, args.recheck_resolution))
+    return summary(total, cpu, plan, valid, len(queries), checks, busy, lengths)
 
 
-def summary(total: list[float], plan: list[float], valid: list[bool], n: int, checks: int, busy: float,
-            lengths: list[float]) -> dict[str, Any]:
+def summary(total: list[float], cpu: list[float], plan: list[float], valid: list[bool], n: int, checks: int,
+            busy: float, lengths: list[float]) -> dict[str, Any]:
     """The common keys of ours and the peer's results.
 
     Times are over every query that returned a path (valid or not: an invalid path cost the
-    same time); ``success_rate`` counts only valid paths, over all queries.
+    same time); ``success_rate`` counts only valid paths, over all queries.  ``cpu_*`` is the
+    process CPU time of the same spans: on a shared machine it stays near the unloaded wall time.
     """
     def pct(values: list[float], q: float) -> float | None:
         return round(float(np.percentile(values, q)), 2) if values else None
@@ -152,6 +164,7 @@ def summary(total: list[float], plan: list[float], valid: list[bool], n: int, ch
     return {"success_rate": round(sum(valid) / max(n, 1), 4), "returned": len(total),
             "invalid_paths": len(valid) - sum(valid),
             "p50_ms": pct(total, 50), "p95_ms": pct(total, 95), "p50_valid_ms": pct(ok, 50),
+            "cpu_p50_ms": pct(cpu, 50), "cpu_p95_ms": pct(cpu, 95),
             "plan_p50_ms": pct(plan, 50), "plan_p95_ms": pct(plan, 95),
             "checks_per_s": round(checks / busy) if busy > 0 else None,
             "path_length_p50_rad": pct(lengths, 50)}

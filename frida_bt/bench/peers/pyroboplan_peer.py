@@ -70,18 +70,19 @@ def run_peer(robot: Any, checker: Any, scene: Any, queries: list, resolution: fl
     spec = json.dumps(problem(robot, checker, scene, queries, resolution, args.seed))
     done = subprocess.run([python, str(RUNNER)], input=spec, capture_output=True, text=True, check=True)
     results = json.loads(done.stdout)
-    total, plan, lengths, valid, checks, busy = [], [], [], [], 0, 0.0
+    total, cpu, plan, lengths, valid, checks, busy = [], [], [], [], [], 0, 0.0
     for r in results:
         if not r["success"]:
             continue
         checks += r["checks"]
         busy += r["seconds"]
         total.append(r["total_ms"])
+        cpu.append(r["cpu_ms"])
         plan.append(r["plan_ms"])
         valid.append(r["valid"])
         path = np.array(r["path"])
         lengths.append(float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum()))
-    out = summary(total, plan, valid, len(queries), checks, busy, lengths)
+    out = summary(total, cpu, plan, valid, len(queries), checks, busy, lengths)
     out["name"] = PYROBOPLAN
     out["setting"] = "rrt_connect + bidirectional, max_connection_dist=inf, goal bias 0.15, shortcut_path 100 iters"
     return out

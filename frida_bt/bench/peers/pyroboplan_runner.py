@@ -76,7 +76,7 @@ def main() -> None:
                                     rng_seed=problem["seed"] + i)
         planner = RRTPlanner(model, geom, options)
         CHECKS[0] = 0
-        t0 = time.perf_counter()
+        t0, p0 = time.perf_counter(), time.process_time()
         path = planner.plan(np.array(q0), np.array(q1))
         t_plan = time.perf_counter() - t0
         if not path:
@@ -84,11 +84,11 @@ def main() -> None:
             continue
         short = shortcut_path(model, geom, [np.array(q) for q in path], max_iters=problem["shortcut_iters"],
                               max_step_size=res)
-        t_total = time.perf_counter() - t0
+        t_total, cpu = time.perf_counter() - t0, time.process_time() - p0
         checks = CHECKS[0]
         dense = discretize_joint_space_path(short, res)
         valid = not check_collisions_along_path(model, geom, dense)
-        out.append({"success": True, "valid": bool(valid), "plan_ms": t_plan * 1e3, "total_ms": t_total * 1e3,
+        out.append({"success": True, "valid": bool(valid), "plan_ms": t_plan * 1e3, "total_ms": t_total * 1e3, "cpu_ms": cpu * 1e3,
                     "checks": checks, "seconds": t_total, "path": [list(map(float, q)) for q in short]})
     json.dump(out, sys.stdout)
 
