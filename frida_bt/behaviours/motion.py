@@ -47,7 +47,7 @@ class MoveJoints(Action):
         return self.backends["motion"].move_joints(target, MotionOptions(velocity=p.velocity))
 
 
-class _PoseMove(Action):
+class PoseMove(Action):
     """A move of gripper_grasp_frame to a pose derived from inputs; writes ``ee_target``."""
 
     resources = ARM
@@ -79,7 +79,7 @@ _EE_OUT = Port("ee_target", keys.EE_TARGET, doc="the commanded grasp-frame pose"
 _TARGET_OPT = Port("target", keys.TARGET, required=False, doc="the object the gripper may touch")
 
 
-class _GraspMove(_PoseMove):
+class _GraspMove(PoseMove):
     inputs = (Port("grasp", keys.GRASP, doc="the grasp being tried"), _TARGET_OPT)
     outputs = (_EE_OUT,)
 
@@ -122,7 +122,7 @@ class MoveToGrasp(_GraspMove):
 
 
 @BEHAVIOURS.register("move_above")
-class MoveAbove(_PoseMove):
+class MoveAbove(PoseMove):
     """Go to a pose backed off ``offset`` along its own approach axis (cutlery pre-grasp)."""
 
     @dataclass(frozen=True)
@@ -144,7 +144,7 @@ class MoveAbove(_PoseMove):
 
 
 @BEHAVIOURS.register("lift")
-class Lift(_PoseMove):
+class Lift(PoseMove):
     """Move straight up by ``height`` from the last commanded pose, orientation kept."""
 
     @dataclass(frozen=True)
@@ -175,7 +175,7 @@ class Lift(_PoseMove):
 
 
 @BEHAVIOURS.register("move_to_place")
-class MoveToPlace(_PoseMove):
+class MoveToPlace(PoseMove):
     """Bring the held object over the place point: grasp frame at the pick height (+above), pick orientation."""
 
     @dataclass(frozen=True)
@@ -231,7 +231,7 @@ class GuardedDescent(Action):
 
 
 @BEHAVIOURS.register("go_to_hand")
-class GoToHand(_PoseMove):
+class GoToHand(PoseMove):
     """Offer the gripper to a hand: stand off ``offset`` from it, approach horizontal toward it.
 
     ``angle`` turns the stand-off about the vertical through the hand, from

@@ -17,7 +17,7 @@ from frida_bt.backends.base import Job
 from frida_bt.behaviours import geometry as geo
 from frida_bt.behaviours.base import BEHAVIOURS, Action, Port, param
 from frida_bt.behaviours.jobs import ChainJob, WaitJob
-from frida_bt.behaviours.motion import PLANNERS, _PoseMove
+from frida_bt.behaviours.motion import PLANNERS, PoseMove
 from frida_bt.blackboard import keys
 from frida_bt.constants import POUR_HEIGHT, POUR_TILT
 from frida_bt.errors import BackendError
@@ -28,7 +28,7 @@ JOINT6_LIMIT = 0.99 * math.pi
 
 
 @BEHAVIOURS.register("move_above_bowl")
-class MoveAboveBowl(_PoseMove):
+class MoveAboveBowl(PoseMove):
     """Hold the container over the bowl's centroid, the grasp frame ``height`` above the rim (FRIDA's pour pose).
 
     The container's bottom is kept ``clearance`` above the rim even when the
