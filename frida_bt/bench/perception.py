@@ -65,20 +65,20 @@ def _iou(pred_idx: np.ndarray, truth: np.ndarray) -> float:
 
 
 def _time(frames: list[Any], config: PickConfig, runs: int) -> dict[str, Any]:
-    times, ious = [], []
+    times, cpu, ious = [], [], []
     for i in range(runs):
         points, truth, point = frames[i % len(frames)]
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         try:
-            seg = pick.segment(points, tuple(point), config, seed=i)
+            ious.append(_iou(pick.segment(points, tuple(point), config, seed=i).object_idx, truth))
         except BackendError:
             ious.append(0.0)
-            times.append((time.perf_counter() - start) * 1000.0)
-            continue
         times.append((time.perf_counter() - start) * 1000.0)
-        ious.append(_iou(seg.object_idx, truth))
+        cpu.append((time.process_time() - start_cpu) * 1000.0)
+    # CPU time (all threads of this process) is less disturbed by other load than wall time.
     return {"n": runs, "p50_ms": round(float(np.percentile(times, 50)), 2),
             "p95_ms": round(float(np.percentile(times, 95)), 2),
+            "cpu_p50_ms": round(float(np.percentile(cpu, 50)), 2),
             "success_rate": round(float(np.mean(np.array(ious) >= 0.8)), 4)}
 
 

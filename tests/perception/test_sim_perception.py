@@ -107,9 +107,15 @@ def _handle_hit(world, perception, obj) -> bool:
 
 @pytest.mark.slow
 def test_sim_flat_grasp_finds_the_handle_in_95_percent_of_seeded_poses() -> None:
+    from frida_bt.errors import UsageError
+
     hits = []
-    for seed in range(20):
-        with _world("cutlery", seed) as world:
+    for seed in range(24):
+        try:
+            world = _world("cutlery", seed)
+        except UsageError:  # the scene generator found no room for this seed: not a perception case
+            continue
+        with world:
             perception = CameraPerception(world.camera, world.detector, rng=np.random.default_rng(seed))
             hits += [_handle_hit(world, perception, o) for o in world.objects.values() if o.spec.grasp == "flat"]
-    assert np.mean(hits) >= 0.95, (len(hits), sum(hits))
+    assert len(hits) >= 57 and np.mean(hits) >= 0.95, (len(hits), sum(hits))
