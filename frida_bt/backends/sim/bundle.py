@@ -25,17 +25,20 @@ pay for it once.
 from __future__ import annotations
 
 import functools
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
 from frida_bt.backends.base import Job
 from frida_bt.backends.grasping.gpd import GpdGrasping
+from frida_bt.backends.motion.ik import IKOptions
 from frida_bt.backends.motion.planner import PlannedMotion
 from frida_bt.backends.perception.camera_perception import CameraPerception
 from frida_bt.backends.perception.heatmap import HeatmapPlacing
 from frida_bt.backends.sim.world import SimConfig, SimWorld
 from frida_bt.clock import SimClock
+from frida_bt.constants import APPROACH_DISTANCE
 from frida_bt.errors import UsageError
 from frida_bt.types import Cluster, Point, Pose
 
@@ -44,7 +47,9 @@ _WORLD_OPTIONS = ("camera_width", "camera_height", "camera_noise", "detector_noi
 GRASP_BUDGET_S = 5.0
 """Wall-time cap of one grasp search, seconds: far above its ~0.3 s, so that a loaded
 machine never cuts the search short and the same seed gives the same grasps."""
-_SPAWN_KEYS = ("perception", "grasping", "motion")
+REACH_RESTARTS = 3
+"""IK restarts per pose in the grasp reach check."""
+_SPAWN_KEYS = ("perception", "grasping", "motion", "reach")
 """Each of these gets its own generator spawned from the bundle's seed, in this order."""
 
 
@@ -127,6 +132,35 @@ class WorldPerception(CameraPerception):
         self.world.target = named[0][0]
 
 
+def ik_reach(motion: PlannedMotion, rng: np.random.Generator) -> Callable[[np.ndarray], np.ndarray]:
+    """Return a reach function for ``GpdGrasping(reach=...)``: 1 where the pre-grasp and the grasp
+    both have a collision-free IK solution, in the motion backend's planning scene, else 0.
+
+    GPD's own reach term is a proxy (approach from the arm's side); ranking with
+    real IK means the candidates the tree tries in order are ones the arm can reach,
+    instead of spending the budget on poses that fold link5 onto the base.  The
+    object being grasped is allowed to touch (the fingers close on it); a few
+    restarts only, so that the check costs milliseconds per candidate.
+    """
+    quick = IKOptions(restarts=REACH_RESTARTS)
+
+    def reach(poses: np.ndarray) -> np.ndarray:
+        scene = motion.scene.objects
+        motion.checker.configure(tuple(i for i in scene if i != "table" and not i.startswith("other_")))
+        q_now = motion.model.limits.clip(np.asarray(motion.driver.joints(), dtype=float))
+        out = np.zeros(len(poses))
+        for i, pose in enumerate(poses):  # one seeded descent per pose: IK is sequential
+            pre = pose.copy()
+            pre[:3, 3] -= APPROACH_DISTANCE * pose[:3, 2]
+            first = motion.ik.solve(pre, q_now, rng=rng, valid=motion.checker.valid, options=quick)
+            if first.success:
+                out[i] = float(motion.ik.solve(pose, first.q, rng=rng, valid=motion.checker.valid,
+                                               options=quick).success)
+        return out
+
+    return reach
+
+
 def allow_sleeping(world: SimWorld) -> None:
     """Let resting objects (and particles) sleep: Bullet then skips them until something touches them.
 
@@ -171,7 +205,8 @@ def make_sim_backends(*, seed: int = 0, scene: str | None = None, gui: bool = Fa
     return {
         "world": world,
         "perception": WorldPerception(world, rng=spawned["perception"]),
-        "grasping": GpdGrasping(rng=spawned["grasping"], time_budget_s=GRASP_BUDGET_S),
+        "grasping": GpdGrasping(rng=spawned["grasping"], time_budget_s=GRASP_BUDGET_S,
+                                reach=ik_reach(motion, spawned["reach"])),
         "placing": HeatmapPlacing(),
         "motion": motion,
         "gripper": world.gripper,
@@ -180,4 +215,4 @@ def make_sim_backends(*, seed: int = 0, scene: str | None = None, gui: bool = Fa
     }
 
 
-__all__ = ["WorldClock", "WorldMotion", "WorldPerception", "allow_sleeping", "make_sim_backends", "robot_model"]
+__all__ = ["WorldClock", "WorldMotion", "WorldPerception", "allow_sleeping", "ik_reach", "make_sim_backends", "robot_model"]
