@@ -11,7 +11,8 @@ would touch the knuckle stop, a finger tip or the gripper base (GPD's
 2. along the closing axis the points are binned (``BIN`` wide) per x-slab
    (the fingers' and the base's), keeping the nearest z per bin;
 3. each hand part is a band of bins (see ``HandGeometry.profiles``); the
-   minimum over a band bounds the depth: d <= z_min - front - margin;
+   minimum over a band bounds the depth: d <= z_min - front - margin, and the
+   table plane bounds it in closed form (every hand corner stays above it);
 4. placements with material between the fingers at that depth are valid; as
    GPD, the middle valid placement is kept.
 """
@@ -28,9 +29,7 @@ from frida_bt.backends.grasping.hand import HandGeometry
 
 BIN = 0.0025
 """Bin width along the closing axis, metres (the hand-search resolution)."""
-CHUNK_POINTS = 1_500_000
 Plane = tuple[float, float, float, float]
-"""Candidates are processed in chunks of at most this many candidate-point pairs (memory bound)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -79,40 +78,6 @@ def approach_filter(cands: Candidates, frames: SurfaceFrames, config: GraspConfi
     return cos >= np.cos(config.max_angle)
 
 
-@dataclass(frozen=True, eq=False)
-class Placement:
-    """Result of the hand search: per candidate, validity, hand centre offset and depth (metres)."""
-
-    valid: np.ndarray
-    centre: np.ndarray
-    depth: np.ndarray
-
-
-def hand_search(cands: Candidates, origins: np.ndarray, cloud: np.ndarray, plane: Plane, hand: HandGeometry,
-                config: GraspConfig) -> Placement:
-    """Find, per candidate, a collision-free finger placement and the deepest safe depth.
-
-    Args:
-        cands: the candidate rotations.
-        origins: (C, 3) sample point of each candidate, link_base.
-        cloud: (N, 3) every point the hand must not touch (object and other objects; no table).
-        plane: the table plane (a, b, c, d); the hand stops ``table_clearance`` above it.
-        hand: the hand geometry.
-        config: placements, margins.
-    """
-    count = len(cands.sample)
-    if count == 0 or len(cloud) == 0:
-        return Placement(valid=np.zeros(count, dtype=bool), centre=np.zeros(count), depth=np.zeros(count))
-    valid = np.zeros(count, dtype=bool)
-    centre = np.zeros(count)
-    depth = np.zeros(count)
-    step = max(1, CHUNK_POINTS // max(1, len(cloud)))
-    for lo in range(0, count, step):
-        sl = slice(lo, min(count, lo + step))
-        valid[sl], centre[sl], depth[sl] = _search_chunk(cands.rotation[sl], origins[sl], cloud, plane, hand, config)
-    return Placement(valid=valid, centre=centre, depth=depth)
-
-
 def local_coords(cloud: np.ndarray, origins: np.ndarray, rot: np.ndarray) -> tuple[np.ndarray, ...]:
     """Return the cloud's (x, y, z) in every candidate frame, each (C, N) float32, metres.
 
@@ -133,14 +98,22 @@ def local_coords(cloud: np.ndarray, origins: np.ndarray, rot: np.ndarray) -> tup
     return tuple(out)
 
 
-def _search_chunk(rot: np.ndarray, origins: np.ndarray, cloud: np.ndarray, plane: Plane, hand: HandGeometry,
-                  config: GraspConfig) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    return search_local(local_coords(cloud, origins, rot), rot, origins, plane, hand, config)
-
-
 def search_local(local: tuple[np.ndarray, ...], rot: np.ndarray, origins: np.ndarray, plane: Plane,
                  hand: HandGeometry, config: GraspConfig) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The hand search on cloud coordinates already in the candidates' frames; (valid, centre, depth)."""
+    """Find, per candidate, a collision-free finger placement and the deepest safe depth.
+
+    Args:
+        local: the cloud (every point the hand must not touch: the object and other
+            objects, not the table) in each candidate's frame, from :func:`local_coords`.
+        rot: (C, 3, 3) the candidates' rotations; ``origins`` (C, 3) their sample points.
+        plane: the table plane (a, b, c, d); the hand stops ``table_clearance`` above it.
+        hand: the hand geometry.
+        config: placements, margins.
+
+    Returns:
+        (valid, centre, depth): per candidate, whether a placement was found, the hand
+        centre's offset along the closing axis and the depth along the approach, metres.
+    """
     offsets = _placements(hand, config)
     reach = np.abs(offsets).max() + hand.profiles()[:, 2].max()
     nbins = int(np.ceil(2 * reach / BIN))

@@ -143,13 +143,11 @@ class GpdGrasping:
             return chunk.rotation, origins, empty
         local = cand_mod.local_coords(cloud, origins, chunk.rotation)
         valid, centre, depth = cand_mod.search_local(local, chunk.rotation, origins, cluster.plane, self._hand, cfg)
-        placed = cand_mod.Placement(valid=valid, centre=centre, depth=depth)
-        stats["placed"] += float(placed.valid.sum())
-        sel = np.flatnonzero(placed.valid)
-        rot, origins = chunk.rotation[sel], origins[sel]
-        depth = placed.depth[sel]
+        stats["placed"] += float(valid.sum())
+        sel = np.flatnonzero(valid)
+        rot, origins, depth = chunk.rotation[sel], origins[sel], depth[sel]
         local_sel = tuple(v[sel] for v in local)
-        checked = filters.check(rot, origins, placed.centre[sel], depth, cloud, cloud_normals,
+        checked = filters.check(rot, origins, centre[sel], depth, cloud, cloud_normals,
                                 is_object, cluster.plane, self._hand, cfg, local=local_sel)
         checked, depth = self._back_off(checked, depth, rot, origins, local_sel, cloud, cloud_normals, is_object,
                                         cluster, cfg)

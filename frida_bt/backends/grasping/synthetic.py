@@ -18,7 +18,8 @@ DEFAULT_VIEW = (0.0, 0.0, 0.75)
 """Roughly where FRIDA's eye-in-hand camera is at table_stare, above the arm base."""
 
 
-def box_surface(size: tuple[float, float, float], count: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+def box_surface(size: tuple[float, float, float], count: int,
+                rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
     """Return ``count`` points and outward normals on a box's faces (bottom excluded), box frame."""
     sx, sy, sz = size
     faces = [  # (normal axis, sign, area); the bottom face rests on the table
