@@ -163,3 +163,22 @@ def test_cancel_cancels_execution_and_stops_the_driver(motion, arm) -> None:
     assert job.poll() is JobStatus.RUNNING
     job.cancel()
     assert job.poll() is JobStatus.CANCELED and arm.stopped >= 1
+
+
+def test_planned_grasp_frame_path_is_recorded(robot, arm) -> None:
+    from frida_bt.backends.motion.planner import PlannedMotion
+
+    class Log:
+        def __init__(self) -> None:
+            self.calls: list = []
+
+        def log_trajectory(self, entity: str, points: np.ndarray) -> None:
+            self.calls.append((entity, np.asarray(points)))
+
+    log = Log()
+    motion = PlannedMotion(robot, arm, rng=np.random.default_rng(0), recorder=log)
+    goal = Pose((-0.2, -0.35, 0.3), DOWN)
+    assert _finish(motion.move_to_pose(goal, MotionOptions())) is JobStatus.SUCCEEDED
+    entity, points = log.calls[-1]
+    assert entity == "motion/planned" and points.shape[1] == 3
+    np.testing.assert_allclose(points[0], robot.fk(NAMED_POSES["table_stare"])[:3, 3], atol=1e-9)

@@ -22,10 +22,11 @@ from typing import Any
 
 import numpy as np
 
-from frida_bt.backends.base import ArmDriver, FrameSource, Job, JobStatus
+from frida_bt.backends.base import ArmDriver, FrameSource, Job
 from frida_bt.backends.jobs import StepJob, done, failed
 from frida_bt.backends.motion.cartesian import cartesian_path
 from frida_bt.backends.motion.collision import CollisionChecker
+from frida_bt.backends.motion.execution import MoveJob, TickClock
 from frida_bt.backends.motion.guarded_descent import DescentConfig, GuardedDescent
 from frida_bt.backends.motion.ik import IKSolver
 from frida_bt.backends.motion.ompl_planner import OMPLPlanner
@@ -92,21 +93,27 @@ class PlannedMotion:
         objects: initial scene objects (the table).
         config: defaults and tuning.
         descent: guarded-descent tuning.
+        recorder: optional recorder (``log_trajectory``): planned grasp-frame paths go to
+            ``motion/planned``.
     """
 
     def __init__(self, model: RobotModel, driver: ArmDriver, *, rng: np.random.Generator,
                  frames: FrameSource | None = None, now: Callable[[], float] | None = None,
                  objects: Sequence[CollisionObject] = (), config: MotionConfig | None = None,
-                 descent: DescentConfig | None = None) -> None:
+                 descent: DescentConfig | None = None, recorder: Any = None) -> None:
         self.model, self.driver, self.rng, self.frames = model, driver, rng, frames
         self.config = config or MotionConfig()
         self.descent_config = descent or DescentConfig()
-        self._now = now if now is not None else _TickClock().now
+        self._now = now if now is not None else TickClock().now
         self.scene = PlanningScene(self.config.padding, self.config.octomap_resolution)
         self.scene.add(objects)
         self.checker = CollisionChecker(model, self.scene)
         self.ik = IKSolver(model)
         self.planner = OMPLPlanner(model, self.checker, resolution=self.config.resolution)
+        # joint 6 frame -> grasp frame origin, for recording TCP paths from batched FK
+        q0 = np.zeros(6)
+        self._tcp_offset = np.linalg.inv(model.fk_batch(q0[None])[0, 5]) @ model.fk(q0)[:, 3]
+        self.recorder = recorder
         self.last_plan: Any = None
         """The last PlannedPath / CartesianPath (for recording and tests)."""
 
@@ -201,7 +208,14 @@ class PlannedMotion:
                                    self.config.tcp_velocity, self.config.tcp_acceleration)
 
     def _move(self, name: str, plan: Callable[[], Trajectory]) -> StepJob[Trajectory]:
-        return _MoveJob(name, plan, self.driver).job
+        def plan_and_record() -> Trajectory:
+            trajectory = plan()
+            if self.recorder is not None and len(trajectory.times) > 1:
+                tcp = self.model.fk_batch(trajectory.positions[::5])[:, 5] @ self._tcp_offset
+                self.recorder.log_trajectory("motion/planned", tcp[:, :3])
+            return trajectory
+
+        return MoveJob(name, plan_and_record, self.driver).job
 
     def guarded_descent(self, speed: float, max_distance: float) -> Job[DescentResult]:
         """Descend the grasp frame at ``speed`` m/s until contact or ``max_distance`` metres."""
@@ -260,45 +274,3 @@ class PlannedMotion:
         """link_base <- joint 6 at the measured joints."""
         placements = self.model.fk_batch(np.asarray(self.driver.joints(), dtype=float)[None])
         return placements[0, 5]
-
-
-class _MoveJob:
-    """Plan on the first poll, then follow the driver's execution job."""
-
-    def __init__(self, name: str, plan: Callable[[], Trajectory], driver: ArmDriver) -> None:
-        self._plan, self._driver = plan, driver
-        self._trajectory: Trajectory | None = None
-        self._exec: Job[None] | None = None
-        self.job: StepJob[Trajectory] = StepJob(name, self._step, on_cancel=self._cancel)
-
-    def _step(self) -> object:
-        if self._trajectory is None:
-            self._trajectory = self._plan()
-            if len(self._trajectory.times) < 2:
-                return self._trajectory  # already there
-            self._exec = self._driver.execute(self._trajectory)
-        assert self._exec is not None
-        status = self._exec.poll()
-        if status is JobStatus.SUCCEEDED:
-            return self._trajectory
-        if status is JobStatus.RUNNING:
-            return StepJob.PENDING
-        f = self._exec.failure
-        kind = FailureKind.CANCELED if status is JobStatus.CANCELED else FailureKind.EXECUTION
-        raise BackendError(kind, f.code if f else Code.BACKEND_ERROR, f.message if f else "execution failed")
-
-    def _cancel(self) -> None:
-        if self._exec is not None:
-            self._exec.cancel()
-        self._driver.stop()
-
-
-class _TickClock:
-    """Fallback time base: counts calls at an assumed 50 Hz tick (use the sim clock instead)."""
-
-    def __init__(self, period: float = 0.02) -> None:
-        self._calls, self._period = 0, period
-
-    def now(self) -> float:
-        self._calls += 1
-        return self._calls * self._period
