@@ -4,7 +4,10 @@ For tests, ``frida-bt run --backend fake --inject SPEC``, docs and renders.
 The fakes share one small world (boxes on a table at z = 0 along -y of
 link_base, the commanded TCP, what the gripper holds), so postconditions
 agree with actions: closing after a successful approach reports contact,
-a held object moves with the gripper and is re-detected where it was placed.
+a held object moves with the gripper and is re-detected where it was placed,
+attaching an id that is not in the scene or detaching one that is not
+attached fails (as the motion backend does), a pose out of reach fails
+IK_FAILED and one below the table COLLISION.
 
 Script grammar (a string; ``;`` separates calls)::
 
