@@ -9,7 +9,8 @@ mirror has the same size and visits the same nodes with the same statuses:
 composites with the same class, memory and policy, each decorator as the
 py_trees decorator that maps its child's status to its own, leaves as
 built-ins returning their steady status, and subtrees a steady tick never
-reaches as fillers of the same size.  Both trees are ticked in
+reaches as fillers of the same shape (py_trees walks the whole tree every
+tick with recursive generators, so both size and depth cost).  Both trees are ticked in
 alternating blocks in one process; the figures are medians over blocks of
 microseconds per tick.  ``ratio`` = frida / py_trees (target <= 1.15).
 """
@@ -70,8 +71,8 @@ def mirror(node: py_trees.behaviour.Behaviour, seen: dict[int, Status]) -> py_tr
 
     Composites keep their class, memory and policy; a decorator becomes the py_trees decorator that
     maps its child's status to its own; a leaf returns its steady status.  Subtrees the steady tick
-    never reaches become fillers of the same size (py_trees walks the whole tree every tick, so size
-    matters) that return what lets the warm-up reach the same running node.
+    never reaches become fillers of the same shape (py_trees walks the whole tree every tick, so size
+    and depth matter) that return what lets the warm-up reach the same running node.
     """
     status = seen[id(node)]
     need = Status.FAILURE if isinstance(node, py_trees.composites.Selector) else Status.SUCCESS
@@ -89,16 +90,22 @@ def mirror(node: py_trees.behaviour.Behaviour, seen: dict[int, Status]) -> py_tr
 
 
 def _filler(node: py_trees.behaviour.Behaviour, status: Status) -> py_trees.behaviour.Behaviour:
-    """A subtree of as many nodes as ``node``'s that returns ``status`` when ticked."""
-    size = len(list(node.iterate()))
-    if size == 1:
+    """A copy of ``node``'s shape (same nodes, same depth) that returns ``status`` if it is ever ticked.
+
+    Depth matters as much as size: py_trees' iterate() is a recursive generator, so walking a
+    deep subtree costs more than walking a flat one of the same size.
+    """
+    kids = [_filler(c, status) for c in node.children]
+    if not kids:
         return _LEAF[status](node.name)
-    wrap = py_trees.decorators.SuccessIsFailure if status is Status.FAILURE else py_trees.decorators.PassThrough
-    if size == 2:
-        return wrap(name=node.name, child=py_trees.behaviours.Success("filler"))
-    body = py_trees.composites.Sequence("filler", memory=True,
-                                        children=[py_trees.behaviours.Success(f"f{i}") for i in range(size - 2)])
-    return wrap(name=node.name, child=body)
+    if len(kids) == 1 and not isinstance(node, py_trees.composites.Composite):
+        return py_trees.decorators.PassThrough(name=node.name, child=kids[0])
+    # All-Success leaves under sequences succeed; all-Failure leaves fail at the first one.
+    return py_trees.composites.Sequence(node.name, memory=True, children=kids)
+
+
+def _depth(node: py_trees.behaviour.Behaviour) -> int:
+    return 1 + max((_depth(c) for c in node.children), default=0)
 
 
 def _script(hang: str) -> str:
@@ -164,6 +171,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     return {
         "bench": "tick", "tree": str(args.tree), "nodes": len(list(root.iterate())),
         "py_trees_nodes": len(list(plain.root.iterate())),
+        "depth": _depth(root), "py_trees_depth": _depth(plain.root),
         "visited_per_tick": len(steady.seen), "py_trees_visited_per_tick": len(plain_steady.seen),
         "n": args.blocks * args.ticks, "blocks": args.blocks,
         "frida_us_per_tick": round(f_med, 3), "py_trees_us_per_tick": round(p_med, 3),

@@ -124,6 +124,7 @@ def test_bench_tick(mini_tree: Path, capsys: pytest.CaptureFixture[str]) -> None
     data = json.loads(capsys.readouterr().out)
     assert data["visited_per_tick"] == data["py_trees_visited_per_tick"] == 5  # wrapper..try_each..close_gripper
     assert data["nodes"] == data["py_trees_nodes"] == 13  # the mirror is as big: py_trees walks every node a tick
+    assert data["depth"] == data["py_trees_depth"] == 5  # and as deep: its walk is a recursive generator
     assert data["n"] == 60 and data["ratio"] > 0
 
 
