@@ -117,6 +117,7 @@ def aggregate(runs: list[dict[str, Any]], wall_s: float) -> dict[str, Any]:
         "scenes": n, "successes": ok, "success_rate": round(ok / n, 4) if n else 0.0,
         "wilson_low": round(low, 4), "wilson_high": round(high, 4),
         "failures": dict(sorted(Counter(r["code"] for r in runs if r["code"]).items())),
+        "failed_seeds": sorted(r["seed"] for r in runs if r["status"] != "SUCCESS"),
         "branches": dict(sorted(Counter(b for r in runs for b in r["branches"]).items())),
         "phase_p50_ms": {k: round(_pct(v, 50), 3) for k, v in phases.items()},
         "phase_p95_ms": {k: round(_pct(v, 95), 3) for k, v in phases.items()},
