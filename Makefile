@@ -1,5 +1,6 @@
 # make run   - run the pick tree once (bootstraps .venv on first use)
 # make test  - the default test selection (everything not marked slow)
+# make goldens - rewrite tests/snapshots/__goldens__ after an intended change
 # Both are idempotent; tools/bootstrap.sh skips pip while pyproject.toml is unchanged.
 
 VENV       ?= .venv
@@ -10,7 +11,7 @@ PYTEST_ARGS ?=
 # xdist halves the wall time of the sim-heavy default run on 2 cores.
 XDIST      ?= -n 2
 
-.PHONY: bootstrap run test test-serial clean-venv
+.PHONY: bootstrap run test test-serial goldens clean-venv
 
 bootstrap:
 	@VENV=$(VENV) bash tools/bootstrap.sh
@@ -26,6 +27,11 @@ test: bootstrap
 
 test-serial:
 	$(MAKE) test XDIST=
+
+# Rewrite the golden renders and traces after an intended change to a tree, a leaf or the fakes;
+# review `git diff tests/snapshots/__goldens__` before committing them with the change.
+goldens: bootstrap
+	$(BIN)/python -m pytest tests/snapshots --update-goldens -q $(PYTEST_ARGS)
 
 clean-venv:
 	rm -rf $(VENV)
