@@ -136,12 +136,15 @@ def aggregate(runs: list[dict[str, Any]], wall_s: float) -> dict[str, Any]:
 
 
 def _oracle_aggregate(oracles: list[dict[str, Any]]) -> dict[str, float]:
-    """Booleans become rates, numbers means, over the runs that report them."""
+    """Booleans become rates, numbers means, lists the rate of runs where they are empty
+    (``arm_collisions_none``: no arm collision), over the runs that report them."""
     values: dict[str, list[float]] = {}
     for o in oracles:
         for k, v in o.items():
             if isinstance(v, (bool, int, float)):
                 values.setdefault(k, []).append(float(v))
+            elif isinstance(v, (list, tuple)):
+                values.setdefault(f"{k}_none", []).append(float(not v))
     return {k: round(statistics.fmean(v), 4) for k, v in sorted(values.items())}
 
 
