@@ -86,11 +86,18 @@ class ClockTimeout(_Records, py_trees.decorators.Decorator):
 
     def tick(self) -> Iterator[py_trees.behaviour.Behaviour]:
         """Fail before ticking the child again once the deadline has passed."""
-        if self.status == Status.RUNNING and self.clock.now() >= self._deadline:
+        if self.status != Status.RUNNING:
+            self.initialise()
+        elif self.clock.now() >= self._deadline:
             self.stop(self._expire())
             yield self
             return
-        yield from super().tick()
+        yield from self.decorated.tick()
+        status = self.update()
+        if status != Status.RUNNING:
+            self.stop(status)
+        self.status = status
+        yield self
 
     def update(self) -> Status:
         """Pass the child's result through; fail when it is still running past the deadline."""

@@ -40,19 +40,35 @@ class TreeRoot(py_trees.decorators.Decorator):
         self._failure_key = absolute(namespace, LAST_FAILURE.name)
 
     def tick(self) -> Iterator[py_trees.behaviour.Behaviour]:
-        """Start a run (clear last_failure, check inputs), then tick the tree."""
-        if self.status != Status.RUNNING:
-            _STORE.unset(self._failure_key)
-            missing = [k for k in self.spec.input_keys if not _STORE.exists(absolute(self.namespace, k))]
-            if missing:
-                _STORE.set(self._failure_key, Failure(
-                    FailureKind.PRECONDITION, Code.MISSING_INPUT,
-                    f"tree '{self.spec.name}' needs input(s) {', '.join(missing)}; use set_inputs()", self.name))
-                self.feedback_message = f"missing input(s): {', '.join(missing)}"
-                self.stop(Status.FAILURE)
-                yield self
-                return
-        yield from super().tick()
+        """Start a run (clear last_failure, check inputs), then tick the tree.
+
+        Written out rather than delegating to Decorator.tick: the root is on every tick's path,
+        and one generator layer less (and no per-tick status-list check) keeps a loaded tree's
+        tick as cheap as the same tree built by hand.
+        """
+        if self.status != Status.RUNNING and not self._start_run():
+            self.stop(Status.FAILURE)
+            yield self
+            return
+        yield from self.decorated.tick()
+        status = self.decorated.status
+        if status != Status.RUNNING:
+            self.stop(status)
+        self.status = status
+        yield self
+
+    def _start_run(self) -> bool:
+        """Clear last_failure and check the declared inputs; False (with a failure recorded) if any is missing."""
+        _STORE.unset(self._failure_key)
+        missing = [k for k in self.spec.input_keys if not _STORE.exists(absolute(self.namespace, k))]
+        if missing:
+            _STORE.set(self._failure_key, Failure(
+                FailureKind.PRECONDITION, Code.MISSING_INPUT,
+                f"tree '{self.spec.name}' needs input(s) {', '.join(missing)}; use set_inputs()", self.name))
+            self.feedback_message = f"missing input(s): {', '.join(missing)}"
+            return False
+        self.initialise()
+        return True
 
     def update(self) -> Status:
         """Report the tree's status."""

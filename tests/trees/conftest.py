@@ -51,6 +51,11 @@ class Scripted(Leaf):
         ticks: tuple[str, ...] = param((), doc="statuses, one per tick: S, F, R; then `eventually`")
         eventually: str = param("S", choices=("S", "F", "R"))
 
+        def __post_init__(self) -> None:
+            bad = [t for t in self.ticks if t not in _STATUS]
+            if bad:
+                raise ValueError(f"ticks must be S, F or R, got {bad}")
+
     def __init__(self, *args, **kwargs) -> None:
         super().__init__(*args, **kwargs)
         self.queue = list(self.params.ticks)

@@ -263,3 +263,8 @@ def test_a_bad_field_does_not_hide_dataflow_problems(write) -> None:
         f"{at(path, 4, '0')}: field 'attempts' of 't_probe': 0 is below the minimum 1",
         f"{at(path, 5, 't_use')}: 'sequence/t_use' (input 'cand') reads 't_cand' before it is written",
     ]
+
+
+def test_params_rejected_by_their_own_check(write) -> None:
+    path = write("tree: t\nroot: {t_script: {ticks: [S, X]}}\n")
+    assert problems(path) == [f"{path}:2:8: params of 't_script' rejected: ticks must be S, F or R, got ['X']"]
