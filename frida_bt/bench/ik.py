@@ -7,8 +7,9 @@ planning limits (so every target is reachable, within limits); with
 ``--collision`` only collision-free configurations against a tabletop scene
 are drawn and IK must return a collision-free solution.  Every solve starts
 from FRIDA's ``table_stare`` pose, as a pick does, and may restart from random
-configurations (one seeded generator).  ``tabletop`` repeats the measurement
-on top-down grasp poses over the table.  A solve succeeds within 0.1 mm and
+configurations (one seeded generator).  ``tabletop`` (without
+``--collision``, where some of its targets would lie inside obstacles)
+repeats the measurement on top-down grasp poses over the table.  A solve succeeds within 0.1 mm and
 1 mrad.
 """
 
@@ -53,10 +54,11 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         q = robot.random_configuration(rng)
         if valid is None or valid(q):
             targets.append(robot.fk(q))
-    main = _measure(ik, targets, seed, rng, valid)
-    top = _measure(ik, _tabletop_targets(rng, max(1, args.n // 5)), seed, rng, valid)
-    return {"bench": "ik", "n": args.n, "seed": args.seed, "collision": bool(args.collision), **main,
-            "tabletop": top}
+    out = {"bench": "ik", "n": args.n, "seed": args.seed, "collision": bool(args.collision),
+           **_measure(ik, targets, seed, rng, valid)}
+    if not args.collision:  # with obstacles some top-down targets lie inside them: not all reachable
+        out["tabletop"] = _measure(ik, _tabletop_targets(rng, max(1, args.n // 5)), seed, rng, valid)
+    return out
 
 
 def _measure(ik: Any, targets: list[np.ndarray], seed: np.ndarray, rng: np.random.Generator,
