@@ -177,6 +177,7 @@ def run(tree: str | Path | Any, params: Mapping[str, Any] | None = None, *,
     if record is not None:
         recorder = RerunRecorder(record) if isinstance(record, (str, Path)) else record
         kwargs["recorder"] = recorder
+        _hand_recorder(kwargs, recorder)
     if clock is not None:
         kwargs["clock"] = clock
     tracer = Trace(trace) if isinstance(trace, (str, Path)) else trace
@@ -311,6 +312,18 @@ def _make_safe(bt: py_trees.trees.BehaviourTree, root: Any, kwargs: Mapping[str,
     if motion is not None:
         motion.stop()
     bt.shutdown()
+
+
+def _hand_recorder(kwargs: Mapping[str, Any], recorder: Any) -> None:
+    """Give the run's recorder to every backend built with a ``recorder`` slot (motion's planned paths, ...).
+
+    Backends are built before the run knows about ``--record``; leaves get the recorder as a setup
+    kwarg, backends through this attribute.
+    """
+    for name in ("perception", "grasping", "placing", "motion", "gripper", "world"):
+        backend = kwargs.get(name)
+        if backend is not None and hasattr(backend, "recorder"):
+            backend.recorder = recorder
 
 
 def _canceled(cancel: Cancel) -> bool:

@@ -58,3 +58,10 @@ def test_rerun_recording_file(make_tree: Any, motion: Any, tmp_path: Path) -> No
                              timeout=60, check=True).stdout
     for entity in ("/perception/cloud", "/perception/boxes", "/motion/tcp", "/tree/task/move", "/run"):
         assert entity in printed, entity
+
+
+def test_backends_with_a_recorder_slot_get_the_runs_recorder(make_tree: Any, motion: Any) -> None:
+    motion.recorder = None  # a backend built before the run knew about --record
+    rec = ListRecorder()
+    run(make_tree({"ticks": 1}), backends={"motion": motion, "clock": SimClock()}, record=rec)
+    assert motion.recorder is rec
