@@ -274,3 +274,17 @@ def test_try_each_with_candidates_of_the_wrong_type_fails_without_raising(write)
     failure = root.last_failure()
     assert (failure.kind, failure.code, failure.node) == (FailureKind.PRECONDITION, Code.MISSING_INPUT, "try_each")
     assert "takes Point, got str" in failure.message
+
+
+def test_preempted_frida_decorators_stop_their_child_and_restart_clean(write) -> None:
+    # A reactive selector: once 'gate' succeeds (tick 2) the running timeout/try_each branch is preempted.
+    root = load_tree(write(
+        "tree: t\nroot:\n  selector:\n    memory: false\n    children:\n"
+        "      - t_script: {name: gate, ticks: [F, S, F], eventually: F}\n"
+        "      - sequence:\n          - t_probe: {label: x}\n          - t_plan\n"
+        "          - timeout:\n              seconds: 10\n              child:\n"
+        "                try_each: {candidates: t_cands, item: t_cand, child: {t_use: {eventually: R}}}\n"))
+    use = find(root, "t_use")
+    assert run(root, 3, clock=SimClock(), dt=1.0) == [R, S, R]
+    assert use.log == ["init", "term:INVALID", "init"]  # stopped when preempted, started afresh after
+    assert use.seen == [0.0, 0.0]  # the restarted try_each offers the first candidate again
