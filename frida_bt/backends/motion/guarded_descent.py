@@ -10,8 +10,8 @@ fixes the rest:
 
 * efforts are compared **after removing the gravity torque** of the current
   posture (pinocchio's ``computeGeneralizedGravity``), so the absolute test
-  measures contact, not posture; the baseline is the residual's median while
-  the descent starts;
+  measures contact, not posture; the baseline is the residual's median over
+  0.2 s once the start-up transient (0.3 s) is over;
 * only J2, J3, J5 are watched (the joints a vertical push loads);
 * a stall (the TCP moving at < 30 % of the commanded speed) counts as contact
   too: a blocked arm is a contact whatever the efforts say;
@@ -42,7 +42,8 @@ class DescentConfig:
 
     Attributes:
         watched: joint indices (0-based) whose efforts are judged: J2, J3, J5.
-        settle_time: seconds after the start before judging (acceleration transients).
+        settle_time: seconds after the start that are ignored (acceleration transients).
+        baseline_time: seconds after ``settle_time`` whose median residual is the baseline.
         window: the jump test compares with the residual this many seconds earlier.
         jump: residual change that counts as a jump, N*m.
         consecutive: samples in a row a jump must last.
@@ -56,6 +57,7 @@ class DescentConfig:
 
     watched: tuple[int, ...] = (1, 2, 4)
     settle_time: float = 0.3
+    baseline_time: float = 0.2
     window: float = 0.3
     jump: float = 1.5
     consecutive: int = 3
@@ -84,11 +86,13 @@ class ContactDetector:
         cfg = self.config
         r = residual[list(cfg.watched)]
         if t < cfg.settle_time:
+            return False
+        self._history.append((t, r))
+        if t < cfg.settle_time + cfg.baseline_time:
             self._early.append(r)
             return False
         if self._baseline is None:
             self._baseline = np.median(np.array(self._early or [r]), axis=0)
-        self._history.append((t, r))
         while len(self._history) > 1 and self._history[1][0] <= t - cfg.window:
             self._history.popleft()
         old_t, old = self._history[0]
