@@ -164,7 +164,7 @@ def run(tree: str | Path | Any, params: Mapping[str, Any] | None = None, *,
         UsageError: an unknown backend or scene, a backend missing for a leaf, bad flags.
     """
     from frida_bt.backends import complete, make_backends
-    from frida_bt.recording import NullRecorder, RerunRecorder
+    from frida_bt.recording import NullRecorder
     from frida_bt.trace import Trace
 
     root = tree if not isinstance(tree, (str, Path)) else load_tree(tree, search_path=search_path, **dict(params or {}))
@@ -173,11 +173,7 @@ def run(tree: str | Path | Any, params: Mapping[str, Any] | None = None, *,
     owned = isinstance(backends, str)
     kwargs = (make_backends(backends, seed=seed, scene=scene, gui=gui, inject=inject) if owned
               else complete(dict(backends), seed=seed))
-    recorder = kwargs["recorder"]
-    if record is not None:
-        recorder = RerunRecorder(record) if isinstance(record, (str, Path)) else record
-        kwargs["recorder"] = recorder
-        _hand_recorder(kwargs, recorder)
+    recorder = _use_recorder(kwargs, record)
     if clock is not None:
         kwargs["clock"] = clock
     tracer = Trace(trace) if isinstance(trace, (str, Path)) else trace
@@ -312,6 +308,18 @@ def _make_safe(bt: py_trees.trees.BehaviourTree, root: Any, kwargs: Mapping[str,
     if motion is not None:
         motion.stop()
     bt.shutdown()
+
+
+def _use_recorder(kwargs: dict[str, Any], record: Any) -> Any:
+    """Install the run's recorder (an .rrd path or a Recorder) in the setup kwargs and the backends."""
+    from frida_bt.recording import RerunRecorder
+
+    if record is None:
+        return kwargs["recorder"]
+    recorder = RerunRecorder(record) if isinstance(record, (str, Path)) else record
+    kwargs["recorder"] = recorder
+    _hand_recorder(kwargs, recorder)
+    return recorder
 
 
 def _hand_recorder(kwargs: Mapping[str, Any], recorder: Any) -> None:
