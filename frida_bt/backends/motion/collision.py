@@ -16,9 +16,10 @@ occupancy map as a coal OcTree.  Pairs checked:
 involves the named objects: the target during approach and grasp, or the held
 object while it is lifted off the table.
 
-Every batch first goes through the sphere model (``spheres.py``), which can
-only over-report; flagged configurations are then decided by
-``pin.computeCollisions`` on the hulls, so the answer is coal's.
+Every batch first goes through the sphere broad phase (``broad_phase.py``),
+which can only over-report and names the pairs that may touch; coal then
+decides exactly those pairs on the hulls (``pin.computeCollision`` per pair),
+so the answer is coal's.
 """
 
 from __future__ import annotations
@@ -42,6 +43,7 @@ NEVER_COLLIDING = frozenset({
 })
 """Robot pairs that never touched in 20,000 uniform configurations within the planning limits
 (MoveIt's "never in collision" SRDF entries); tests/motion re-derive this on a smaller sample."""
+
 
 class CollisionChecker:
     """Exact (coal) validity of arm configurations against a :class:`PlanningScene`.

@@ -1,20 +1,20 @@
-"""A conservative sphere model of the arm: a vectorised broad phase for the coal checker.
+"""Spheres that contain geometry: the broad phase's building blocks, and distance helpers.
 
-The exact collision model is coal convex hulls (``collision.py``); one coal
-check costs 50-100 us from Python, and a plan needs thousands of states checked
-along its edges.  So every convex hull is covered by a few spheres that
-**contain it** and whole batches of configurations are tested at once with
-numpy: batched FK (``RobotModel.fk_batch``), then sphere-sphere (self) and
-sphere-primitive (scene) distances.  A configuration whose spheres touch
-nothing is certainly free under the hull model too; only the others go to
-coal.  The answer is therefore exactly coal's, only faster.
+The exact collision model is coal convex hulls (``collision.py``); checking
+every pair of every state with coal costs 50-100 us per state, and a plan
+checks hundreds of states.  Spheres that **contain** the hulls, tested for a
+whole batch of states in numpy, say which pairs cannot touch; a pair whose
+spheres are apart is certainly free under the hull model too.
 
-Covering a hull (why it is conservative): a grid of spacing ``h`` over the
-hull's box keeps the points whose half-space violation is at most
-``h*sqrt(3)/2``; every point of the solid hull lies within that distance of a
-kept point.  The kept points are clustered (k-means, deterministic start along
-the principal axis) and each sphere's radius is the farthest member plus
-``h*sqrt(3)/2``.
+* :func:`bounding_sphere`: a near-minimal sphere around a hull's vertices (a
+  ball containing the vertices contains their convex hull), used for the arm.
+* :func:`cover_halfspaces` / :func:`cover_box`: several spheres covering a
+  convex solid, used for attached boxes and cylinders.  Why it is
+  conservative: a grid of spacing ``h`` keeps the points whose half-space
+  violation is at most ``h*sqrt(3)/2``, so every point of the solid lies within
+  that distance of a kept point; the kept points are clustered (k-means from
+  an even split along the principal axis) and each radius is the farthest
+  member plus ``h*sqrt(3)/2``.
 """
 
 from __future__ import annotations
@@ -154,11 +154,3 @@ def box_distance(centres: np.ndarray, inv_pose: np.ndarray, half: np.ndarray) ->
     local = centres @ inv_pose[:3, :3].T + inv_pose[:3, 3]
     excess = np.maximum(np.abs(local) - half, 0.0)
     return np.sqrt((excess**2).sum(-1))
-
-
-def cylinder_distance(centres: np.ndarray, inv_pose: np.ndarray, radius: float, half_height: float) -> np.ndarray:
-    """Distance from points to a solid z-axis cylinder (0 inside), metres."""
-    local = centres @ inv_pose[:3, :3].T + inv_pose[:3, 3]
-    radial = np.maximum(np.hypot(local[..., 0], local[..., 1]) - radius, 0.0)
-    axial = np.maximum(np.abs(local[..., 2]) - half_height, 0.0)
-    return np.hypot(radial, axial)
