@@ -10,7 +10,6 @@ from pathlib import Path
 
 import pytest
 
-from frida_bt.backends import sim_available
 from frida_bt.cli import main
 
 
@@ -66,10 +65,15 @@ def test_validate_ok(mini_tree: Path, capsys: pytest.CaptureFixture[str]) -> Non
     assert capsys.readouterr().out.strip() == f"ok: {mini_tree}"
 
 
-@pytest.mark.skipif(sim_available(), reason="the sim backend exists now")
-def test_sim_backend_absent_is_bad_input(mini_tree: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_without_the_sim_bundle(mini_tree: Path, monkeypatch: pytest.MonkeyPatch,
+                                capsys: pytest.CaptureFixture[str]) -> None:
+    import frida_bt.backends
+
+    monkeypatch.setattr(frida_bt.backends, "sim_available", lambda: False)
     assert main(["run", str(mini_tree), "object=bottle", "--backend", "sim"]) == 2
     assert "backend 'sim' is not available yet" in capsys.readouterr().err
+    assert main(["run", str(mini_tree), "object=bottle", "-q"]) == 0  # the default falls back to the fakes
+    assert "using --backend fake" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("argv", [
