@@ -1,6 +1,6 @@
 tree: flat_attempt
 description: >
-  One force-guarded flat grasp from the averaged pose (FRIDA's pick_server flat
+  One force-guarded flat grasp (FRIDA's velocities: pre-grasp 0.3, ease-off 0.1, lift 0.2) from the averaged pose (FRIDA's pick_server flat
   path): pre-grasp 15 cm above, descend at GUARDED_DESCENT_SPEED until contact,
   (FRIDA's 16 s limit, on the run's clock), rise ease_off, close, check, lift back to the pre-grasp height and check
   again; an opening wider than 4 cm means the fingers stalled on the table.
@@ -20,16 +20,16 @@ root:
       - sequence:
           name: flat_grasp
           children:
-            - move_above: {name: pre_grasp, offset: $pre_grasp, turn: $turn}
+            - move_above: {name: pre_grasp, offset: $pre_grasp, turn: $turn, velocity: 0.3}
             - timeout:
                 name: descent_limit
                 seconds: 16.0
                 child:
                   guarded_descent: {speed: $GUARDED_DESCENT_SPEED, max_distance: $max_descent}
-            - lift: {name: ease_off, height: $ease_off, allow: [table]}
+            - lift: {name: ease_off, height: $ease_off, allow: [table], velocity: 0.1}
             - close_gripper
             - object_in_gripper: {name: holding, max_width: 0.04}
-            - lift: {height: $pre_grasp, allow: [table]}
+            - lift: {height: $pre_grasp, allow: [table], velocity: 0.2}
             - object_in_gripper: {name: still_holding, max_width: 0.04, code: GRASP_SLIPPED}
       - force_failure:
           name: recover

@@ -14,7 +14,7 @@ root:
       - sequence:
           name: grasp
           children:
-            - approach: {name: pre_grasp, offset: $APPROACH_DISTANCE}
+            - approach: {name: pre_grasp, offset: $APPROACH_DISTANCE, velocity: 0.5}
             - move_to_grasp: {name: descend, planner: cartesian}
             - close_gripper
             - object_in_gripper: {name: holding}

@@ -10,7 +10,7 @@ params:
   object: {type: str, required: true, doc: label of the object to pick}
   detect_attempts: {type: int, default: 3, min: 1, max: 10, doc: detect-and-cluster tries}
   max_grasps: {type: int, default: 5, min: 1, max: 20, doc: grasp candidates tried per approach config}
-  grasp_budget: {type: float, default: 60.0, min: 1.0, doc: sim seconds for the candidates of one config}
+  grasp_budget: {type: float, default: 120.0, min: 1.0, doc: sim seconds for the candidates of one config}
   return_attempts: {type: int, default: 5, min: 1, max: 10, doc: tries to return to nav_pose}
   scan_environment: {type: bool, default: false, doc: sweep the camera into the occupancy map instead of clearing it}
 outputs: [pick_result]
