@@ -4,8 +4,9 @@ description: >
   look from table_stare, find the plane, rank free points with the heatmap
   (prefer_closest, close_to an object, on a side of it - never dropped, unlike
   FRIDA), try the points in order until one is reached (above it, then down,
-  lowest height first), open, detach, retreat up, check the object rests on the
-  table by re-detecting it, and return to table_stare.
+  lowest height first), open, detach, retreat up, return to table_stare, and
+  check the object rests on the table by re-detecting it from there (from the
+  retreat pose an eye-in-hand camera that placed with a side grasp looks past it).
 params:
   prefer_closest: {type: bool, default: true, doc: favour points near the arm base}
   close_to: {type: str, default: "", doc: "label of an object to place near ('' = none)"}
@@ -54,7 +55,6 @@ root:
           doc: a flat (cutlery) pick or an assumed hold attached nothing
           child: detach_object
       - lift: {name: retreat, height: 0.10, allow_held: true}
-      - object_on_table
       - force_success:
           name: return
           child:
@@ -62,3 +62,4 @@ root:
               attempts: $return_attempts
               child:
                 move_joints: {name: back_to_table_stare, pose: table_stare, velocity: 0.5}
+      - object_on_table
