@@ -284,3 +284,24 @@ def test_stopping_a_running_pick_cancels_the_running_job() -> None:
     root.stop(Status.INVALID)
     root.stop(Status.INVALID)
     assert jobs[0].poll().value == "CANCELED"
+
+
+def test_the_attempt_subtrees_run_alone_with_their_inputs() -> None:
+    kw = make_fake_backends()
+    p, g = kw["perception"], kw["grasping"]
+    target = p.detect("can")
+    target.poll()
+    cluster = p.pick_cloud("can", target.result().point)
+    cluster.poll()
+    grasps = g.grasps(cluster.result(), "top", 5)
+    grasps.poll()
+    motion = kw["motion"]
+    motion.add_objects(cluster.result().primitives).poll()
+    _, status, *_ = run_tree("grasp_attempt.yaml", kw=kw,
+                             inputs={"grasp": grasps.result()[0], "target": target.result()})
+    assert status is Status.SUCCESS and motion.world.held == "can"
+    flat = p.flat_grasp("spoon", 10)
+    flat.poll()
+    kw["gripper"].open().poll()
+    _, status, *_ = run_tree("flat_attempt.yaml", {"turn": 180.0}, kw=kw, inputs={"flat_pose": flat.result()})
+    assert status is Status.SUCCESS and motion.world.held == "spoon"
