@@ -49,6 +49,9 @@ GRASP_BUDGET_S = 5.0
 machine never cuts the search short and the same seed gives the same grasps."""
 REACH_RESTARTS = 3
 """IK restarts per pose in the grasp reach check."""
+REACH_MAX_JUMP = 1.0
+"""Largest joint change from pre-grasp to grasp, rad: more means the straight descent flips
+the wrist on the way (the cartesian move then stops at a 'joint jump')."""
 _SPAWN_KEYS = ("perception", "grasping", "motion", "reach")
 """Each of these gets its own generator spawned from the bundle's seed, in this order."""
 
@@ -138,7 +141,8 @@ def ik_reach(motion: PlannedMotion, rng: np.random.Generator) -> Callable[[np.nd
 
     GPD's own reach term is a proxy (approach from the arm's side); ranking with
     real IK means the candidates the tree tries in order are ones the arm can reach,
-    instead of spending the budget on poses that fold link5 onto the base.  The
+    instead of spending the budget on poses that fold link5 onto the base, or
+    whose straight descent flips the wrist (pre-grasp and grasp IK far apart).  The
     object being grasped is allowed to touch (the fingers close on it); a few
     restarts only, so that the check costs milliseconds per candidate.
     """
@@ -153,9 +157,11 @@ def ik_reach(motion: PlannedMotion, rng: np.random.Generator) -> Callable[[np.nd
             pre = pose.copy()
             pre[:3, 3] -= APPROACH_DISTANCE * pose[:3, 2]
             first = motion.ik.solve(pre, q_now, rng=rng, valid=motion.checker.valid, options=quick)
-            if first.success:
-                out[i] = float(motion.ik.solve(pose, first.q, rng=rng, valid=motion.checker.valid,
-                                               options=quick).success)
+            if not first.success:
+                continue
+            second = motion.ik.solve(pose, first.q, rng=rng, valid=motion.checker.valid, options=quick)
+            jump = np.abs(np.angle(np.exp(1j * (second.q - first.q)))).max()
+            out[i] = float(second.success and jump <= REACH_MAX_JUMP)
         return out
 
     return reach
