@@ -68,8 +68,11 @@ def run_peer(robot: Any, checker: Any, scene: Any, queries: list, resolution: fl
 
     python = ensure_venv(args.peer_venv)
     spec = json.dumps(problem(robot, checker, scene, queries, resolution, args.seed))
-    done = subprocess.run([python, str(RUNNER)], input=spec, capture_output=True, text=True, check=True)
+    done = subprocess.run([python, str(RUNNER)], input=spec, capture_output=True, text=True)
+    if done.returncode != 0:
+        raise RuntimeError(f"the pyroboplan runner failed ({done.returncode}):\n{done.stderr[-2000:]}")
     results = json.loads(done.stdout)
+    notes = sorted({line for line in done.stderr.splitlines() if line and "leaked" not in line})
     total, cpu, plan, lengths, valid, checks, busy = [], [], [], [], [], 0, 0.0
     for r in results:
         if not r["success"]:
@@ -84,5 +87,6 @@ def run_peer(robot: Any, checker: Any, scene: Any, queries: list, resolution: fl
         lengths.append(float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum()))
     out = summary(total, cpu, plan, valid, len(queries), checks, busy, lengths)
     out["name"] = PYROBOPLAN
+    out["notes"] = notes[:5]  # what pyroboplan printed (e.g. its planning timeouts)
     out["setting"] = "rrt_connect + bidirectional, max_connection_dist=inf, goal bias 0.15, shortcut_path 100 iters"
     return out

@@ -65,6 +65,8 @@ def build(problem: dict) -> tuple[pin.Model, pin.GeometryModel]:
 def main() -> None:
     """Read the problem from stdin, write one result per query to stdout."""
     problem = json.load(sys.stdin)
+    out_stream = sys.stdout
+    sys.stdout = sys.stderr  # pyroboplan prints its failures; keep stdout for the JSON
     model, geom = build(problem)
     pin.computeCollisions = _counting(pin.computeCollisions)  # count states checked
     res = problem["resolution"]
@@ -90,7 +92,7 @@ def main() -> None:
         valid = not check_collisions_along_path(model, geom, dense)
         out.append({"success": True, "valid": bool(valid), "plan_ms": t_plan * 1e3, "total_ms": t_total * 1e3, "cpu_ms": cpu * 1e3,
                     "checks": checks, "seconds": t_total, "path": [list(map(float, q)) for q in short]})
-    json.dump(out, sys.stdout)
+    json.dump(out, out_stream)
 
 
 if __name__ == "__main__":
