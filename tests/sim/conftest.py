@@ -29,8 +29,8 @@ def _rotvec(r: np.ndarray) -> np.ndarray:
     return axis * angle
 
 
-_SEEDS = [np.radians([-90.0, j2, j3, 0.0, j5, 0.0]) for j2 in (-30.0, 0.0, 30.0) for j3 in (-90.0, -45.0)
-          for j5 in (45.0, 90.0)]
+_SEEDS = [np.radians([-90.0, j2, j3, j4, j5, 0.0]) for j2 in (-30.0, 0.0, 30.0) for j3 in (-90.0, -45.0)
+          for j4, j5 in ((0.0, 45.0), (0.0, 90.0), (180.0, -60.0))]
 """Restart seeds for the IK: the arm facing the table (joint1 = -90 deg), elbow up."""
 
 
@@ -77,6 +77,15 @@ class Scripted:
             raise AssertionError(f"scripted IK did not converge for target {target[:3, 3]}")
         return min(solutions, key=lambda q: float(np.abs(q - seed).max()))
 
+    def ik_all(self, target: np.ndarray, seed: np.ndarray) -> list[np.ndarray]:
+        """Return every distinct IK solution of ``target`` found from ``seed`` and the restart seeds."""
+        out: list[np.ndarray] = []
+        for start in [np.asarray(seed, dtype=float), *_SEEDS]:
+            q = self._dls(target, start)
+            if q is not None and all(np.abs(q - o).max() > 0.05 for o in out):
+                out.append(q)
+        return out
+
     def _dls(self, target: np.ndarray, start: np.ndarray, iterations: int = 100) -> np.ndarray | None:
         q = start.copy()
         for _ in range(iterations):
@@ -114,14 +123,19 @@ class Scripted:
 
     def move_line(self, target: np.ndarray, duration: float = 1.5, waypoints: int = 10) -> JobStatus:
         """Move gripper_grasp_frame on a straight line to ``target`` (orientation kept)."""
-        q = np.array(self.world.arm.joints())
+        path = self._line_path(np.array(self.world.arm.joints()), target, waypoints)
+        return self.run(self.world.arm.execute(joint_path(path, duration)))
+
+    def _line_path(self, q: np.ndarray, target: np.ndarray, waypoints: int = 10) -> list[np.ndarray]:
         start = self.fk(q)
         path = [q]
         for s in np.linspace(0.0, 1.0, waypoints + 1)[1:]:
             pose = target.copy()
             pose[:3, 3] = (1 - s) * start[:3, 3] + s * target[:3, 3]
             path.append(self.ik(pose, path[-1]))
-        return self.run(self.world.arm.execute(joint_path(path, duration)))
+            if np.abs(path[-1] - path[-2]).max() > 0.5:
+                raise AssertionError(f"scripted line jumps in joint space near {pose[:3, 3]}")
+        return path
 
     # ------------------------------------------------------------------ scripted grasps
 
@@ -147,16 +161,40 @@ class Scripted:
         return grasp_frame((rim[0], rim[1], top + spec.height - 0.015), -up, -radial)
 
     def pick(self, name: str, lift: float = 0.12) -> list[JobStatus]:
-        """Approach from 10 cm back along the approach, close, and lift straight up; return the statuses."""
-        grasp = self.grasp_pose(name)
+        """Approach from 10 cm back along the approach, close, and lift straight up; return the statuses.
+
+        It takes the grasp as given, or when no hover pose above it leads down without
+        a joint limit, its twin turned 180 deg about the approach (the same grasp for
+        a parallel gripper); among hover solutions, the one nearest the current joints.
+        """
+        q = np.array(self.world.arm.joints())
+        plans = [self._plan(flip(self.grasp_pose(name), turn), lift) for turn in (False, True)]
+        solved = []
+        for i, plan in enumerate(plans):
+            for q_high in self.ik_all(plan[0], q):
+                try:
+                    self._line_path(q_high, plan[1])  # a hover whose descent hits a joint limit is no use
+                except AssertionError:
+                    continue
+                solved.append((float(np.abs(q_high - q).max()), i, q_high))
+            if solved:
+                break  # the grasp as given when it works; its twin only when it does not
+        if not solved:
+            raise AssertionError(f"no reachable hover pose for {name}")
+        _, best, q_high = min(solved, key=lambda s: s[0])
+        high, pre, grasp, up = plans[best]
+        return [self.move_joints(q_high, 2.0), self.move_line(pre, 1.0), self.move_line(grasp, 1.5),
+                self.close_gripper(), self.move_line(up, 1.5)]
+
+    @staticmethod
+    def _plan(grasp: np.ndarray, lift: float) -> tuple[np.ndarray, ...]:
         pre = grasp.copy()
         pre[:3, 3] -= 0.10 * grasp[:3, 2]
         high = pre.copy()
         high[2, 3] += 0.15
         up = grasp.copy()
         up[2, 3] += lift
-        return [self.move_pose(high, 2.0), self.move_line(pre, 1.0), self.move_line(grasp, 1.5),
-                self.close_gripper(), self.move_line(up, 1.5)]
+        return high, pre, grasp, up
 
     def close_gripper(self) -> JobStatus:
         """Close and wait until the fingers stall."""
@@ -181,6 +219,11 @@ def joint_path(points: list[np.ndarray], duration: float, rate: float = 240.0) -
                       for i in range(6)], axis=1)
     vel = np.stack([np.interp(s, seg, slope[:, i]) for i in range(6)], axis=1) * ds[:, None]
     return Trajectory(times=t, positions=pos, velocities=vel)
+
+
+def flip(pose: np.ndarray, turn: bool = True) -> np.ndarray:
+    """Return ``pose`` turned 180 deg about its own z axis (when ``turn``)."""
+    return pose @ np.diag([-1.0, -1.0, 1.0, 1.0]) if turn else pose
 
 
 def grasp_frame(position: tuple[float, float, float], approach: np.ndarray, closing: np.ndarray) -> np.ndarray:

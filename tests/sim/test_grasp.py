@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -35,7 +37,10 @@ def test_scripted_grasp_lifts_and_holds_for_2_s(kind: str, scripted) -> None:
         assert verdict["lifted"], verdict
         assert verdict["held"], verdict
         assert verdict["held_for_s"] >= 2.0
-        assert verdict["arm_collisions"] == []
+        # Flat grasps close 1-2 mm above the table, as FRIDA's cutlery pick does: a
+        # fingertip may graze it.  Nothing else may be touched.
+        grazing = {"left_finger:table", "right_finger:table"} if spec.grasp == "flat" else set()
+        assert set(verdict["arm_collisions"]) <= grazing
         assert verdict["knocked_over"] == []
 
 
@@ -50,7 +55,8 @@ def test_opening_the_gripper_drops_the_object_and_it_reads_as_not_held(scripted)
         assert not verdict["held"]
         assert not verdict["lifted"]
         assert verdict["held_for_s"] == 0.0
-        assert world.objects["can"].bottom_z() == pytest.approx(world.table.top_z, abs=0.01)
+        assert verdict["fell_off"] == []
+        assert world.objects["can"].pose().position[2] < world.table.top_z + 0.061 + 0.005  # back on the table
 
 
 def test_a_pushed_bottle_is_reported_knocked_over(scripted) -> None:
@@ -115,3 +121,26 @@ def test_a_bottle_on_the_shelf_board_is_picked_frontally(scripted) -> None:
         verdict = world.oracle("bottle")
         assert verdict["lifted"] and verdict["held"] and verdict["held_for_s"] >= 2.0
         assert verdict["arm_collisions"] == []
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("kind", GRASPABLE)
+def test_scripted_grasps_hold_across_seeded_poses(kind: str, scripted) -> None:
+    rng = np.random.default_rng(11)
+    failures = []
+    for trial in range(5):
+        # y from -0.42: a low side grasp puts the flange 25 cm nearer the base than the object;
+        # closer in, the arm cannot fold that tight (the scripted IK finds no solution).
+        x, y, yaw = float(rng.uniform(-0.2, 0.2)), float(rng.uniform(-0.55, -0.42)), float(rng.uniform(0, 6.28))
+        if kind == "mug":
+            # A side grasp cannot close around the handle: turn it away from the arm
+            # (the handle is on the mug's -x side), give or take 30 deg.
+            yaw = math.atan2(y, x) + math.pi + float(rng.uniform(-0.5, 0.5))
+        with one_object(kind, x, y, yaw) as world:
+            arm = scripted(world)
+            statuses = arm.pick(kind)
+            world.step(2.0)
+            verdict = world.oracle(kind)
+            if statuses != [JobStatus.SUCCEEDED] * 5 or not (verdict["held"] and verdict["held_for_s"] >= 2.0):
+                failures.append((trial, round(x, 3), round(y, 3), round(yaw, 2), verdict["lift_height"]))
+    assert failures == []

@@ -127,7 +127,7 @@ LIBRARY: dict[str, ObjectSpec] = {
     "apple": ObjectSpec("apple", "apple", "sphere", (0.037,), _solid("sphere", (0.037,)), 0.18, (0.8, 0.1, 0.1, 1.0)),
     "juice_box": ObjectSpec("juice_box", "juice_box", "box", (0.06, 0.04, 0.11), _solid("box", (0.06, 0.04, 0.11)),
                             0.22, (1.0, 0.55, 0.1, 1.0), grasp="side"),
-    "sponge": ObjectSpec("sponge", "sponge", "box", (0.09, 0.055, 0.04), _solid("box", (0.09, 0.055, 0.04)), 0.03,
+    "sponge": ObjectSpec("sponge", "sponge", "box", (0.09, 0.06, 0.03), _solid("box", (0.09, 0.06, 0.03)), 0.03,
                          (0.95, 0.9, 0.2, 1.0)),
 }
 """Every object a scene may name, by kind."""

@@ -112,8 +112,10 @@ def load_robot(client: Any, p: Any, finger_friction: float = 1.0) -> RobotModel:
     _couple_gripper(p, client, model)
     for link in KNUCKLE_LINKS:
         p.setCollisionFilterGroupMask(body, links[link], 0, 0, physicsClientId=client)
+    # Friction anchors keep a contact from creeping: without them a held box pivots
+    # about the closing axis during the lift and slips out.
     for link in model.finger_links:
-        p.changeDynamics(body, link, lateralFriction=finger_friction, spinningFriction=0.002,
+        p.changeDynamics(body, link, lateralFriction=finger_friction, spinningFriction=0.002, frictionAnchor=True,
                          physicsClientId=client)
     return model
 
