@@ -20,7 +20,7 @@ class PickConfig:
     crop_z: float = 0.3
     """Half-size of the crop box in z (FRIDA ±0.3 m)."""
     max_points: int = 60_000
-    """The plane is fitted on at most this many cropped points, taken by a fixed stride.
+    """The plane is fitted on about this many cropped points, taken by a fixed stride.
 
     A 720p ZED cloud at 0.6 m has ~1 mm point spacing, far finer than the 2 cm plane voxel,
     so the stride loses nothing the voxel keeps; all cropped points are still classified."""

@@ -2,11 +2,11 @@
 
 FRIDA's ClusterObjectFromPoint + RemovePlane + AddPickPrimitives in one pass:
 crop ±0.5 m xy / ±0.3 m z around the point *first* (everything after is paid
-per point), fit the near-horizontal table plane by seeded RANSAC on a coarse
-voxel grid of a strided sample of the crop, split all cropped points into
-table and standing points by their height over the refined plane, DBSCAN the
-standing points on a fine voxel grid, and pick the cluster that contains or
-is nearest to the point.  Voxel labels map back to every cropped point, so
+per point): fit the near-horizontal table plane by seeded RANSAC on a coarse
+voxel grid of a strided sample of the crop, then, in one blocked pass over
+the cloud, crop every point and split it into table and standing points by
+its height over the refined plane; DBSCAN the standing points on a fine
+voxel grid, and pick the cluster that contains or is nearest to the point.  Voxel labels map back to every cropped point, so
 the object comes back at full resolution.
 """
 
@@ -24,6 +24,7 @@ from frida_bt.backends.perception.cloud import (
     dbscan,
     fit_horizontal_plane,
     heights,
+    split_in_box,
     voxel_grid,
 )
 from frida_bt.backends.perception.config import PickConfig
@@ -46,11 +47,6 @@ class Segmentation:
     others_idx: np.ndarray
     other_labels: np.ndarray
     scene_points: np.ndarray
-
-
-def _crop(points: np.ndarray, point: np.ndarray, config: PickConfig) -> np.ndarray:
-    half = np.array([config.crop_xy, config.crop_xy, config.crop_z])
-    return crop_indices(points, point - half, point + half)
 
 
 def _clusters(standing: np.ndarray, config: PickConfig) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -104,27 +100,28 @@ def segment(points: np.ndarray, point: tuple[float, float, float], config: PickC
     """
     pts = as_points(points)
     p = np.asarray(point, dtype=np.float64)
-    crop = _crop(pts, p, config)
-    if len(crop) < 10:
-        raise BackendError(FailureKind.PERCEPTION, Code.NO_CLUSTER, f"only {len(crop)} points around the point")
-    local = np.ascontiguousarray(pts[crop])
-    # The plane needs few points: a fixed stride (deterministic, even in image order) bounds
-    # the cost of its voxel grid; every cropped point is still classified against it.
-    coarse, _ = voxel_grid(local[:: max(1, math.ceil(len(local) / config.max_points))], config.plane_voxel)
+    half = np.array([config.crop_xy, config.crop_xy, config.crop_z])
+    lo, hi = p - half, p + half
+    # The plane needs few points: crop a fixed-stride sample (deterministic, even in image
+    # order) of about 2 x max_points rows; about half of a table-top view survives the crop.
+    sample_rows = pts[:: max(1, math.ceil(len(pts) / (2 * config.max_points)))]
+    sample = np.ascontiguousarray(sample_rows[crop_indices(sample_rows, lo, hi)])
+    if len(sample) < 10:
+        raise BackendError(FailureKind.PERCEPTION, Code.NO_CLUSTER, f"only {len(sample)} points around the point")
+    coarse, _ = voxel_grid(sample, config.plane_voxel)
     plane = fit_horizontal_plane(coarse, distance=config.plane_distance, max_tilt=config.max_tilt,
                                  iterations=config.ransac_iterations, attempts=config.plane_attempts,
                                  seed=seed, max_z=p[2] + 0.02)
-    h = heights(local, plane)
-    table = np.abs(h) <= config.table_band
-    standing_idx = np.flatnonzero(h > config.table_band)
-    centres, voxel_labels, point_labels = _clusters(np.ascontiguousarray(local[standing_idx]), config)
+    # Every cropped point, at full resolution, is classified against the plane.
+    table_idx, standing_idx = split_in_box(pts, lo, hi, plane, config.table_band)
+    centres, voxel_labels, point_labels = _clusters(np.ascontiguousarray(pts[standing_idx]), config)
     chosen = _nearest_cluster(centres, voxel_labels, p, config.max_point_distance)
     obj = point_labels == chosen
     other = (point_labels >= 0) & ~obj
     _, other_labels = np.unique(point_labels[other], return_inverse=True)
     coarse_table = coarse[np.abs(heights(coarse, plane)) <= config.plane_distance]
-    return Segmentation(plane=plane, object_idx=crop[standing_idx[obj]], table_idx=crop[table],
-                        others_idx=crop[standing_idx[other]], other_labels=other_labels.astype(np.int64),
+    return Segmentation(plane=plane, object_idx=standing_idx[obj], table_idx=table_idx,
+                        others_idx=standing_idx[other], other_labels=other_labels.astype(np.int64),
                         scene_points=np.ascontiguousarray(np.vstack([coarse_table, centres[voxel_labels >= 0]])))
 
 
