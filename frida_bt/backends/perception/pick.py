@@ -61,7 +61,7 @@ def _clusters(standing: np.ndarray, config: PickConfig) -> tuple[np.ndarray, np.
 
 
 def _nearest_cluster(centres: np.ndarray, labels: np.ndarray, point: np.ndarray, limit: float) -> int:
-    """The cluster whose bounding box is nearest to ``point`` (0 when inside it).
+    """The cluster whose bounding box is nearest to ``point`` (0 when inside it), ties by nearest voxel.
 
     A box, not the nearest voxel: a detection point is the median of the visible
     surface, which for a hollow object (a bowl seen from above) floats over its
@@ -72,7 +72,11 @@ def _nearest_cluster(centres: np.ndarray, labels: np.ndarray, point: np.ndarray,
         raise BackendError(FailureKind.PERCEPTION, Code.NO_CLUSTER, "nothing stands on the table near the point")
     ids = np.unique(labels[valid])
     dist = np.array([_box_distance(centres[labels == i], point) for i in ids])
-    best = int(np.argmin(dist))
+    # Boxes of neighbours 2 cm apart can overlap around the point: among boxes within a
+    # millimetre of the best, the cluster with the nearest voxel wins.
+    tied = np.flatnonzero(dist <= dist.min() + 0.001)
+    nearest = [float(np.min(np.linalg.norm(centres[labels == ids[i]] - point, axis=1))) for i in tied]
+    best = int(tied[int(np.argmin(nearest))])
     if dist[best] > limit:
         raise BackendError(FailureKind.PERCEPTION, Code.NO_CLUSTER,
                            f"nearest cluster is {dist[best] * 100:.1f} cm from the point "
