@@ -88,9 +88,6 @@ class SimCamera:
         self._rng = rng if rng is not None else np.random.default_rng(0)
         fovy = 2.0 * math.degrees(math.atan(height / (2.0 * self.intrinsics.fy)))
         self._projection = p.computeProjectionMatrixFOV(fovy, width / height, NEAR, FAR, physicsClientId=client)
-        u, v = np.meshgrid(np.arange(width, dtype=np.float64), np.arange(height, dtype=np.float64))
-        k = self.intrinsics
-        self._rays = np.stack([(u - k.cx) / k.fx, (v - k.cy) / k.fy, np.ones_like(u)], axis=-1)
 
     def pose_matrix(self) -> np.ndarray:
         """Return link_base <- camera_optical now."""
@@ -133,22 +130,23 @@ class SimCamera:
         valid = np.isfinite(frame.depth)
         if mask is not None:
             valid &= mask
+        k = frame.intrinsics
         index = np.flatnonzero(valid)
+        # Pixel coordinates from the flat index: touching only the valid pixels keeps
+        # this cache-friendly at 640x480 and up (a full per-pixel ray table is not).
+        v, u = np.divmod(index, k.width)
         z = frame.depth.reshape(-1)[index]
-        rays = self._rays_for(frame).reshape(-1, 3)[index]
+        x = (u - k.cx) * (z / k.fx)
+        y = (v - k.cy) * (z / k.fy)
         m = frame.camera_pose.matrix()
-        # (ray * z) @ R^T + t, with z folded into the rotation per point.
-        points = (rays @ m[:3, :3].T) * z[:, None] + m[:3, 3]
-        return np.ascontiguousarray(points, dtype=np.float64)
+        # Elementwise rather than an (N, 3) @ (3, 3) matmul: that goes to a threaded
+        # BLAS whose spinning threads cost 10x on a busy machine.
+        points = np.empty((len(index), 3))
+        for row in range(3):
+            points[:, row] = m[row, 0] * x + m[row, 1] * y + m[row, 2] * z + m[row, 3]
+        return points
 
     def point_cloud(self, frame: RGBDFrame) -> np.ndarray:
         """Return the frame's valid points in link_base as (N, 3) float64, the robot's own points removed."""
         mask = None if frame.segmentation is None else frame.segmentation != self._robot
         return self.deproject(frame, mask)
-
-    def _rays_for(self, frame: RGBDFrame) -> np.ndarray:
-        k = frame.intrinsics
-        if (k.width, k.height) == (self.intrinsics.width, self.intrinsics.height):
-            return self._rays
-        u, v = np.meshgrid(np.arange(k.width, dtype=np.float64), np.arange(k.height, dtype=np.float64))
-        return np.stack([(u - k.cx) / k.fx, (v - k.cy) / k.fy, np.ones_like(u)], axis=-1)
