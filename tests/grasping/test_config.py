@@ -16,7 +16,7 @@ def test_packaged_configs_are_frida_s_three_families() -> None:
     assert top.direction == (0.0, 0.0, -1.0) and top.max_angle == pytest.approx(0.52)
     assert frontal.direction == "radial" and shelf.direction_down == pytest.approx(-0.25)
     assert shelf.max_angle == pytest.approx(0.95)
-    assert top.hand_axes == ("curvature", "normal")
+    assert top.hand_axes == ("curvature", "normal", "axis") and frontal.hand_axes == ("curvature", "normal")
 
 
 def test_radial_direction_points_away_from_the_arm_base() -> None:

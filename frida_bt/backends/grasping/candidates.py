@@ -64,6 +64,17 @@ def hand_rotations(frames: SurfaceFrames, config: GraspConfig) -> Candidates:
         for t in np.pi * np.arange(start, count) / count:
             zs.append(-n)
             ys.append(np.cos(t) * b + np.sin(t) * a)
+    if "axis" in config.hand_axes:
+        # Along the curvature axis, both ways: a side sample of an upright cylinder
+        # (a mug, a cup) then yields top-down hands closing across its body, not
+        # only the chords that rotations about its horizontal normal give.
+        # Half the orientations: the hand search slides each hand along its closing
+        # axis anyway, and this family doubles the top config's candidates.
+        half = max(1, count // 2)
+        for sign in (-1.0, 1.0):
+            for t in np.pi * np.arange(half) / half:
+                zs.append(np.broadcast_to(sign * a, a.shape))
+                ys.append(np.cos(t) * n + np.sin(t) * b)
     z = np.stack(zs, axis=1).reshape(-1, 3)
     y = np.stack(ys, axis=1).reshape(-1, 3)
     rot = np.stack([np.cross(y, z), y, z], axis=-1)

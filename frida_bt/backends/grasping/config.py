@@ -43,7 +43,8 @@ class GraspConfig:
     num_samples: int = 250
     sample_above_plane: float = 0.006
     hand_axes: tuple[str, ...] = ("curvature", "normal")
-    """Rotate the hand about the curvature axis (GPD's hand_axes 2) and/or about the normal."""
+    """Rotate the hand about the curvature axis (GPD's hand_axes 2) and/or about the normal, and/or
+    approach along the curvature axis (``axis``: top-down across an upright cylinder's body)."""
     num_orientations: int = 8
     num_finger_placements: int = 10
     scene_margin: float = 0.15

@@ -49,6 +49,26 @@ def cylinder_surface(radius: float, height: float, count: int, rng: np.random.Ge
     return pts, normals
 
 
+def tube_surface(radius: float, height: float, wall: float, count: int, rng: np.random.Generator
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """Return points and normals of an open-top container (a cup, a mug's body): outside, inside, rim, floor."""
+    inner = radius - wall
+    areas = np.array([2 * np.pi * radius * height, 2 * np.pi * inner * height,
+                      np.pi * (radius**2 - inner**2), np.pi * inner**2])
+    part = rng.choice(4, size=count, p=areas / areas.sum())
+    theta = rng.uniform(0.0, 2.0 * np.pi, count)
+    radial = np.stack([np.cos(theta), np.sin(theta), np.zeros(count)], axis=1)
+    up = np.tile([0.0, 0.0, 1.0], (count, 1))
+    ring = np.sqrt(rng.uniform(inner**2, radius**2, count))
+    disc = inner * np.sqrt(rng.uniform(0.0, 1.0, count))
+    r = np.choose(part, [np.full(count, radius), np.full(count, inner), ring, disc])
+    z = np.choose(part, [rng.uniform(0.0, height, count), rng.uniform(wall, height, count), np.full(count, height),
+                         np.full(count, wall)])
+    pts = radial * r[:, None] + up * z[:, None]
+    normals = np.choose(part[:, None], [radial, -radial, up, up])
+    return pts, normals
+
+
 def sphere_surface(radius: float, count: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
     """Return points and normals on a sphere resting on the table (above z = 0.5 cm)."""
     v = rng.normal(size=(count * 2, 3))
@@ -61,7 +81,8 @@ def make_cluster(shape: str, dims: tuple[float, ...], position: tuple[float, flo
                  count: int = 5000, noise: float = 0.001, yaw: float = 0.0,
                  viewpoint: tuple[float, float, float] | None = DEFAULT_VIEW, table_points: int = 3000,
                  label: str = "") -> Cluster:
-    """Return a cluster of ``shape`` ('box' (sx, sy, sz), 'cylinder' (r, h), 'sphere' (r,)) at ``position``.
+    """Return a cluster of ``shape`` ('box' (sx, sy, sz), 'cylinder' (r, h),
+    'tube' (r, h, wall): an open-top container, 'sphere' (r,)) at ``position``.
 
     With a viewpoint, about ``count`` points remain after dropping the faces that
     the camera does not see.
@@ -71,10 +92,12 @@ def make_cluster(shape: str, dims: tuple[float, ...], position: tuple[float, flo
         pts, normals = box_surface(dims, draw, rng)  # type: ignore[arg-type]
     elif shape == "cylinder":
         pts, normals = cylinder_surface(dims[0], dims[1], draw, rng)
+    elif shape == "tube":
+        pts, normals = tube_surface(dims[0], dims[1], dims[2], draw, rng)
     elif shape == "sphere":
         pts, normals = sphere_surface(dims[0], draw, rng)
     else:
-        raise ValueError(f"unknown synthetic shape '{shape}'; known: box, cylinder, sphere")
+        raise ValueError(f"unknown synthetic shape '{shape}'; known: box, cylinder, tube, sphere")
     c, s = np.cos(yaw), np.sin(yaw)
     rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
     pts = pts @ rot.T + [position[0], position[1], 0.0]

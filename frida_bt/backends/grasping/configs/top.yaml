@@ -7,7 +7,7 @@ sampling:
   num_samples: 250
   voxel_size: 0.004
   nn_radius: 0.015
-  hand_axes: [curvature, normal]
+  hand_axes: [curvature, normal, axis]   # axis: top-down hands across an upright body (cups, mugs)
   num_orientations: 8
   num_finger_placements: 10
 filters:
