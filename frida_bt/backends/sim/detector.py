@@ -82,9 +82,10 @@ class SimDetector:
         out = []
         for body, count in zip(ids.tolist(), counts.tolist()):
             if body in labels and count >= MIN_PIXELS:
-                depth = float(np.nanmedian(np.where(frame.segmentation == body, frame.depth, np.nan)))
-                if np.isfinite(depth):
-                    out.append((body, labels[body], depth))
+                depths = frame.depth[frame.segmentation == body]
+                depths = depths[np.isfinite(depths)]
+                if len(depths):
+                    out.append((body, labels[body], float(np.median(depths))))
         return out
 
     def _lift(self, frame: RGBDFrame, body: int, label: str, score_scale: float) -> Detection | None:
