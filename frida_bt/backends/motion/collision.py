@@ -24,6 +24,7 @@ so the answer is coal's.
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Sequence
 
 import coal
@@ -214,6 +215,13 @@ class CollisionChecker:
         for a, b in pairs:
             gm.addCollisionPair(pin.CollisionPair(a, b))
         self._gmodel, self._gdata = gm, pin.GeometryData(gm)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", DeprecationWarning)  # the flag is deprecated, yet honoured
+            for req in self._gdata.collisionRequests:
+                # Pinocchio enables coal's cached GJK guess: answers then depend on the pair's previous
+                # queries, and a warm start from another configuration missed a 2.5 mm penetration.
+                req.gjk_initial_guess = coal.GJKInitialGuess.DefaultGuess
+                req.enable_cached_gjk_guess = False
         spheres = sph.SphereSet.concat([self._robot_spheres, *attached_spheres(self.scene, held)])
         self._tables = BroadPhase(spheres, self.scene, pairs, env)
 
