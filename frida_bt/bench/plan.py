@@ -77,7 +77,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     checker.configure()
     judge.configure()
     rng = np.random.default_rng(args.seed)
-    queries = make_queries(robot, IKSolver(robot), checker, rng, args.n)
+    queries = make_queries(robot, IKSolver(robot), checker, rng, args.n, blocked_by=judge)
     planner = OMPLPlanner(robot, checker, resolution=RESOLUTION)
     ours = _run_ours(checker, judge, planner, queries, rng, args)
     out: dict[str, Any] = {"bench": "plan", "n": args.n, "seed": args.seed, "resolution": RESOLUTION,
@@ -93,8 +93,14 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     return out
 
 
-def make_queries(robot: Any, ik: Any, checker: Any, rng: np.random.Generator, n: int) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Pairs of free tabletop configurations whose straight segment collides."""
+def make_queries(robot: Any, ik: Any, checker: Any, rng: np.random.Generator, n: int,
+                 blocked_by: Any = None) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Pairs of configurations free under ``checker`` whose straight segment collides under ``blocked_by``.
+
+    ``blocked_by`` (default ``checker``) is the unpadded judge in the bench, so that the straight
+    line is blocked for the peer too, not only for our padded model.
+    """
+    blocked_by = checker if blocked_by is None else blocked_by
     configs: list[np.ndarray] = []
     queries: list[tuple[np.ndarray, np.ndarray]] = []
     home = robot.limits.clip(np.array([-np.pi / 2, -1.4, -1.2, 0.0, 0.9, 0.8]))
@@ -103,7 +109,7 @@ def make_queries(robot: Any, ik: Any, checker: Any, rng: np.random.Generator, n:
         if not result.success:
             continue
         for other in configs[-20:]:
-            if not checker.motion_valid(other, result.q, RESOLUTION):
+            if not blocked_by.motion_valid(other, result.q, RESOLUTION):
                 queries.append((other, result.q))
                 break
         configs.append(result.q)
