@@ -188,8 +188,10 @@ def spawn(p: Any, client: int, name: str, spec: ObjectSpec, pose: Pose) -> SimOb
         baseVisualShapeIndex=_shape(p, client, spec.parts, collision=False),
         basePosition=pose.position, baseOrientation=pose.orientation, physicsClientId=client)
     p.changeVisualShape(body, -1, rgbaColor=list(spec.rgba), physicsClientId=client)
+    # Sleeping lets objects at rest drop out of the solver (halves the step time
+    # of a resting scene); anything active that touches them wakes them.
     p.changeDynamics(body, -1, lateralFriction=spec.friction, spinningFriction=0.001, rollingFriction=0.0005,
-                     restitution=0.0, physicsClientId=client)
+                     restitution=0.0, activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING, physicsClientId=client)
     return SimObject(name, spec, body, p, client)
 
 

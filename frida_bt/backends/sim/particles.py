@@ -54,7 +54,7 @@ class Particles:
             body = p.createMultiBody(self.spec.mass, shape, visual, basePosition=position.tolist(),
                                      physicsClientId=c)
             p.changeDynamics(body, -1, lateralFriction=0.4, rollingFriction=0.001, restitution=0.0,
-                             physicsClientId=c)
+                             activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING, physicsClientId=c)
             bodies.append(body)
         return bodies
 
