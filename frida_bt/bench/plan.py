@@ -21,7 +21,9 @@ counts as a failure in ``success_rate``.
 made on first use) on the same model, pairs, obstacles and queries, at the
 same check resolution, with its best setting (RRT-Connect, unbounded extend
 step) and its own ``shortcut_path``; its shortcut output is re-checked and an
-invalid path counts as a failure.  ``peer`` has the same keys.
+invalid path counts as a failure.  ``peer`` has the same keys.  Ours and the
+peer take turns every ``--chunk`` queries so that both run under the same
+load on a shared machine.
 """
 
 from __future__ import annotations
@@ -57,6 +59,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--peer-venv", default=".venv-peer", help="the peer's virtualenv (made when missing)")
     parser.add_argument("--recheck-resolution", type=float, default=0.005, help="dense re-check, rad")
     parser.add_argument("--padding", type=float, default=0.005, help="our planning padding, metres")
+    parser.add_argument("--chunk", type=int, default=20, help="queries per turn when ours and the peer alternate")
 
 
 def run(args: argparse.Namespace) -> dict[str, Any]:
@@ -79,18 +82,41 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     rng = np.random.default_rng(args.seed)
     queries = make_queries(robot, IKSolver(robot), checker, rng, args.n, blocked_by=judge)
     planner = OMPLPlanner(robot, checker, resolution=RESOLUTION)
-    ours = _run_ours(checker, judge, planner, queries, rng, args)
-    out: dict[str, Any] = {"bench": "plan", "n": args.n, "seed": args.seed, "resolution": RESOLUTION,
-                           "padding": args.padding, "recheck_resolution": args.recheck_resolution, **ours}
-    if args.vs == "pyroboplan":
-        from frida_bt.bench.peers import pyroboplan_peer
+    # Ours and the peer take turns chunk by chunk, so that both see the same machine load.
+    chunk = len(queries) if args.vs is None else max(1, args.chunk)
+    ours, peer = new_raw(), new_raw()
+    for start in range(0, len(queries), chunk):
+        part = queries[start:start + chunk]
+        merge(ours, _run_ours(checker, judge, planner, part, rng, args))
+        if args.vs == "pyroboplan":
+            from frida_bt.bench.peers import pyroboplan_peer
 
-        peer = pyroboplan_peer.run_peer(robot, judge, truth, queries, RESOLUTION, args)
-        out["peer"] = peer
-        if peer.get("p50_ms"):
-            out["speedup_p50"] = round(peer["p50_ms"] / max(out["p50_ms"], 1e-9), 1)
-            out["speedup_cpu_p50"] = round(peer["cpu_p50_ms"] / max(out["cpu_p50_ms"], 1e-9), 1)
+            merge(peer, pyroboplan_peer.run_peer(robot, judge, truth, part, RESOLUTION, args, seed=args.seed + start))
+    out: dict[str, Any] = {"bench": "plan", "n": args.n, "seed": args.seed, "resolution": RESOLUTION,
+                           "padding": args.padding, "recheck_resolution": args.recheck_resolution,
+                           **summary(ours, len(queries))}
+    if args.vs == "pyroboplan":
+        from frida_bt.bench.peers.pyroboplan_peer import describe
+
+        out["peer"] = {**summary(peer, len(queries)), **describe(peer)}
+        if out["peer"]["p50_ms"]:
+            out["speedup_p50"] = round(out["peer"]["p50_ms"] / max(out["p50_ms"], 1e-9), 1)
+            out["speedup_cpu_p50"] = round(out["peer"]["cpu_p50_ms"] / max(out["cpu_p50_ms"], 1e-9), 1)
     return out
+
+
+def new_raw() -> dict[str, Any]:
+    """Empty per-query measurements (see :func:`summary`)."""
+    return {"total": [], "cpu": [], "plan": [], "lengths": [], "valid": [], "checks": 0, "busy": 0.0, "notes": set()}
+
+
+def merge(into: dict[str, Any], more: dict[str, Any]) -> None:
+    """Append one chunk's measurements."""
+    for key in ("total", "cpu", "plan", "lengths", "valid"):
+        into[key].extend(more[key])
+    into["checks"] += more["checks"]
+    into["busy"] += more["busy"]
+    into["notes"] |= more.get("notes", set())
 
 
 def make_queries(robot: Any, ik: Any, checker: Any, rng: np.random.Generator, n: int,
@@ -136,27 +162,27 @@ def _run_ours(checker: Any, judge: Any, planner: Any, queries: list, rng: np.ran
     from frida_bt.backends.motion.smoothing import path_length
     from frida_bt.errors import BackendError
 
-    total, cpu, plan, lengths, valid, checks, busy = [], [], [], [], [], 0, 0.0
+    raw = new_raw()
     for q0, q1 in queries:
         c0 = checker.checks
         t0, p0 = time.perf_counter(), time.process_time()
         try:
             res = plan_joint_path(planner, checker, q0, q1, rng=rng, planning_time=args.planning_time, attempts=1)
-        except BackendError:
+        except BackendError as e:
+            raw["notes"].add(e.failure.code)
             continue
         elapsed, spent = time.perf_counter() - t0, time.process_time() - p0
-        checks += checker.checks - c0
-        busy += elapsed
-        total.append(elapsed * 1e3)
-        cpu.append(spent * 1e3)
-        plan.append(res.plan_time * 1e3)
-        lengths.append(path_length(res.path))
-        valid.append(judge.path_valid(res.path, args.recheck_resolution))
-    return summary(total, cpu, plan, valid, len(queries), checks, busy, lengths)
+        raw["checks"] += checker.checks - c0
+        raw["busy"] += elapsed
+        raw["total"].append(elapsed * 1e3)
+        raw["cpu"].append(spent * 1e3)
+        raw["plan"].append(res.plan_time * 1e3)
+        raw["lengths"].append(path_length(res.path))
+        raw["valid"].append(judge.path_valid(res.path, args.recheck_resolution))
+    return raw
 
 
-def summary(total: list[float], cpu: list[float], plan: list[float], valid: list[bool], n: int, checks: int,
-            busy: float, lengths: list[float]) -> dict[str, Any]:
+def summary(raw: dict[str, Any], n: int) -> dict[str, Any]:
     """The common keys of ours and the peer's results.
 
     Times are over every query that returned a path (valid or not: an invalid path cost the
@@ -166,11 +192,12 @@ def summary(total: list[float], cpu: list[float], plan: list[float], valid: list
     def pct(values: list[float], q: float) -> float | None:
         return round(float(np.percentile(values, q)), 2) if values else None
 
+    total, valid = raw["total"], raw["valid"]
     ok = [t for t, v in zip(total, valid) if v]
     return {"success_rate": round(sum(valid) / max(n, 1), 4), "returned": len(total),
             "invalid_paths": len(valid) - sum(valid),
             "p50_ms": pct(total, 50), "p95_ms": pct(total, 95), "p50_valid_ms": pct(ok, 50),
-            "cpu_p50_ms": pct(cpu, 50), "cpu_p95_ms": pct(cpu, 95),
-            "plan_p50_ms": pct(plan, 50), "plan_p95_ms": pct(plan, 95),
-            "checks_per_s": round(checks / busy) if busy > 0 else None,
-            "path_length_p50_rad": pct(lengths, 50)}
+            "cpu_p50_ms": pct(raw["cpu"], 50), "cpu_p95_ms": pct(raw["cpu"], 95),
+            "plan_p50_ms": pct(raw["plan"], 50), "plan_p95_ms": pct(raw["plan"], 95),
+            "checks_per_s": round(raw["checks"] / raw["busy"]) if raw["busy"] > 0 else None,
+            "path_length_p50_rad": pct(raw["lengths"], 50), "notes": sorted(raw["notes"])[:5]}

@@ -62,31 +62,32 @@ def problem(robot: Any, checker: Any, scene: Any, queries: list, resolution: flo
 
 
 def run_peer(robot: Any, checker: Any, scene: Any, queries: list, resolution: float,
-             args: argparse.Namespace) -> dict[str, Any]:
-    """Run pyroboplan on ``queries``; return the same keys as ours."""
-    from frida_bt.bench.plan import summary
+             args: argparse.Namespace, seed: int) -> dict[str, Any]:
+    """Run pyroboplan on ``queries``; return the raw measurements ``plan.summary`` takes."""
+    from frida_bt.bench.plan import new_raw
 
     python = ensure_venv(args.peer_venv)
-    spec = json.dumps(problem(robot, checker, scene, queries, resolution, args.seed))
+    spec = json.dumps(problem(robot, checker, scene, queries, resolution, seed))
     done = subprocess.run([python, str(RUNNER)], input=spec, capture_output=True, text=True)
     if done.returncode != 0:
         raise RuntimeError(f"the pyroboplan runner failed ({done.returncode}):\n{done.stderr[-2000:]}")
-    results = json.loads(done.stdout)
-    notes = sorted({line for line in done.stderr.splitlines() if line and "leaked" not in line})
-    total, cpu, plan, lengths, valid, checks, busy = [], [], [], [], [], 0, 0.0
-    for r in results:
+    raw = new_raw()
+    raw["notes"] = {line for line in done.stderr.splitlines() if line and "leaked" not in line}
+    for r in json.loads(done.stdout):
         if not r["success"]:
             continue
-        checks += r["checks"]
-        busy += r["seconds"]
-        total.append(r["total_ms"])
-        cpu.append(r["cpu_ms"])
-        plan.append(r["plan_ms"])
-        valid.append(r["valid"])
+        raw["checks"] += r["checks"]
+        raw["busy"] += r["seconds"]
+        raw["total"].append(r["total_ms"])
+        raw["cpu"].append(r["cpu_ms"])
+        raw["plan"].append(r["plan_ms"])
+        raw["valid"].append(r["valid"])
         path = np.array(r["path"])
-        lengths.append(float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum()))
-    out = summary(total, cpu, plan, valid, len(queries), checks, busy, lengths)
-    out["name"] = PYROBOPLAN
-    out["notes"] = notes[:5]  # what pyroboplan printed (e.g. its planning timeouts)
-    out["setting"] = "rrt_connect + bidirectional, max_connection_dist=inf, goal bias 0.15, shortcut_path 100 iters"
-    return out
+        raw["lengths"].append(float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum()))
+    return raw
+
+
+def describe(raw: dict[str, Any]) -> dict[str, Any]:
+    """The peer's name and setting for the JSON line."""
+    return {"name": PYROBOPLAN,
+            "setting": "rrt_connect + bidirectional, max_connection_dist=inf, goal bias 0.15, shortcut_path 100 iters"}
