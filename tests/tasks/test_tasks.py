@@ -33,7 +33,7 @@ def test_go_to_hand_stands_off_from_the_hand_point(run_task) -> None:
 
 @pytest.mark.slow
 def test_pick_and_place_can_ends_upright_on_the_table(run_task) -> None:
-    run = run_task("manipulation.yaml", task_type="pick_and_place", object="can")
+    run = run_task("manipulation.yaml", seed=1, task_type="pick_and_place", object="can")
     r = run.result
     assert r.status == "SUCCESS", r.failure
     assert r.oracle["target"] == "can"
