@@ -48,3 +48,20 @@ def test_top_down_hands_along_the_axis_close_across_a_containers_body(cup) -> No
         # The closing line passes the body's axis within 1.5 cm (a 6.5 cm chord or wider).
         assert abs(off[0] * closing[1] - off[1] * closing[0]) < 0.015
         assert g.width >= 0.062
+
+
+@pytest.mark.parametrize("seed", [0, 3])
+def test_one_sided_grasps_rank_behind_two_sided_ones(seed: int) -> None:
+    # Cause: a sphere's far side bulges out below the visible horizon, so a hand closing
+    # along the view has a short width and sits off centre (apples not lifted in sim).
+    # Seen from low in front (-y), those are the grasps closing along y.
+    apple = make_cluster("sphere", (0.037,), tuple(CENTRE), np.random.default_rng(seed), label="apple",
+                         viewpoint=(0.0, -0.05, 0.35))
+    grasps = _generator().compute(apple, "top", 3)
+    assert len(grasps) == 3
+    for g in grasps:
+        assert abs(g.pose.matrix()[1, 1]) < 0.9 and g.width >= 0.06
+    # The one-sided grasps are still found; they only rank lower.
+    gen = _generator()
+    found = gen.search(apple, gen.config("top"))
+    assert np.any((np.abs(found.rotation[:, 1, 1]) > 0.9) & (found.width < 0.06))

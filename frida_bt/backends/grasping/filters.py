@@ -28,6 +28,12 @@ from frida_bt.backends.grasping.hand import HandGeometry
 
 SWEEP_MARGIN = 0.003
 """Extra back-off beyond what the closing tips need, metres."""
+ONE_SIDED_QUALITY = 0.5
+"""Antipodal quality factor of grasps with one contact side unseen, scaled down further by how much
+that side's visible edge already bulges outward (``_bulge``): a box's far face ends at the edge of
+its top, but a sphere's far side goes on below the visible horizon, so such a hand's width is
+short and the hand sits off centre.  In sim, apples taken by a one-sided top-1 at a flat half
+quality were not lifted in 3 of 5 trials; with these grasps demoted, the top grasps held 12/12."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -155,7 +161,7 @@ def _antipodal(closing: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray,
     ``one_sided``, a band may instead hold ``min_contacts`` points of any normal
     (a single view sees a box's far face only as the edge of its top face),
     provided the other band is viable and the patches face each other; such
-    grasps get half the antipodal quality, so two-sided ones rank first.
+    grasps get ``ONE_SIDED_QUALITY`` of the antipodal quality, so two-sided ones rank first.
     """
     cone = np.cos(config.friction_cone)
     half = width[:, None] / 2.0
@@ -167,6 +173,7 @@ def _antipodal(closing: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray,
     n_left, n_right = left.sum(axis=1), right.sum(axis=1)
     two = (n_left >= config.min_contacts) & (n_right >= config.min_contacts)
     enough = two
+    bulge = np.zeros(len(width))
     if config.one_sided:
         inward = 0.0  # a far-side point whose normal faces into the grasp contradicts the face
         seen_l = (band_l & (n_y <= inward)).sum(axis=1) >= config.min_contacts
@@ -174,15 +181,30 @@ def _antipodal(closing: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray,
         enough = two | ((n_left >= config.min_contacts) & seen_r) | ((n_right >= config.min_contacts) & seen_l)
         left = np.where(((n_left >= config.min_contacts) | ~seen_l)[:, None], left, band_l)
         right = np.where(((n_right >= config.min_contacts) | ~seen_r)[:, None], right, band_r)
+        bulge = _bulge(band_l, band_r, n_y, n_left < config.min_contacts, n_right < config.min_contacts)
     contacts = left | right
     total = np.maximum(contacts.sum(axis=1), 1)
     aligned = (np.abs(n_y) - cone) / (1.0 - cone)
     quality = np.where(contacts, np.clip(aligned, 0.0, 1.0), 0.0).sum(axis=1) / total
-    quality = np.where(two, quality, 0.5 * quality)
+    quality = np.where(two, quality, ONE_SIDED_QUALITY * np.clip(1.0 - bulge / cone, 0.0, 1.0) * quality)
     cz = np.where(contacts, z, 0.0).sum(axis=1) / total
     cx = np.where(contacts, x, 0.0).sum(axis=1) / total
     enough &= _facing(left, right, x, z, width, config.friction_cone)
     return quality, cz, cx, enough
+
+
+def _bulge(band_l: np.ndarray, band_r: np.ndarray, n_y: np.ndarray, far_l: np.ndarray, far_r: np.ndarray
+           ) -> np.ndarray:
+    """Return (C,) the mean outward normal component along the closing axis on the unseen side's band.
+
+    A box's far face shows only as the edge of its top (normals across the
+    closing axis: about 0), and the edge is where the face is; a sphere's far
+    side shows as its horizon, whose normals already lean outward (about 0.5):
+    the surface goes on bulging out of view, so the width is short.
+    """
+    out_l = np.where(band_l, np.clip(-n_y, 0.0, 1.0), 0.0).sum(axis=1) / np.maximum(band_l.sum(axis=1), 1)
+    out_r = np.where(band_r, np.clip(n_y, 0.0, 1.0), 0.0).sum(axis=1) / np.maximum(band_r.sum(axis=1), 1)
+    return np.where(far_l, out_l, np.where(far_r, out_r, 0.0))
 
 
 def _facing(left: np.ndarray, right: np.ndarray, x: np.ndarray, z: np.ndarray, width: np.ndarray,
