@@ -65,3 +65,25 @@ def test_one_sided_grasps_rank_behind_two_sided_ones(seed: int) -> None:
     gen = _generator()
     found = gen.search(apple, gen.config("top"))
     assert np.any((np.abs(found.rotation[:, 1, 1]) > 0.9) & (found.width < 0.06))
+
+
+def _through_axis(found, width: float) -> int:
+    closing = found.rotation[:, :2, 1] / np.linalg.norm(found.rotation[:, :2, 1], axis=1, keepdims=True)
+    off = found.position[:, :2] - CENTRE
+    line = np.abs(off[:, 0] * closing[:, 1] - off[:, 1] * closing[:, 0])
+    return int(np.sum((line < 0.006) & (found.width >= width)))
+
+
+def test_placements_of_most_support_span_a_containers_body(cup, monkeypatch) -> None:
+    # Cause: along a radial closing axis every placement from straddling the near wall
+    # (one finger in the cup) to spanning the body is collision-free, and GPD's middle
+    # valid placement straddles the wall; such hands die on the swept-tip check, so
+    # grasps through the cup's axis were missing (1 of 541 valid in a sim cup).
+    gen = _generator()
+    spanning = _through_axis(gen.search(cup, gen.config("top")), 0.065)
+    assert spanning >= 50
+    from frida_bt.backends.grasping import candidates
+
+    monkeypatch.setattr(candidates, "_support", lambda zmin, offsets, depth, hand, reach: np.zeros(depth.shape))
+    middle = _generator()
+    assert _through_axis(middle.search(cup, middle.config("top")), 0.065) < spanning / 3

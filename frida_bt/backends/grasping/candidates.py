@@ -13,8 +13,9 @@ would touch the knuckle stop, a finger tip or the gripper base (GPD's
 3. each hand part is a band of bins (see ``HandGeometry.profiles``); the
    minimum over a band bounds the depth: d <= z_min - front - margin, and the
    table plane bounds it in closed form (every hand corner stays above it);
-4. placements with material between the fingers at that depth are valid; as
-   GPD, the middle valid placement is kept.
+4. placements with material between the fingers at that depth are valid; the
+   one holding material over most of the opening is kept (GPD keeps the middle
+   valid one; the middle of the best ones here, see ``_best_placement``).
 """
 
 from __future__ import annotations
@@ -140,7 +141,29 @@ def search_local(local: tuple[np.ndarray, ...], rot: np.ndarray, origins: np.nda
                                                                            config.table_clearance))
     gap = bounds[1] + hand.palm_z  # nearest point between the fingers, z in the sample frame
     ok = np.isfinite(d) & (gap - d <= hand.tip_open - config.min_bite)
-    return _middle_placement(ok, offsets, d)
+    support = _support(zmin[:, 0], offsets, d, hand, reach)
+    return _best_placement(ok, support, offsets, d)
+
+
+def _support(zmin: np.ndarray, offsets: np.ndarray, depth: np.ndarray, hand: HandGeometry, reach: float
+             ) -> np.ndarray:
+    """Return (C, P) how many closing-axis bins between the open pads hold material at each placement.
+
+    A bin holds material when its nearest point (finger slab) is above the tips
+    at that placement's depth.  This is the closing region's point support: a
+    hand across a cup's body holds both walls and all between, one straddling
+    the near wall holds only the wall.
+    """
+    nbins = zmin.shape[1] - 1
+    half = hand.opening / 2.0
+    start = np.clip(np.floor((offsets - half + reach) / BIN), 0, nbins).astype(np.int64)
+    end = np.clip(np.ceil((offsets + half + reach) / BIN), 0, nbins).astype(np.int64)
+    out = np.zeros(depth.shape)
+    finite = np.where(np.isfinite(depth), depth, -np.inf)
+    for p in range(len(offsets)):
+        filled = zmin[:, start[p]:end[p]] <= (finite[:, p] + hand.tip_open)[:, None]
+        out[:, p] = filled.sum(axis=1)
+    return out
 
 
 def _plane_bound(rot: np.ndarray, origins: np.ndarray, offsets: np.ndarray, plane: Plane, hand: HandGeometry,
@@ -217,11 +240,19 @@ def _band_min(zmin: np.ndarray, offsets: np.ndarray, y_lo: float, y_hi: float, r
     return result
 
 
-def _middle_placement(ok: np.ndarray, offsets: np.ndarray, depth: np.ndarray
-                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Pick GPD's middle valid placement per candidate; return (valid, centre, depth)."""
-    counts = ok.sum(axis=1)
-    rank = np.cumsum(ok, axis=1)
+def _best_placement(ok: np.ndarray, support: np.ndarray, offsets: np.ndarray, depth: np.ndarray
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Pick per candidate the valid placement of most support, the middle one among ties; return (valid, centre, depth).
+
+    GPD keeps the middle valid placement, which centres a solid part between the
+    fingers.  On a hollow or thin part every placement from straddling the near
+    wall to spanning the body is valid, and the middle one straddles the wall;
+    the most-support placements span the body, and their middle centres it.
+    """
+    best = np.where(ok, support, -1.0).max(axis=1, keepdims=True)
+    top = ok & (support >= best)
+    counts = top.sum(axis=1)
+    rank = np.cumsum(top, axis=1)
     chosen = np.argmax(rank > (counts // 2)[:, None], axis=1)
     rows = np.arange(len(ok))
     return counts > 0, offsets[chosen], np.where(counts > 0, depth[rows, chosen], 0.0)
