@@ -22,8 +22,9 @@ made on first use) on the same model, pairs, obstacles and queries, at the
 same check resolution, with its best setting (RRT-Connect, unbounded extend
 step) and its own ``shortcut_path``; its shortcut output is re-checked and an
 invalid path counts as a failure.  ``peer`` has the same keys.  Ours and the
-peer take turns every ``--chunk`` queries so that both run under the same
-load on a shared machine.
+peer take turns every ``--chunk`` queries, each chunk in a fresh child
+process on both sides, so that both run under the same load and the same
+scheduling on a shared machine.
 """
 
 from __future__ import annotations
@@ -87,7 +88,10 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     ours, peer = new_raw(), new_raw()
     for start in range(0, len(queries), chunk):
         part = queries[start:start + chunk]
-        merge(ours, _run_ours(checker, judge, planner, part, rng, args))
+        if args.vs is None:
+            merge(ours, _run_ours(checker, judge, planner, part, rng, args))
+        else:  # both sides as fresh processes: the scheduler favours a newly woken one
+            merge(ours, _ours_in_subprocess(part, args, seed=args.seed + start))
         if args.vs == "pyroboplan":
             from frida_bt.bench.peers import pyroboplan_peer
 
@@ -103,6 +107,50 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
             out["speedup_p50"] = round(out["peer"]["p50_ms"] / max(out["p50_ms"], 1e-9), 1)
             out["speedup_cpu_p50"] = round(out["peer"]["cpu_p50_ms"] / max(out["cpu_p50_ms"], 1e-9), 1)
     return out
+
+
+def _ours_in_subprocess(queries: list, args: argparse.Namespace, seed: int) -> dict[str, Any]:
+    """Run our pipeline on ``queries`` in a child process, as the peer runs, and return its raw dict."""
+    import json
+    import subprocess
+    import sys
+
+    spec = {"queries": [[a.tolist(), b.tolist()] for a, b in queries], "seed": seed, "padding": args.padding,
+            "planning_time": args.planning_time, "recheck_resolution": args.recheck_resolution}
+    done = subprocess.run([sys.executable, "-c", "from frida_bt.bench.plan import worker; worker()"],
+                          input=json.dumps(spec), capture_output=True, text=True)
+    if done.returncode != 0:
+        raise RuntimeError(f"the plan worker failed ({done.returncode}):\n{done.stderr[-2000:]}")
+    raw = json.loads(done.stdout)
+    raw["notes"] = set(raw["notes"])
+    return raw
+
+
+def worker() -> None:
+    """Child-process side of :func:`_ours_in_subprocess`: JSON spec on stdin, raw dict on stdout."""
+    import json
+    import sys
+
+    from frida_bt.backends.motion.collision import CollisionChecker
+    from frida_bt.backends.motion.ompl_planner import OMPLPlanner
+    from frida_bt.backends.motion.robot_model import RobotModel
+    from frida_bt.backends.motion.scene import PlanningScene
+
+    spec = json.load(sys.stdin)
+    robot = RobotModel.load()
+    scene, truth = PlanningScene(padding=spec["padding"]), PlanningScene(padding=0.0)
+    scene.add(tabletop_objects())
+    truth.add(tabletop_objects())
+    checker, judge = CollisionChecker(robot, scene), CollisionChecker(robot, truth)
+    checker.configure()
+    judge.configure()
+    args = argparse.Namespace(planning_time=spec["planning_time"], recheck_resolution=spec["recheck_resolution"])
+    queries = [(np.array(a), np.array(b)) for a, b in spec["queries"]]
+    raw = _run_ours(checker, judge, OMPLPlanner(robot, checker, resolution=RESOLUTION), queries,
+                    np.random.default_rng(spec["seed"]), args)
+    raw["notes"] = sorted(raw["notes"])
+    raw["valid"] = [bool(v) for v in raw["valid"]]
+    json.dump(raw, sys.stdout)
 
 
 def new_raw() -> dict[str, Any]:

@@ -118,7 +118,9 @@ class OMPLPlanner:
             self.setup.setPlanner(planner)
             self.setup.setStartAndGoalStates(self._state(q_start), self._state(q_goal))
             t0 = time.perf_counter()
-            solved = self.setup.solve(planning_time)
+            # A plain timed condition: OMPL's solve(seconds) starts a checker thread for budgets of
+            # 1 s and more, and joining it cost up to its 10 ms polling period per plan.
+            solved = self.setup.solve(ob.timedPlannerTerminationCondition(planning_time))
             spent += time.perf_counter() - t0
             status = solved.asString()
             if bool(solved) and self.setup.haveExactSolutionPath():
