@@ -12,6 +12,7 @@ params:
   max_grasps: {type: int, default: 5, min: 1, max: 20, doc: grasp candidates tried per approach config}
   grasp_budget: {type: float, default: 120.0, min: 1.0, doc: sim seconds for the candidates of one config}
   return_attempts: {type: int, default: 5, min: 1, max: 10, doc: tries to return to nav_pose}
+  stay_lifted: {type: bool, default: false, doc: "stay at the lift pose instead of nav_pose (pour: the way to nav_pose tilts a held container)"}
   scan_environment: {type: bool, default: false, doc: sweep the camera into the occupancy map instead of clearing it}
 outputs: [pick_result]
 root:
@@ -83,13 +84,17 @@ root:
                                   child:
                                     include: {tree: grasp_attempt.yaml}
                   - make_pick_result
-                  - force_success:
-                      name: return
-                      child:
-                        retry:
-                          attempts: $return_attempts
-                          child:
-                            move_joints: {name: nav_pose, pose: nav_pose, velocity: 0.5}
+                  - selector:
+                      name: stay_or_return
+                      children:
+                        - is_true: {name: stay_lifted, value: $stay_lifted}
+                        - force_success:
+                            name: return
+                            child:
+                              retry:
+                                attempts: $return_attempts
+                                child:
+                                  move_joints: {name: nav_pose, pose: nav_pose, velocity: 0.5}
             - force_failure:
                 name: on_failure
                 child:

@@ -1,9 +1,12 @@
 tree: pour
 description: >
-  Pour from a container into a bowl (FRIDA's PourManager and pour_server): pick
-  the container unless it is already held, detect and cluster the bowl, hold
-  the container over it, tilt the wrist toward the bowl, hold, right it again,
-  and return to table_stare.  Unlike FRIDA a failed pour fails the tree.
+  Pour from a container into a bowl (FRIDA's PourManager and pour_server): detect
+  and cluster the bowl from table_stare first, then pick the container unless it
+  is already held, staying at the lift pose (joint moves to nav_pose or
+  table_stare tilt a held container: in the sim every particle left the cup on
+  the way), hold the container over the bowl, tilt the wrist toward the bowl,
+  hold, right it again, and return to table_stare.  Unlike FRIDA a failed pour
+  fails the tree.
 params:
   object: {type: str, required: true, doc: container to pour from}
   bowl: {type: str, default: bowl, doc: label of the bowl to pour into}
@@ -15,15 +18,6 @@ root:
   sequence:
     name: pour
     children:
-      - selector:
-          name: get_container
-          children:
-            - sequence:
-                name: already_held
-                children:
-                  - is_true: {value: $object_already_grasped}
-                  - held_pick_result: {label: $object}
-            - include: {tree: pick.yaml, params: {object: $object}}
       - move_joints: {name: table_stare, pose: table_stare, velocity: 0.3}
       - retry:
           name: find_bowl
@@ -34,6 +28,15 @@ root:
               children:
                 - detect: {label: $bowl, outputs: {target: bowl}}
                 - cluster_object: {inputs: {target: bowl}, outputs: {cluster: bowl_cluster}}
+      - selector:
+          name: get_container
+          children:
+            - sequence:
+                name: already_held
+                children:
+                  - is_true: {value: $object_already_grasped}
+                  - held_pick_result: {label: $object}
+            - include: {tree: pick.yaml, params: {object: $object, stay_lifted: true}}
       - move_above_bowl: {height: $pour_height}
       - timeout:
           name: pour_limit

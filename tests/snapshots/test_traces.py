@@ -65,8 +65,8 @@ def test_place_trace(name: str, params: dict[str, Any], script: str | None, stat
 POUR_CASES = [
     ("success", {"object": "bottle"}, None, "SUCCESS", "pour"),
     ("already_held", {"object": "bottle", "object_already_grasped": True}, None, "SUCCESS", "already_held"),
-    ("bowl_retry", {"object": "bottle"}, "detect=ok,miss,ok", "SUCCESS", "find_bowl"),
-    ("no_bowl", {"object": "bottle"}, "detect=ok,miss", "FAILURE", "find_bowl"),
+    ("bowl_retry", {"object": "bottle"}, "detect=miss,ok", "SUCCESS", "find_bowl"),
+    ("no_bowl", {"object": "bottle"}, "detect=miss*3", "FAILURE", "find_bowl"),
 ]
 
 
