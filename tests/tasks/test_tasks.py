@@ -40,3 +40,13 @@ def test_pick_and_place_can_ends_upright_on_the_table(run_task) -> None:
     assert r.oracle["placed_upright"] and r.oracle["placed_on"] == "table"
     assert r.oracle["held_objects"] == []
     assert run.arm_near("table_stare")
+
+
+@pytest.mark.slow
+def test_pour_cup_into_bowl_with_particles(run_task) -> None:
+    run = run_task("pour.yaml", scene="pour", seed=1000, object="cup")
+    r = run.result
+    assert r.status == "SUCCESS", r.failure
+    assert r.oracle["pour_ratio"] >= 0.9
+    assert r.oracle["spilled"] <= 1
+    assert r.oracle["held"]
