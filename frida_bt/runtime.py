@@ -119,17 +119,6 @@ def _behaviour_names() -> dict[type, str]:
     return {cls: name for name, cls in BEHAVIOURS.items()}
 
 
-def run(self, behaviour: py_trees.behaviour.Behaviour) -> None:
-        now = time.perf_counter()
-        phase = self.phase_of.get(id(behaviour))
-        if phase is not None:
-            self.ms[phase] += (now - self.last) * 1e3
-        self.last = now
-        if self._status.get(id(behaviour)) is not behaviour.status:
-            self._status[id(behaviour)] = behaviour.status
-            self.changed = True
-
-
 def run(tree: str | Path | Any, params: Mapping[str, Any] | None = None, *,
         backends: str | Mapping[str, Any] = "sim", clock: Clock | None = None, seed: int = 0,
         cancel: Cancel = None, inputs: Mapping[str, Any] | None = None, max_sim_time: float = MAX_SIM_TIME,
