@@ -104,18 +104,22 @@ class Leaf(py_trees.behaviour.Behaviour):
         return Status.FAILURE
 
     def path(self) -> str:
-        """Return the node's stable path from the root, e.g. 'pick/detect_retry/detect'.
+        """Return the node's stable path from the root, e.g. 'pick/detect_retry/detect'."""
+        return node_path(self)
 
-        The path starts at the tree file's root node: a loaded tree's
-        ``TreeRoot`` wrapper (``is_tree_root``) and any host tree above it are
-        not part of it, so paths match validation marks, renders and traces.
-        """
-        names = []
-        node: py_trees.behaviour.Behaviour | None = self
-        while node is not None and not getattr(node, "is_tree_root", False):
-            names.append(node.name)
-            node = node.parent
-        return "/".join(reversed(names))
+
+def node_path(node: py_trees.behaviour.Behaviour) -> str:
+    """Return a node's path of names from its tree file's root node.
+
+    A loaded tree's ``TreeRoot`` wrapper (``is_tree_root``) and any host tree
+    above it are not part of it, so paths match validation marks, renders and traces.
+    """
+    names = []
+    current: py_trees.behaviour.Behaviour | None = node
+    while current is not None and not getattr(current, "is_tree_root", False):
+        names.append(current.name)
+        current = current.parent
+    return "/".join(reversed(names))
 
 
 def failure_from(exc: BaseException) -> Failure:

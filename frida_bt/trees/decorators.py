@@ -20,22 +20,13 @@ from typing import Any
 import py_trees
 from py_trees.common import Status
 
+from frida_bt.behaviours.base import node_path
 from frida_bt.blackboard.access import PortAccess, absolute
 from frida_bt.blackboard.keys import LAST_FAILURE, Key
 from frida_bt.clock import Clock, WallClock
 from frida_bt.types import Code, Failure, FailureKind
 
 _RECORD = "_last_failure"
-
-
-def node_path(node: py_trees.behaviour.Behaviour) -> str:
-    """Return the node's path of names from its tree's root (a TreeRoot wrapper is not part of it)."""
-    names = []
-    current: py_trees.behaviour.Behaviour | None = node
-    while current is not None and not getattr(current, "is_tree_root", False):
-        names.append(current.name)
-        current = current.parent
-    return "/".join(reversed(names))
 
 
 class _Records:
