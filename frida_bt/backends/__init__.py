@@ -61,10 +61,12 @@ def _fake(*, seed: int, scene: str | None = None, gui: bool = False, inject: str
 def _sim(*, seed: int, scene: str | None = None, gui: bool = False, inject: str | None = None,
          **options: Any) -> dict[str, Any]:
     """The pybullet simulation with open3d perception and pinocchio/OMPL/ruckig motion."""
-    if inject:
-        raise UsageError("--inject works with the fake backend only")
+    from frida_bt.backends import inject as injection
+
+    script = injection.script_for_real_backends(inject) if inject else None  # bad specs fail before pybullet starts
     bundle = _import(SIM_BUNDLE, "sim")
-    return dict(bundle.make_sim_backends(seed=seed, scene=scene, gui=gui, **options))
+    kwargs = dict(bundle.make_sim_backends(seed=seed, scene=scene, gui=gui, **options))
+    return injection.inject(kwargs, script) if script is not None else kwargs
 
 
 def sim_available() -> bool:
@@ -103,7 +105,7 @@ def make_backends(name: str, *, seed: int, scene: str | None = None, gui: bool =
         seed: seeds the bundle's ``rng`` (and, in sim, the scene when none is given).
         scene: a scene name or file (sim only).
         gui: open the physics GUI (sim only).
-        inject: failure-injection script (fake only).
+        inject: failure-injection script (the fake script grammar; on sim via backends.inject).
         **options: bundle-specific options.
 
     Returns:

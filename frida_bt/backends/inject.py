@@ -1,0 +1,110 @@
+"""Failure injection on any backend bundle: ``frida-bt run ... --inject SPEC``.
+
+The fakes script every call themselves; a real bundle (the sim, later ROS 2)
+gets the same script grammar (``frida_bt.backends.fake`` documents it) through
+this thin wrapper: a scripted call fails, raises or hangs *before* it reaches
+the backend, an ``ok`` call goes through (after its ``~S`` latency, on the
+run's clock).  This exercises a tree's retries and recoveries against the real
+world, e.g. ``detect=miss*2,ok`` makes the sim's first two detections miss.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+from frida_bt.backends.fake.script import Outcome, Script, parse
+from frida_bt.backends.fake.world import KIND_OF_CODE, MISS_CODE
+from frida_bt.backends.jobs import StepJob, failed
+from frida_bt.clock import Clock
+from frida_bt.errors import BackendError, UsageError
+from frida_bt.types import Code, FailureKind
+
+WRAPPED = ("perception", "grasping", "placing", "motion", "gripper")
+"""The setup kwargs whose backends calls can be scripted."""
+
+REAL_KINDS = ("ok", "miss", "fail", "raise", "hang")
+"""Outcomes a real backend can be given; 'slip' and 'far' need the fakes' bookkeeping world."""
+
+
+def script_for_real_backends(spec: str) -> Script:
+    """Parse ``spec`` for a real backend: UsageError for outcomes only the fakes can play."""
+    calls, options = parse(spec)
+    if options:
+        raise UsageError("--inject on a real backend takes a script string, not objects")
+    for call, outcomes in calls.items():
+        for o in outcomes:
+            if o.kind not in REAL_KINDS or (call == "state" and o.kind != "ok"):
+                raise UsageError(f"--inject: '{o.kind}' for {call} works with the fake backend only; "
+                                 f"real backends take {', '.join(REAL_KINDS)} on Job calls")
+    return Script(calls)
+
+
+def inject(backends: dict[str, Any], script: Script) -> dict[str, Any]:
+    """Return ``backends`` with each task backend wrapped to follow ``script``."""
+    out = dict(backends)
+    for name in WRAPPED:
+        if out.get(name) is not None:
+            out[name] = Injected(out[name], script, backends["clock"])
+    return out
+
+
+class Injected:
+    """A backend whose scripted calls take their outcome from the script; everything else passes through."""
+
+    def __init__(self, inner: Any, script: Script, clock: Clock) -> None:
+        self._inner, self._script, self._clock = inner, script, clock
+
+    def __getattr__(self, name: str) -> Any:
+        attr = getattr(self._inner, name)
+        scripted = name in MISS_CODE or name in _OTHER_CALLS
+        if not scripted or not callable(attr):
+            return attr
+        return lambda *args, **kwargs: self._call(name, self._script.next(name), lambda: attr(*args, **kwargs))
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        # The runtime hands backends their recorder by attribute: it belongs to the real backend.
+        if name.startswith("_"):
+            object.__setattr__(self, name, value)
+        else:
+            setattr(self._inner, name, value)
+
+    def _call(self, name: str, outcome: Outcome, start: Callable[[], Any]) -> Any:
+        if outcome.kind == "raise":
+            raise RuntimeError(f"injected {name}: scripted exception")
+        if outcome.kind == "hang":
+            return StepJob(f"{name} (injected hang)", lambda: StepJob.PENDING)
+        if outcome.kind in ("miss", "fail"):
+            code = outcome.code if outcome.kind == "fail" else MISS_CODE.get(name, Code.BACKEND_ERROR)
+            kind = KIND_OF_CODE.get(code, FailureKind.EXECUTION)
+            return failed(name, kind, code, f"injected {name}: scripted {outcome.kind} ({code})")
+        if not outcome.latency:
+            return start()
+        return _delayed(name, self._clock, self._clock.now() + outcome.latency, start)
+
+
+_OTHER_CALLS = frozenset({"add_objects", "remove_objects", "attach", "detach", "clear_octomap", "update_octomap",
+                          "snap_to_plane", "open", "close"})
+"""Scriptable Job calls without a 'miss' meaning (see MISS_CODE for the others)."""
+
+
+def _delayed(name: str, clock: Clock, due: float, start: Callable[[], Any]) -> StepJob[Any]:
+    """Return a Job that waits until ``due`` on ``clock``, then runs the real call and relays its Job."""
+    from frida_bt.backends.base import JobStatus
+
+    inner: list[Any] = []
+
+    def step() -> Any:
+        if clock.now() < due - 1e-9:
+            return StepJob.PENDING
+        if not inner:
+            inner.append(start())
+        status = inner[0].poll()
+        if status is JobStatus.RUNNING:
+            return StepJob.PENDING
+        if status is JobStatus.SUCCEEDED:
+            return inner[0].result()
+        f = inner[0].failure
+        raise BackendError(f.kind, f.code, f.message)
+
+    return StepJob(f"{name} (delayed)", step, on_cancel=lambda: inner and inner[0].cancel())
