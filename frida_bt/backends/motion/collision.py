@@ -25,7 +25,8 @@ so the answer is coal's.
 from __future__ import annotations
 
 import warnings
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 
 import coal
 import numpy as np
@@ -33,7 +34,7 @@ import pinocchio as pin
 
 from frida_bt.backends.motion import spheres as sph
 from frida_bt.backends.motion.broad_phase import BroadPhase, attached_spheres
-from frida_bt.backends.motion.robot_model import RobotModel
+from frida_bt.backends.motion.robot_model import JointLimits, RobotModel
 from frida_bt.backends.motion.scene import PlanningScene
 from frida_bt.types import CollisionObject
 
@@ -68,6 +69,8 @@ class CollisionChecker:
         self._built: tuple[int, frozenset[str]] | None = None
         self._free_edges: dict[tuple[bytes, bytes, float], bool] = {}
         self._allowed: frozenset[str] = frozenset()
+        self.limits: JointLimits = robot.limits
+        """The joint limits a valid state must be within (the planning limits unless widened)."""
 
     # ------------------------------------------------------------------ configuration
 
@@ -78,6 +81,22 @@ class CollisionChecker:
         if self._built != key:
             self._build()
             self._built = key
+
+    @contextmanager
+    def within(self, limits: JointLimits) -> Iterator[None]:
+        """Judge states against ``limits`` inside the block (e.g. a start beyond +-pi).
+
+        Remembered free edges stay sound: limits are a box, so an edge is within them exactly
+        when its two ends are, and a remembered edge's ends are checked against the current limits.
+        """
+        saved, self.limits = self.limits, limits
+        try:
+            yield
+        finally:
+            self.limits = saved
+
+    def _within_limits(self, q: np.ndarray) -> bool:
+        return self.limits.contains(np.asarray(q, dtype=float))
 
     def _ensure(self) -> None:
         if self._built != (self.scene.version, self._allowed):
@@ -95,7 +114,7 @@ class CollisionChecker:
         self._ensure()
         qs = np.atleast_2d(qs)
         self.checks += len(qs)
-        lim = self.robot.limits
+        lim = self.limits
         out = np.any((qs < lim.lower - 1e-9) | (qs > lim.upper + 1e-9), axis=1)
         suspects = self._suspect_pairs(qs)
         for i in np.flatnonzero(out | suspects.any(axis=1)):
@@ -108,7 +127,7 @@ class CollisionChecker:
         self._ensure()
         qs = np.atleast_2d(qs)
         self.checks += len(qs)
-        lim = self.robot.limits
+        lim = self.limits
         ok = ~np.any((qs < lim.lower - 1e-9) | (qs > lim.upper + 1e-9), axis=1)
         suspects = self._suspect_pairs(qs)
         for i in np.flatnonzero(ok & suspects.any(axis=1)):
@@ -127,7 +146,7 @@ class CollisionChecker:
         self._ensure()
         key = (np.asarray(qa, dtype=float).tobytes(), np.asarray(qb, dtype=float).tobytes(), resolution)
         if key in self._free_edges:
-            return True
+            return self._within_limits(qa) and self._within_limits(qb)
         states = interpolate(qa, qb, resolution, include_start=False)
         if len(states) > 48:
             coarse = np.zeros(len(states), dtype=bool)

@@ -22,7 +22,7 @@ from ompl import geometric as og
 from ompl import util as ou
 
 from frida_bt.backends.motion.collision import CollisionChecker
-from frida_bt.backends.motion.robot_model import RobotModel
+from frida_bt.backends.motion.robot_model import JointLimits, RobotModel
 
 
 @dataclass(frozen=True)
@@ -76,12 +76,15 @@ class OMPLPlanner:
         self.resolution = resolution
         self.planner_range = planner_range
         self.space = ob.RealVectorStateSpace(6)
+        self._set_bounds(robot.limits)
+        self._new_setup()
+
+    def _set_bounds(self, limits: JointLimits) -> None:
         bounds = ob.RealVectorBounds(6)
         for i in range(6):
-            bounds.setLow(i, float(robot.limits.lower[i]))
-            bounds.setHigh(i, float(robot.limits.upper[i]))
+            bounds.setLow(i, float(limits.lower[i]))
+            bounds.setHigh(i, float(limits.upper[i]))
         self.space.setBounds(bounds)
-        self._new_setup()
 
     def _new_setup(self) -> None:
         """A fresh SimpleSetup: reusing one draws an extra seed on its first solve, so the first
@@ -95,7 +98,7 @@ class OMPLPlanner:
         self.si.setMotionValidator(self._validator)
 
     def plan(self, q_start: np.ndarray, q_goal: np.ndarray, *, rng: np.random.Generator,
-             planning_time: float = 0.5, attempts: int = 1) -> PlanResult:
+             planning_time: float = 0.5, attempts: int = 1, limits: JointLimits | None = None) -> PlanResult:
         """Plan from ``q_start`` to ``q_goal`` (rad); the first exact solution wins.
 
         Args:
@@ -104,11 +107,14 @@ class OMPLPlanner:
             rng: reseeds OMPL before every attempt, so plans repeat exactly.
             planning_time: seconds allowed per attempt.
             attempts: attempts before giving up (MoveIt's planning_attempts; run in turn).
+            limits: the joint bounds to sample in (default: the planning limits); widened around a
+                start beyond +-pi by the pipeline.
 
         Returns:
             The raw path (not simplified) or a failed result.
         """
         spent, status = 0.0, "not run"
+        self._set_bounds(limits if limits is not None else self.robot.limits)
         for attempt in range(1, max(1, attempts) + 1):
             _reseed(int(rng.integers(1, 2**31 - 1)))
             self._new_setup()

@@ -11,6 +11,11 @@ measures exactly what a pick runs.  Steps for a joint-space goal:
    collision checks (``smoothing_budget`` states) and the
    result is validated with OMPL's ``PathGeometric.check()`` (every edge
    through the batched validator); if that fails, the raw path is used.
+
+Joints 1, 4 and 6 are planned within +-pi, widened to contain the start and the
+goal (:func:`limits_around`, never beyond the URDF's +-2 pi): after a straight
+line that crossed joint4 = pi the arm is at, say, 3.3 rad, and the plan leaves
+from there, continuously, instead of from a clipped or wrapped copy of it.
 """
 
 from __future__ import annotations
@@ -22,6 +27,7 @@ import numpy as np
 
 from frida_bt.backends.motion.collision import CollisionChecker
 from frida_bt.backends.motion.ompl_planner import OMPLPlanner
+from frida_bt.backends.motion.robot_model import limits_around
 from frida_bt.backends.motion.smoothing import shortcut
 from frida_bt.errors import BackendError
 from frida_bt.types import Code, FailureKind
@@ -67,10 +73,20 @@ def plan_joint_path(planner: OMPLPlanner, checker: CollisionChecker, q_start: np
         BackendError: PLANNING/COLLISION for a start or goal in collision, PLANNING/PLAN_FAILED
             when no path is found.
     """
+    q_start, q_goal = np.asarray(q_start, dtype=float), np.asarray(q_goal, dtype=float)
+    limits = limits_around(checker.robot, q_start, q_goal)
+    with checker.within(limits):
+        return _plan_within(planner, checker, q_start, q_goal, rng=rng, planning_time=planning_time,
+                            attempts=attempts, smoothing_budget=smoothing_budget)
+
+
+def _plan_within(planner: OMPLPlanner, checker: CollisionChecker, q_start: np.ndarray, q_goal: np.ndarray, *,
+                 rng: np.random.Generator, planning_time: float, attempts: int,
+                 smoothing_budget: int) -> PlannedPath:
+    """The pipeline proper, with the checker's limits already set for this query."""
     t0 = time.perf_counter()
     res = planner.resolution
-    start = fix_start(checker, np.asarray(q_start, dtype=float), rng)
-    q_goal = np.asarray(q_goal, dtype=float)
+    start = fix_start(checker, q_start, rng)
     if not checker.valid(q_goal):
         raise BackendError(FailureKind.PLANNING, Code.COLLISION, GOAL_IN_COLLISION.format(pairs=_pairs(checker, q_goal)))
     prefix = [] if start is None else [np.asarray(q_start, dtype=float)]
@@ -78,7 +94,8 @@ def plan_joint_path(planner: OMPLPlanner, checker: CollisionChecker, q_start: np
     if checker.motion_valid(q0, q_goal, res):
         path = np.array([*prefix, q0, q_goal])
         return PlannedPath(path, path, 0.0, time.perf_counter() - t0, True, True)
-    result = planner.plan(q0, q_goal, rng=rng, planning_time=planning_time, attempts=attempts)
+    result = planner.plan(q0, q_goal, rng=rng, planning_time=planning_time, attempts=attempts,
+                          limits=checker.limits)
     if not result.success:
         raise BackendError(FailureKind.PLANNING, Code.PLAN_FAILED, NO_PLAN.format(
             attempts=result.attempts, time=planning_time, status=result.status))
@@ -104,7 +121,7 @@ def fix_start(checker: CollisionChecker, q: np.ndarray, rng: np.random.Generator
     if not self_hit:
         for scale in np.linspace(radius / 5, radius, 5):
             for _ in range(tries // 5):
-                cand = checker.robot.limits.clip(q + rng.uniform(-scale, scale, size=6))
+                cand = checker.limits.clip(q + rng.uniform(-scale, scale, size=6))
                 if checker.valid(cand):
                     return cand
     raise BackendError(FailureKind.PLANNING, Code.COLLISION, START_IN_COLLISION.format(pairs=_pairs(checker, q)))

@@ -31,7 +31,7 @@ from frida_bt.backends.motion.guarded_descent import DescentConfig, GuardedDesce
 from frida_bt.backends.motion.ik import IKSolver
 from frida_bt.backends.motion.ompl_planner import OMPLPlanner
 from frida_bt.backends.motion.pipeline import plan_joint_path
-from frida_bt.backends.motion.robot_model import RobotModel
+from frida_bt.backends.motion.robot_model import RobotModel, unwrap_near
 from frida_bt.backends.motion.ruckig_timing import TimingLimits, time_dense_path, time_joint_path
 from frida_bt.backends.motion.scene import PlanningScene
 from frida_bt.constants import PICK_ACCELERATION, PICK_VELOCITY
@@ -147,7 +147,11 @@ class PlannedMotion:
         if goal.shape != (6,) or not self.model.limits.contains(goal, 1e-6):
             raise BackendError(FailureKind.PLANNING, Code.PLAN_FAILED,
                                f"joint goal {np.round(goal, 3).tolist()} is outside the planning limits")
-        q = self.model.limits.clip(np.asarray(self.driver.joints(), dtype=float))
+        return self._plan_to(goal, options)
+
+    def _plan_to(self, goal: np.ndarray, options: MotionOptions) -> Trajectory:
+        """Plan and time from the measured joints to ``goal`` (within the real limits)."""
+        q = self._measured()
         if float(np.abs(goal - q).max()) < self.config.joint_tolerance:
             return Trajectory(np.zeros(1), q[None].copy(), np.zeros((1, 6)))
         self.checker.configure(options.allowed_contacts)
@@ -176,9 +180,19 @@ class PlannedMotion:
         if options.planner_id not in ("", "RRTConnect"):
             raise BackendError(FailureKind.PLANNING, Code.PLAN_FAILED, UNKNOWN_PLANNER.format(planner=options.planner_id))
         self.checker.configure(options.allowed_contacts)
-        q = self.model.limits.clip(np.asarray(self.driver.joints(), dtype=float))
+        q = self._measured()
         goal = self._ik(target, q, link, options)
-        return self.plan_joints(goal, options)
+        if not self.model.limits.contains(q):
+            # the arm is beyond +-pi (after a line across pi); IK answers within +-pi, and the
+            # equivalent nearest the arm is the shorter move (from within +-pi nothing changes)
+            near = unwrap_near(goal, q)
+            goal = near if self.model.real_limits.contains(near) else goal
+        return self._plan_to(goal, options)
+
+    def _measured(self) -> np.ndarray:
+        """The driver's joints, rad, within the real limits (not the +-pi planning ones: clipping
+        joint4 = 3.3 to pi would make the trajectory start 0.16 rad from the arm)."""
+        return self.model.real_limits.clip(np.asarray(self.driver.joints(), dtype=float))
 
     def _ik(self, target: np.ndarray, seed: np.ndarray, link: str, options: MotionOptions) -> np.ndarray:
         tol_p = options.tolerance_position or self.config.tolerance_position
@@ -193,7 +207,7 @@ class PlannedMotion:
 
     def _cartesian(self, target: np.ndarray, link: str, options: MotionOptions) -> Trajectory:
         self.checker.configure(options.allowed_contacts)
-        q = self.model.limits.clip(np.asarray(self.driver.joints(), dtype=float))
+        q = self._measured()
         line = cartesian_path(self.ik, self.checker, q, target, rng=self.rng, target_link=link,
                               resolution=self.config.resolution)
         self.last_plan = line

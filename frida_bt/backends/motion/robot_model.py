@@ -20,7 +20,10 @@ Choices and why:
   along its +z, same orientation (+z approach, +y closing axis).
 * Joints 1, 4 and 6 are limited to +-pi for planning and IK: the URDF's +-2 pi
   makes two copies of every pose and invites base wraps.  Joint 3's lower limit
-  (-3.93 rad) is kept as is: it is never wrapped.
+  (-3.93 rad) is kept as is: it is never wrapped.  The URDF's limits are kept
+  as ``real_limits``: the arm may be beyond +-pi (a straight line that crosses
+  joint4 = pi keeps going), and a plan from there is made within
+  :func:`limits_around` the start, so nothing is ever wrapped mid-motion.
 """
 
 from __future__ import annotations
@@ -51,6 +54,8 @@ GRIPPER_JOINTS = (
 
 _WRAPPED_JOINTS = (0, 3, 5)
 """joint1, joint4, joint6 (0-based): limited to +-pi for planning."""
+PERIODIC = np.isin(np.arange(6), _WRAPPED_JOINTS)
+"""(6,) mask of the joints whose positions repeat every 2 pi (joint1, joint4, joint6)."""
 
 
 def default_urdf() -> tuple[str, list[str]]:
@@ -105,6 +110,9 @@ class RobotModel:
         self.gripper_opening = gripper_opening
         self.joint_names = tuple(JOINT_NAMES)
         self.limits = _planning_limits(model)
+        self.real_limits = JointLimits(model.lowerPositionLimit.copy(), model.upperPositionLimit.copy(),
+                                       model.velocityLimit.copy(), model.effortLimit.copy())
+        """The URDF's limits (+-2 pi on joints 1, 4, 6): where the arm may physically be."""
         self.cache: dict[str, object] = {}
         """Derived data computed once per model by other modules (e.g. the sphere cover)."""
         self._frame_ids = {name: model.getFrameId(name) for name in TARGET_LINKS}
@@ -197,6 +205,38 @@ class RobotModel:
     def random_configuration(self, rng: np.random.Generator) -> np.ndarray:
         """Return a uniform configuration within the planning limits, rad."""
         return rng.uniform(self.limits.lower, self.limits.upper)
+
+
+def unwrap_near(q: np.ndarray, reference: np.ndarray) -> np.ndarray:
+    """Return ``q`` with each periodic joint moved by a multiple of 2 pi to the value nearest ``reference``.
+
+    Args:
+        q: (6,) configuration, rad (e.g. an IK answer wrapped into +-pi).
+        reference: (6,) configuration to stay near (the previous waypoint, the start), rad.
+
+    Returns:
+        The same arm pose, continuous with ``reference`` (it may lie beyond +-pi).
+    """
+    q = np.asarray(q, dtype=float)
+    turns = np.round((np.asarray(reference, dtype=float) - q) / (2 * np.pi))
+    return np.where(PERIODIC, q + 2 * np.pi * turns, q)
+
+
+def limits_around(robot: RobotModel, *qs: np.ndarray) -> JointLimits:
+    """Return the planning limits widened to contain ``qs``, within the real (URDF) limits.
+
+    A plan that starts at joint4 = 3.3 rad is made in [-pi, 3.3] for that joint: the arm moves
+    continuously from where it is, instead of being clipped (a jump) or wrapped (a full turn).
+
+    Args:
+        robot: the arm model.
+        qs: configurations the limits must contain (start, goal), rad.
+    """
+    lower, upper, real = robot.limits.lower.copy(), robot.limits.upper.copy(), robot.real_limits
+    for q in qs:
+        lower = np.minimum(lower, np.maximum(q, real.lower))
+        upper = np.maximum(upper, np.minimum(q, real.upper))
+    return JointLimits(lower, upper, robot.limits.velocity, robot.limits.effort)
 
 
 def _planning_limits(model: pin.Model) -> JointLimits:
