@@ -15,9 +15,9 @@ from typing import Any
 
 from frida_bt.backends.fake.script import Outcome, Script, parse
 from frida_bt.backends.fake.world import KIND_OF_CODE, MISS_CODE
-from frida_bt.backends.jobs import StepJob, failed
+from frida_bt.backends.jobs import ChainJob, StepJob, WaitJob, failed
 from frida_bt.clock import Clock
-from frida_bt.errors import BackendError, UsageError
+from frida_bt.errors import UsageError
 from frida_bt.types import Code, FailureKind
 
 WRAPPED = ("perception", "grasping", "placing", "motion", "gripper")
@@ -80,31 +80,11 @@ class Injected:
             return failed(name, kind, code, f"injected {name}: scripted {outcome.kind} ({code})")
         if not outcome.latency:
             return start()
-        return _delayed(name, self._clock, self._clock.now() + outcome.latency, start)
+        latency = WaitJob(f"{name} latency", self._clock, outcome.latency)  # counted from the call, not the first poll
+        return ChainJob(f"{name} (delayed)", [lambda: latency, start])
 
 
 _OTHER_CALLS = frozenset({"add_objects", "remove_objects", "attach", "detach", "clear_octomap", "update_octomap",
                           "snap_to_plane", "open", "close"})
 """Scriptable Job calls without a 'miss' meaning (see MISS_CODE for the others)."""
 
-
-def _delayed(name: str, clock: Clock, due: float, start: Callable[[], Any]) -> StepJob[Any]:
-    """Return a Job that waits until ``due`` on ``clock``, then runs the real call and relays its Job."""
-    from frida_bt.backends.base import JobStatus
-
-    inner: list[Any] = []
-
-    def step() -> Any:
-        if clock.now() < due - 1e-9:
-            return StepJob.PENDING
-        if not inner:
-            inner.append(start())
-        status = inner[0].poll()
-        if status is JobStatus.RUNNING:
-            return StepJob.PENDING
-        if status is JobStatus.SUCCEEDED:
-            return inner[0].result()
-        f = inner[0].failure
-        raise BackendError(f.kind, f.code, f.message)
-
-    return StepJob(f"{name} (delayed)", step, on_cancel=lambda: inner and inner[0].cancel())

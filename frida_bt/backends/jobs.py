@@ -4,6 +4,9 @@
   compute work (perception, grasps, planning) that way, deterministically.
 * :class:`StepJob` is polled once per tick and asks a ``step()`` function
   whether it is done: the shape of execution on the sim clock.
+* :class:`WaitJob` succeeds once time has passed on a clock.
+* :class:`ChainJob` runs the Jobs of several steps one after the other, so a
+  leaf (pour: tilt, hold, upright) or a wrapper still hands out one Job.
 * :func:`done` and :func:`failed` wrap a known outcome.
 
 Exceptions never leave ``poll()``: a :class:`BackendError` becomes its
@@ -13,10 +16,11 @@ a bug in a backend fails the node instead of crashing the tree.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any, Generic, TypeVar
 
-from frida_bt.backends.base import JobStatus
+from frida_bt.backends.base import Job, JobStatus
+from frida_bt.clock import Clock
 from frida_bt.errors import BackendError
 from frida_bt.types import Code, Failure, FailureKind
 
@@ -102,6 +106,54 @@ class StepJob(JobBase[T]):
         value = self._step()
         if value is not StepJob.PENDING:
             self._succeed(value)
+
+
+class WaitJob(JobBase[None]):
+    """Succeeds once ``seconds`` have passed on ``clock`` since it was made."""
+
+    def __init__(self, name: str, clock: Clock, seconds: float) -> None:
+        super().__init__(name)
+        self._clock = clock
+        self._until = clock.now() + seconds
+
+    def _advance(self) -> None:
+        if self._clock.now() >= self._until - 1e-9:
+            self._succeed(None)
+
+
+class ChainJob(JobBase[Any]):
+    """Runs the Jobs that ``steps`` start, one after the other; fails with the first failure.
+
+    A step is started only when the previous one has succeeded, so a step may
+    read state (e.g. the arm's joints) that the previous one produced.  The
+    chain's value is the last step's value; cancel cancels the running step.
+    """
+
+    def __init__(self, name: str, steps: Sequence[Callable[[], Job[Any]]]) -> None:
+        super().__init__(name, on_cancel=self._cancel_current)
+        self._steps = list(steps)
+        self._current: Job[Any] | None = None
+        self._last: Any = None
+
+    def _advance(self) -> None:
+        while True:
+            if self._current is None:
+                if not self._steps:
+                    self._succeed(self._last)
+                    return
+                self._current = self._steps.pop(0)()
+            status = self._current.poll()
+            if status is JobStatus.RUNNING:
+                return
+            if status is not JobStatus.SUCCEEDED:
+                self._fail(self._current.failure or Failure(FailureKind.EXECUTION, Code.BACKEND_ERROR, "step failed"))
+                return
+            self._last, self._current = self._current.result(), None
+
+    def _cancel_current(self) -> None:
+        self._steps.clear()
+        if self._current is not None:
+            self._current.cancel()
 
 
 class _Known(JobBase[T]):

@@ -10,9 +10,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from frida_bt.backends.base import Job
-from frida_bt.backends.jobs import done
 from frida_bt.behaviours.base import BEHAVIOURS, Action, Port, param
-from frida_bt.behaviours.jobs import WaitJob
+from frida_bt.backends.jobs import WaitJob, done
 from frida_bt.blackboard import keys
 from frida_bt.types import Cluster, Detection, Failure, Grasp, PickResult, Point, Pose
 

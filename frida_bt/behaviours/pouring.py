@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from frida_bt.backends.base import Job
 from frida_bt.behaviours import geometry as geo
 from frida_bt.behaviours.base import BEHAVIOURS, Action, Port, param
-from frida_bt.behaviours.jobs import ChainJob, WaitJob
+from frida_bt.backends.jobs import ChainJob, WaitJob
 from frida_bt.behaviours.motion import PLANNERS, PoseMove
 from frida_bt.blackboard import keys
 from frida_bt.constants import POUR_HEIGHT, POUR_TILT

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 from frida_bt.backends.base import Job
 from frida_bt.behaviours.base import BEHAVIOURS, Action, Port, param
-from frida_bt.behaviours.jobs import ChainJob
+from frida_bt.backends.jobs import ChainJob
 from frida_bt.blackboard import keys
 from frida_bt.constants import SCAN_ANGLE_HORIZONTAL, SCAN_ANGLE_VERTICAL
 from frida_bt.types import Cluster, Detection, MotionOptions, PickResult
