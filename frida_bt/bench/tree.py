@@ -51,6 +51,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--inject", default=None, help="fake backend failure script, for every run")
     parser.add_argument("--max-sim-time", type=float, default=600.0, help="per-run limit, sim seconds")
     parser.add_argument("--scene", default=None, help="sim scene name or YAML file; each run lays it out with its seed")
+    parser.add_argument("--runs-out", default=None, metavar="PATH",
+                        help="also write one JSON line per run (seed, status, failure, oracle, branches) to PATH")
 
 
 def wilson(successes: int, n: int, z: float = WILSON_Z) -> tuple[float, float]:
@@ -140,7 +142,7 @@ def one_run(tree: str, params: dict[str, Any], backend: str, seed: int, inject: 
     trace.close()
     history = _history(trace.records)
     return {"seed": seed, "status": result.status, "code": result.failure.code if result.failure else None,
-            "phases": result.phases, "sim_s": result.sim_time_s, "wall_s": result.wall_time_s,
+            "failure": result.failure.as_dict() if result.failure else None, "phases": result.phases, "sim_s": result.sim_time_s, "wall_s": result.wall_time_s,
             "oracle": result.oracle, "branches": branches_used(root, history),
             "attempts": attempts_made(history),
             "compute_ms": sum(ms for name, ms in result.phases.items() if name != PHYSICS_PHASE)}
@@ -222,6 +224,16 @@ def _oracle_aggregate(oracles: list[dict[str, Any]]) -> dict[str, float]:
     return {k: round(statistics.fmean(v), 4) for k, v in sorted(values.items())}
 
 
+def write_runs(path: Path, runs: list[dict[str, Any]]) -> None:
+    """Write one JSON line per run, in seed order, without its phase timings (the cause of each
+    failure, not how long it took, is what a per-run file is read for)."""
+    import json
+
+    with path.open("w") as f:
+        for r in runs:
+            f.write(json.dumps({k: v for k, v in r.items() if k != "phases"}, sort_keys=True) + "\n")
+
+
 def run(args: argparse.Namespace) -> dict[str, Any]:
     """Run the scenes (with a progress bar on stderr) and return the JSON line."""
     from rich.console import Console
@@ -250,6 +262,8 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
                     runs.append(fut.result())
                     bar.advance(task)
     runs.sort(key=lambda r: r["seed"])
+    if args.runs_out:
+        write_runs(Path(args.runs_out), runs)
     out = {"bench": "tree", "tree": str(args.tree), "params": {k: str(v) for k, v in params.items()},
            "backend": backend, "scene": args.scene, "seed": args.seed, "workers": args.workers}
     out.update(aggregate(runs, time.perf_counter() - t0))
