@@ -1,4 +1,4 @@
-"""The carrying constraint: a planned move holding an attached object keeps the hand's approach axis."""
+"""The carrying constraint: a planned move holding an attached object keeps what the hand holds upright."""
 
 from __future__ import annotations
 
@@ -46,13 +46,15 @@ def test_the_limit_applies_only_while_something_is_attached(robot) -> None:
     assert _carry_over_the_wall(robot, math.radians(15.0), attach=False) == free > 15.0
 
 
-def test_tilt_limit_judges_the_approach_axis(robot) -> None:
+def test_tilt_limit_judges_the_held_up_direction_not_the_approach_axis(robot) -> None:
     from frida_bt.backends.motion.tilt import TiltLimit
 
-    q = np.array(NAMED_POSES["table_stare"], dtype=float)
+    q = np.array(NAMED_POSES["table_stare"], dtype=float)  # approach nearly horizontal (-y)
     limit = TiltLimit.from_start(robot, q, math.radians(10.0))
     tipped = q.copy()
     tipped[4] += math.radians(20.0)  # joint 5 tips the hand about an axis normal to its approach
-    turned = q.copy()
-    turned[5] += 1.0  # joint 6 turns about the approach axis itself
-    assert limit.ok_batch(np.array([q, tipped, turned])).tolist() == [True, False, True]
+    rolled = q.copy()
+    rolled[5] += math.radians(20.0)  # joint 6 rolls about the horizontal approach: a side-held can tips
+    slewed = q.copy()
+    slewed[0] += 1.0  # joint 1 turns the whole arm about the vertical: nothing held tips
+    assert limit.ok_batch(np.array([q, tipped, rolled, slewed])).tolist() == [True, False, False, True]
