@@ -208,22 +208,46 @@ class MoveToPlace(PoseMove):
 
 @BEHAVIOURS.register("guarded_descent")
 class GuardedDescent(Action):
-    """Descend straight down at ``speed`` until contact (force-guarded) or ``max_distance``."""
+    """Descend straight down at ``speed`` until contact (force-guarded) or ``max_distance``.
+
+    With ``beyond_expected`` (a set-down) the descent also stops that far below where the
+    held object was expected to touch, from the place point and how it is held: a can
+    that touches on one edge pivots in the fingers without loading the arm enough to
+    trip the detector, and pushing on until it does put the can's top into the palm.
+    """
 
     @dataclass(frozen=True)
     class Params:
         speed: float = param(GUARDED_DESCENT_SPEED, doc="descent speed, m/s", min=0.001, max=0.1)
         max_distance: float = param(0.15, doc="give up after this descent, m", min=0.0, max=0.5)
         require_contact: bool = param(True, doc="fail with NO_CONTACT when nothing was touched")
+        beyond_expected: float = param(0.0, doc="stop this far below the expected touch of the held object "
+                                       "(needs place_point and pick_result), m; 0 = max_distance alone",
+                                       min=0.0, max=0.1)
 
-    inputs = (Port("ee_target", keys.EE_TARGET, doc="where the descent starts"),)
+    inputs = (
+        Port("ee_target", keys.EE_TARGET, doc="where the descent starts"),
+        Port("place_point", keys.PLACE_POINT, required=False, doc="the surface point the held object goes to"),
+        Port("held", keys.PICK_RESULT, required=False, doc="how high above its bottom the object is held"),
+    )
     outputs = (Port("descent", keys.DESCENT, doc="how far it went"), _EE_OUT)
     resources = ARM
     needs = ("motion",)
 
+    def distance(self) -> float:
+        """Return the descent's limit: ``max_distance``, or less for a set-down (``beyond_expected``)."""
+        p = self.params
+        if p.beyond_expected <= 0.0 or not (self.ports.has("place_point") and self.ports.has("held")):
+            return p.max_distance
+        start: Pose = self.ports.get("ee_target")  # type: ignore[assignment]
+        point: Point = self.ports.get("place_point")  # type: ignore[assignment]
+        held: PickResult = self.ports.get("held")  # type: ignore[assignment]
+        gap = start.position[2] - (point.xyz[2] + held.object_pick_height)
+        return min(p.max_distance, max(gap, 0.0) + p.beyond_expected)
+
     def start(self) -> Job[DescentResult]:
         """Start the descent."""
-        return self.backends["motion"].guarded_descent(self.params.speed, self.params.max_distance)
+        return self.backends["motion"].guarded_descent(self.params.speed, self.distance())
 
     def finish(self, value: DescentResult) -> Failure | None:
         """Write the result and the pose reached; no contact fails when required."""

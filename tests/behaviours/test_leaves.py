@@ -5,11 +5,12 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 from py_trees.common import Status
 
-from frida_bt.constants import NAMED_POSES, SAFETY_HEIGHT
-from frida_bt.types import Code, Failure, FailureKind, Grasp, PickResult, Pose
+from frida_bt.constants import HAND_BOX, NAMED_POSES, SAFETY_HEIGHT
+from frida_bt.types import Code, Failure, FailureKind, Grasp, PickResult, Point, Pose
 
 # leaf, params, input keys, backend, call, output key
 ACTIONS = [
@@ -172,6 +173,33 @@ def test_guarded_descent_stops_on_the_surface_and_updates_the_pose(kit) -> None:
     descent = kit.get("descent")
     assert descent.contact and descent.descended == pytest.approx(0.15)  # the bottle's top is at 0.20 m
     assert kit.get("ee_target").position[2] == pytest.approx(0.20)
+
+
+def test_a_set_down_stops_just_below_where_the_held_object_should_touch(kit) -> None:
+    kw = kit.fakes()
+    above = Pose((0.0, -0.45, 0.35), (0.0, 1.0, 0.0, 0.0))
+    kit.put("ee_target", above)
+    kw["motion"].world.move_tcp(above)
+    kit.put("place_point", Point((0.0, -0.45, 0.0), "link_base"))
+    kit.put("pick_result", PickResult("can", above, 0.9, 0.30, 0.12))  # expected to touch 5 cm down
+    node = kit.leaf("guarded_descent", max_distance=0.2, require_contact=False, beyond_expected=0.01)
+    assert node.distance() == pytest.approx(0.06)
+    assert kit.tick(node, kw)[0] is Status.SUCCESS
+    assert kit.get("descent").descended == pytest.approx(0.06)  # not on to the bottle top 15 cm down
+    kit.put("pick_result", PickResult("can", above, 0.9, 0.40, 0.12))  # held lower than it could be
+    assert node.distance() == pytest.approx(0.01)
+
+
+def test_heatmap_place_sends_the_hand_as_held_where_it_sets_the_object_down(kit) -> None:
+    node = kit.leaf("heatmap_place")
+    assert node.hand_points() == ()  # nothing held: the object's footprint alone
+    down = (0.0, 1.0, 0.0, 0.0)  # top-down: the approach axis (+z of the grasp frame) points down
+    kit.put("pick_result", PickResult("can", Pose((0.0, -0.5, 0.3), down), 0.9, 0.095, 0.122))
+    hand = np.array(node.hand_points())
+    (x0, x1), (y0, y1), (z0, z1) = HAND_BOX
+    assert hand[:, 2].min() == pytest.approx(0.095 - z1) and hand[:, 2].max() == pytest.approx(0.095 - z0)
+    assert hand[:, 1].min() == pytest.approx(-y1) and hand[:, 0].max() == pytest.approx(x1)
+    assert np.diff(np.unique(hand[:, 2].round(6))).max() <= 0.02 + 1e-9  # no gap wider than the spacing
 
 
 def test_move_to_place_holds_the_pick_orientation_at_the_pick_height(kit, values) -> None:

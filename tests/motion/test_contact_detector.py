@@ -48,6 +48,14 @@ def test_a_stall_counts_as_contact() -> None:
 
 def test_nothing_is_judged_while_the_descent_starts() -> None:
     r = np.zeros((100, 6))
-    r[:10, 2] = 5.0  # start-up transient inside settle_time (0.3 s)
+    r[1:10, 2] = 5.0  # start-up transient inside settle_time (0.3 s), after the sample at rest
     d = ContactDetector(DescentConfig())
     assert _feed(d, r) is None
+
+
+def test_a_contact_made_while_the_baseline_forms_trips_against_the_residual_at_rest() -> None:
+    r = np.zeros((100, 6))
+    r[5:, 1] = 5.0  # the held object touches at 0.1 s: the 0.3-0.5 s baseline is loaded already
+    d = ContactDetector(DescentConfig())
+    assert _feed(d, r) == pytest.approx(0.3)
+    assert d.reason == "effort above rest"

@@ -11,7 +11,10 @@ fixes the rest:
 * efforts are compared **after removing the gravity torque** of the current
   posture (pinocchio's ``computeGeneralizedGravity``), so the absolute test
   measures contact, not posture; the baseline is the residual's median over
-  0.2 s once the start-up transient (0.3 s) is over;
+  0.2 s once the start-up transient (0.3 s) is over, and the residual at rest
+  (the first sample, before any command) is a second one: a held object that
+  touches within the first 0.5 s would otherwise load the baseline itself, and
+  the fingers then slid 2.6 cm down a can until the palm hit it (place seed 1075);
 * only J2, J3, J5 are watched (the joints a vertical push loads);
 * a stall (the TCP moving at < 30 % of the commanded speed) counts as contact
   too: a blocked arm is a contact whatever the efforts say;
@@ -77,17 +80,24 @@ class ContactDetector:
         self._history: deque[tuple[float, np.ndarray]] = deque()
         self._early: list[np.ndarray] = []
         self._baseline: np.ndarray | None = None
+        self._rest: np.ndarray | None = None
         self._run = 0
         self._stall_since: float | None = None
         self.reason = ""
 
     def update(self, t: float, residual: np.ndarray, speed_ratio: float) -> bool:
-        """Feed one sample (t seconds since start); return True on contact (reason in ``reason``)."""
+        """Feed one sample (t seconds since start; the first one at rest); return True on contact
+        (reason in ``reason``)."""
         cfg = self.config
         r = residual[list(cfg.watched)]
+        if self._rest is None:
+            self._rest = r
         if t < cfg.settle_time:
             return False
         self._history.append((t, r))
+        if np.any(np.abs(r - self._rest) > cfg.absolute):
+            self.reason = "effort above rest"
+            return True
         if t < cfg.settle_time + cfg.baseline_time:
             self._early.append(r)
             return False
