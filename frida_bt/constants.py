@@ -119,3 +119,6 @@ FRIDA's real gripper uses ee_link_offset 0.09; the sim's xArm gripper is longer.
 Same orientation as link_eef: +z approach, +y closing axis."""
 GRIPPER_MAX_OPENING = 0.085
 """Sim gripper pad-to-pad opening when fully open, metres (measured 84-87 mm)."""
+HAND_BOX = ((-0.038, 0.038), (-0.086, 0.086), (-0.18, 0.012))
+"""Bounds (x, y, z) in gripper_grasp_frame, metres, of the open gripper and link6: the hand
+that comes down with a placed object (tests/motion re-derive it from the URDF)."""

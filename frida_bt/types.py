@@ -253,6 +253,10 @@ class PlaceRequest:
     clearance: float = 0.03
     """Extra free radius required around the placed object, metres."""
     object_radius: float = 0.04
+    hand: tuple[tuple[float, float, float], ...] = ()
+    """Points of the hand that places, relative to the place point on the surface (link_base
+    axes), metres: no obstacle may stand where the hand comes down; () = the object's
+    footprint alone."""
 
 
 # --------------------------------------------------------------------------- grasping

@@ -8,14 +8,20 @@ fails instead of placing anywhere.
 
 from __future__ import annotations
 
+import itertools
+import math
 from dataclasses import dataclass
 
 from frida_bt.backends.base import Job
+from frida_bt.behaviours import geometry as geo
 from frida_bt.behaviours.base import BEHAVIOURS, Action, Port, param
 from frida_bt.blackboard import keys
-from frida_bt.types import Code, Detection, Failure, FailureKind, PlaceRequest, PlaneCloud, Point
+from frida_bt.constants import HAND_BOX
+from frida_bt.types import Code, Detection, Failure, FailureKind, PickResult, PlaceRequest, PlaneCloud, Point
 
 SIDES = ("", "close", "front", "back", "left", "right")
+HAND_SPACING = 0.02
+"""Largest gap between the hand points sent to the heatmap, metres (below its 1.5 cm margin x 2)."""
 
 
 @BEHAVIOURS.register("heatmap_place")
@@ -34,6 +40,8 @@ class HeatmapPlace(Action):
     inputs = (
         Port("plane", keys.PLANE, doc="the support plane"),
         Port("close_to", keys.CLOSE_TARGET, required=False, doc="detection of the close_to object"),
+        Port("held", keys.PICK_RESULT, required=False,
+             doc="how the object is held: the hand that sets it down must fit too"),
     )
     outputs = (Port("place_points", keys.PLACE_POINTS, doc="ranked place points"),)
     needs = ("placing",)
@@ -46,9 +54,20 @@ class HeatmapPlace(Action):
             near: Detection = self.ports.get("close_to")  # type: ignore[assignment]
             close_point = near.point
         request = PlaceRequest(prefer_closest=p.prefer_closest, close_to=p.close_to, close_point=close_point,
-                               side=p.side, clearance=p.clearance, object_radius=p.object_radius)
+                               side=p.side, clearance=p.clearance, object_radius=p.object_radius,
+                               hand=self.hand_points())
         plane: PlaneCloud = self.ports.get("plane")  # type: ignore[assignment]
         return self.backends["placing"].place_points(plane, request, p.max_candidates)
+
+    def hand_points(self) -> tuple[tuple[float, float, float], ...]:
+        """Return points filling HAND_BOX, turned as the object is held and set where the hand is when
+        the object stands on the surface (the grasp frame its pick height above), or () when unknown."""
+        if not self.ports.has("held"):
+            return ()
+        held: PickResult = self.ports.get("held")  # type: ignore[assignment]
+        axes = [_spaced(lo, hi, HAND_SPACING) for lo, hi in HAND_BOX]
+        lift = (0.0, 0.0, held.object_pick_height)
+        return tuple(geo.add(geo.rotate(held.pick_pose.orientation, v), lift) for v in itertools.product(*axes))
 
     def finish(self, value: tuple[Point, ...]) -> Failure | None:
         """Reject an empty answer; write the ranked points."""
@@ -56,6 +75,12 @@ class HeatmapPlace(Action):
             return Failure(FailureKind.PLANNING, Code.NO_PLACE_POINT, "the heatmap found no free place")
         self.ports.set("place_points", tuple(value))
         return None
+
+
+def _spaced(lo: float, hi: float, spacing: float) -> tuple[float, ...]:
+    """Evenly spaced values from ``lo`` to ``hi`` inclusive, at most ``spacing`` apart."""
+    n = max(1, math.ceil((hi - lo) / spacing))
+    return tuple(lo + (hi - lo) * k / n for k in range(n + 1))
 
 
 @BEHAVIOURS.register("snap_to_plane")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -159,3 +160,25 @@ def test_placing_backend_jobs_and_snap() -> None:
     assert snapped.result().xyz == pytest.approx((0.1, -0.6, 0.012))  # local points win over the plane fit
     off = placing.snap_to_plane(Point((2.0, 2.0, 0.3)), bumped)
     assert off.poll() is JobStatus.SUCCEEDED and off.result().xyz[2] == pytest.approx(0.01)  # plane equation
+
+
+def _hand_behind(reach: float, low: float) -> tuple[tuple[float, float, float], ...]:
+    """A hand held from the side: a slab from the place point back ``reach`` along +y, ``low`` up."""
+    return tuple((x, y, z) for x in np.linspace(-0.04, 0.04, 5) for y in np.linspace(0.0, reach, 10)
+                 for z in (low, low + 0.05))
+
+
+def test_no_obstacle_as_tall_as_the_hand_stands_under_it() -> None:
+    # a 5 cm tall neighbour; a hand reaching 18 cm behind the place point, from 3 cm up
+    plane = _with_obstacle(_flat_plane(), 0.0, -0.55, 0.03)
+    request = PlaceRequest(object_radius=RADIUS, clearance=CLEARANCE, prefer_closest=False)
+    grid, free = heatmap.score_map(plane, request, HeatmapConfig())
+    grid, handed = heatmap.score_map(plane, replace(request, hand=_hand_behind(0.18, 0.03)), HeatmapConfig())
+    centres = grid.centres
+    ahead = (np.abs(centres[..., 0]) < 0.02) & (centres[..., 1] < -0.55 - 0.03 - RADIUS - CLEARANCE - 0.02) \
+        & (centres[..., 1] > -0.55 - 0.18)
+    assert (free[ahead] > 0).any()  # the object alone fits in front of the neighbour...
+    assert not (handed[ahead] > 0).any()  # ...but the hand behind it would come down on it
+    # a hand above the neighbour's top misses it: nothing more is blocked than without a hand
+    _, high = heatmap.score_map(plane, replace(request, hand=_hand_behind(0.18, 0.08)), HeatmapConfig())
+    assert np.array_equal(high > 0, free > 0)

@@ -120,6 +120,9 @@ class HeatmapConfig:
     """Ranked candidates are at least this far apart, so try-each gets real alternatives."""
     fill_holes: int = 1
     """Cells of morphological closing on the surface mask: fills dropout pinholes."""
+    hand_margin: float = 0.015
+    """Free gap kept between the placing hand (PlaceRequest.hand) and any obstacle as tall as
+    its lowest point, metres: the object lands up to ~1 cm from its place point."""
 
 
 @dataclass(frozen=True)
