@@ -92,6 +92,7 @@ class PlannedMotion:
         frames: camera for ``update_octomap`` (optional).
         now: sim-clock seconds (the guarded descent's time base); default counts driver polls.
         objects: initial scene objects (the table).
+        fixed: robot parts beyond the arm's model that no remove_objects takes away.
         config: defaults and tuning.
         descent: guarded-descent tuning.
         recorder: optional recorder (``log_trajectory``): planned grasp-frame paths go to
@@ -100,13 +101,14 @@ class PlannedMotion:
 
     def __init__(self, model: RobotModel, driver: ArmDriver, *, rng: np.random.Generator,
                  frames: FrameSource | None = None, now: Callable[[], float] | None = None,
-                 objects: Sequence[CollisionObject] = (), config: MotionConfig | None = None,
-                 descent: DescentConfig | None = None, recorder: Any = None) -> None:
+                 objects: Sequence[CollisionObject] = (), fixed: Sequence[CollisionObject] = (),
+                 config: MotionConfig | None = None, descent: DescentConfig | None = None,
+                 recorder: Any = None) -> None:
         self.model, self.driver, self.rng, self.frames = model, driver, rng, frames
         self.config = config or MotionConfig()
         self.descent_config = descent or DescentConfig()
         self._now = now if now is not None else TickClock().now
-        self.scene = PlanningScene(self.config.padding, self.config.octomap_resolution)
+        self.scene = PlanningScene(self.config.padding, self.config.octomap_resolution, fixed)
         self.scene.add(objects)
         self.checker = CollisionChecker(model, self.scene)
         self.ik = IKSolver(model)

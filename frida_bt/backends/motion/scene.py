@@ -39,14 +39,19 @@ class PlanningScene:
     Args:
         padding: growth of every primitive on each side, metres.
         octomap_resolution: voxel edge of the occupancy map, metres.
+        fixed: parts of the robot outside the arm's model (FRIDA's mobile base, which its
+            URDF gives MoveIt): scene objects that no remove takes away.
     """
 
-    def __init__(self, padding: float = 0.005, octomap_resolution: float = 0.02) -> None:
+    def __init__(self, padding: float = 0.005, octomap_resolution: float = 0.02,
+                 fixed: Sequence[CollisionObject] = ()) -> None:
         self.padding = float(padding)
         self.objects: dict[str, CollisionObject] = {}
         self.attached: dict[str, AttachedObject] = {}
         self.octomap = OccupancyMap(octomap_resolution)
         self._version = 0
+        self.add(fixed)
+        self.fixed = frozenset(o.id for o in fixed)
 
     @property
     def version(self) -> int:
@@ -65,10 +70,11 @@ class PlanningScene:
         self._version += 1
 
     def remove(self, ids: Sequence[str] | None, include_attached: bool = False) -> None:
-        """Remove the named objects (all when ``ids`` is None); attached ones only if asked."""
+        """Remove the named objects (all when ``ids`` is None) but the fixed ones; attached ones only if asked."""
         names = list(self.objects) if ids is None else list(ids)
         for name in names:
-            self.objects.pop(name, None)
+            if name not in self.fixed:
+                self.objects.pop(name, None)
         if include_attached:
             for name in list(self.attached) if ids is None else names:
                 self.attached.pop(name, None)

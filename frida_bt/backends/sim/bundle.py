@@ -37,6 +37,7 @@ from frida_bt.backends.motion.ik import IKOptions
 from frida_bt.backends.motion.planner import PlannedMotion
 from frida_bt.backends.perception.camera_perception import CameraPerception
 from frida_bt.backends.perception.heatmap import HeatmapPlacing
+from frida_bt.backends.sim.furniture import mobile_base_object
 from frida_bt.backends.sim.world import SimConfig, SimWorld
 from frida_bt.clock import SimClock
 from frida_bt.constants import APPROACH_DISTANCE
@@ -88,7 +89,8 @@ class WorldMotion(PlannedMotion):
     """PlannedMotion whose attach/detach also tell the sim world (for its oracles)."""
 
     def __init__(self, world: SimWorld, **kwargs: Any) -> None:
-        super().__init__(robot_model(), world.arm, frames=world.camera, now=lambda: float(world.now), **kwargs)
+        super().__init__(robot_model(), world.arm, frames=world.camera, now=lambda: float(world.now),
+                         fixed=(mobile_base_object(),), **kwargs)
         self.world = world
 
     def attach(self, object_id: str, link: str = "gripper_grasp_frame") -> Job[None]:

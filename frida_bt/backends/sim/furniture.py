@@ -10,6 +10,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+from frida_bt.types import CollisionObject, Pose
+
 from .objects import Part, _shape
 
 TABLE_THICKNESS = 0.03
@@ -90,10 +92,29 @@ def build_floor(p: Any, client: int, top_z: float) -> int:
     return int(p.createMultiBody(0.0, shape, speck, [0.0, 0.0, z], physicsClientId=client))
 
 
-def build_mobile_base(p: Any, client: int, height: float = 0.521) -> int:
+MOBILE_BASE_HEIGHT = 0.521
+"""FRIDA's omni base: the arm's link_base stands this high above the floor, metres."""
+
+
+def _mobile_base_box(height: float) -> Part:
+    return Part("box", (0.30, 0.36, height - 0.01), (0.0, 0.10, -height / 2 - 0.005))
+
+
+def build_mobile_base(p: Any, client: int, height: float = MOBILE_BASE_HEIGHT) -> int:
     """Create a column standing for FRIDA's omni base under the arm (visual context, collides)."""
-    parts = (Part("box", (0.30, 0.36, height - 0.01), (0.0, 0.10, -height / 2 - 0.005)),)
-    return _fixed(p, client, parts, (0.0, 0.0, 0.0), (0.25, 0.25, 0.28, 1.0))
+    return _fixed(p, client, (_mobile_base_box(height),), (0.0, 0.0, 0.0), (0.25, 0.25, 0.28, 1.0))
+
+
+def mobile_base_object(height: float = MOBILE_BASE_HEIGHT, below_arm: float = 0.02) -> CollisionObject:
+    """The base column as a planning-scene box (link_base frame), its top ``below_arm`` lower.
+
+    The arm's own link_base rests on the column; lowered, the padded box does not touch it,
+    and nothing of the arm but link_base can reach that sliver under it.
+    """
+    box = _mobile_base_box(height)
+    x, y, z = box.size
+    cx, cy, cz = box.position
+    return CollisionObject("mobile_base", "box", Pose((cx, cy, cz - below_arm / 2)), (x, y, z - below_arm))
 
 
 def _fixed(p: Any, client: int, parts: tuple[Part, ...], position: tuple[float, float, float],
