@@ -46,6 +46,14 @@ root:
           children:
             - is_one_of: {name: is_pick_and_place, value: $task_type, options: [pick_and_place]}
             - include: {tree: pick.yaml, params: {object: $object, stay_lifted: true}, remap: {pick_result: picked}}
+            - force_success:
+                name: raised_to_look
+                doc: >
+                  from 15 cm higher, orientation kept, the eye-in-hand camera sees enough
+                  table for place's first look in most scenes; otherwise place goes to
+                  table_stare, a joint move that turns the held can over
+                child:
+                  lift: {name: raise_to_look, height: 0.15}
             - include:
                 tree: place.yaml
                 params: {prefer_closest: $prefer_closest, close_to: $close_to, side: $side, look_here: true}

@@ -74,17 +74,18 @@ root:
                     name: above_place
                     doc: >
                       carried level first (a swing of the hand midway pivots a can held
-                      above its centre of mass in the fingers); a free plan when no
-                      level path is found
+                      above its centre of mass in the fingers), then within 35 deg, and a
+                      free plan only when neither path is found
                     children:
                       - move_to_place: {name: above_place_level, above: 0.10, max_tilt: 15.0}
+                      - move_to_place: {name: above_place_tilted, above: 0.10, max_tilt: 35.0}
                       - move_to_place: {name: above_place_free, above: 0.10}
                 - selector:
                     name: descend
                     children:
                       - move_to_place: {name: down, planner: cartesian}
                       - move_to_place: {name: down_5cm, above: 0.05, planner: cartesian}
-      - guarded_descent: {name: set_down, max_distance: 0.08, require_contact: false}
+      - guarded_descent: {name: set_down, max_distance: 0.08, require_contact: false, beyond_expected: 0.01}
       - open_gripper
       - force_success:
           name: detach_if_attached
