@@ -4,7 +4,8 @@ description: >
   (detect_attempts tries), put a fresh planning scene from this cluster (the
   previous round's primitives are removed: a failed attempt may have moved the
   object or its neighbours), open, then try the ranked grasps of each approach
-  config, frontal first for tall objects, then top-down.  An attempt that
+  config, frontal first for tall objects (FRIDA's order), then top-down; or,
+  with first_config top, top-down first and then frontal.  An attempt that
   records OBJECT_DISTURBED (grasp_attempt.yaml) stops the walk: the guard fails
   with GUARD_FAILED, so pick can look again instead of trying stale candidates.
 params:
@@ -12,6 +13,7 @@ params:
   detect_attempts: {type: int, default: 3, min: 1, max: 10, doc: detect-and-cluster tries}
   max_grasps: {type: int, default: 5, min: 1, max: 20, doc: grasp candidates tried per approach config}
   grasp_budget: {type: float, default: 120.0, min: 1.0, doc: sim seconds for the candidates of one config}
+  first_config: {type: str, default: frontal, choices: [frontal, top], doc: "approach config tried first (top: the other is the fallback)"}
 root:
   sequence:
     name: look
@@ -37,6 +39,19 @@ root:
               name: grasp_configs
               children:
                 - sequence:
+                    name: top_first
+                    children:
+                      - is_one_of: {name: top_is_first, value: $first_config, options: [top]}
+                      - generate_grasps: {config: top, max_candidates: $max_grasps}
+                      - try_each:
+                          name: top_grasps_first
+                          candidates: grasps
+                          item: grasp
+                          max: $max_grasps
+                          budget: $grasp_budget
+                          child:
+                            include: {tree: grasp_attempt.yaml}
+                - sequence:
                     name: frontal
                     children:
                       - is_tall: {min_height: 0.06}
@@ -52,6 +67,7 @@ root:
                 - sequence:
                     name: top
                     children:
+                      - is_one_of: {name: top_is_second, value: $first_config, options: [frontal]}
                       - generate_grasps: {config: top, max_candidates: $max_grasps}
                       - try_each:
                           name: top_grasps

@@ -45,7 +45,7 @@ root:
           name: pick_and_place_task
           children:
             - is_one_of: {name: is_pick_and_place, value: $task_type, options: [pick_and_place]}
-            - include: {tree: pick.yaml, params: {object: $object, stay_lifted: true}, remap: {pick_result: picked}}
+            - include: {tree: pick.yaml, params: {object: $object, stay_lifted: true, first_config: top}, remap: {pick_result: picked}}
             - force_success:
                 name: raised_to_look
                 doc: >

@@ -17,6 +17,7 @@ params:
   max_grasps: {type: int, default: 5, min: 1, max: 20, doc: grasp candidates tried per approach config}
   grasp_budget: {type: float, default: 120.0, min: 1.0, doc: sim seconds for the candidates of one config}
   return_attempts: {type: int, default: 5, min: 1, max: 10, doc: tries to return to nav_pose}
+  first_config: {type: str, default: frontal, choices: [frontal, top], doc: "approach config tried first: top for a pick that will place (a can held from the side pivots in the fingers when carried, and the camera then looks past the table)"}
   stay_lifted: {type: bool, default: false, doc: "stay at the lift pose instead of nav_pose (pour: the way to nav_pose tilts a held container)"}
   scan_environment: {type: bool, default: false, doc: sweep the camera into the occupancy map instead of clearing it}
 outputs: [pick_result]
@@ -54,15 +55,15 @@ root:
                         - include:
                             name: first_look
                             tree: look_and_grasp.yaml
-                            params: {object: $object, detect_attempts: $detect_attempts, max_grasps: $max_grasps, grasp_budget: $grasp_budget}
+                            params: {object: $object, detect_attempts: $detect_attempts, max_grasps: $max_grasps, grasp_budget: $grasp_budget, first_config: $first_config}
                         - sequence:
                             name: re_perceive
                             children:
-                              - failure_is: {name: grasping_failed, at: [frontal_grasps, top_grasps, generate_grasps, undisturbed]}
+                              - failure_is: {name: grasping_failed, at: [frontal_grasps, top_grasps, top_grasps_first, generate_grasps, undisturbed]}
                               - include:
                                   name: second_look
                                   tree: look_and_grasp.yaml
-                                  params: {object: $object, detect_attempts: $detect_attempts, max_grasps: $max_grasps, grasp_budget: $grasp_budget}
+                                  params: {object: $object, detect_attempts: $detect_attempts, max_grasps: $max_grasps, grasp_budget: $grasp_budget, first_config: $first_config}
                   - make_pick_result
                   - selector:
                       name: stay_or_return

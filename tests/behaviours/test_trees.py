@@ -87,6 +87,26 @@ def test_pick_of_a_short_object_skips_frontal_grasps() -> None:
     assert visits[f"{FIRST_LOOK}/undisturbed/grasp_configs/top/top_grasps"] is Status.SUCCESS
 
 
+def test_a_pick_that_will_place_tries_top_grasps_first_and_falls_back_to_frontal() -> None:
+    configs = f"{FIRST_LOOK}/undisturbed/grasp_configs"
+    _, status, visits, _, _ = run_tree("pick.yaml", {"object": "bottle", "first_config": "top"})
+    assert status is Status.SUCCESS
+    assert visits[f"{configs}/top_first/top_grasps_first"] is Status.SUCCESS
+    assert not ran(visits, "frontal_grasps")
+    # every top grasp missed: the frontal config is next, and top is not tried again
+    _, status, visits, _, _ = run_tree("pick.yaml", {"object": "bottle", "first_config": "top", "max_grasps": 1},
+                                       "grasps=ok,ok;close=miss,ok")
+    assert status is Status.SUCCESS
+    assert visits[f"{configs}/top_first/top_grasps_first"] is Status.FAILURE
+    assert visits[f"{configs}/frontal/frontal_grasps"] is Status.SUCCESS
+    # both missed: the top config is not walked a second time
+    _, status, visits, _, _ = run_tree("pick.yaml", {"object": "bottle", "first_config": "top", "max_grasps": 1},
+                                       "close=miss,miss,miss,miss")
+    assert status is Status.FAILURE
+    assert visits[f"{configs}/top/top_is_second"] is Status.FAILURE
+    assert not ran(visits, "top/top_grasps")
+
+
 def test_pick_fork_takes_the_cutlery_path() -> None:
     root, status, visits, kw, _ = run_tree("pick.yaml", {"object": "fork"}, "guarded_descent=ok~0.5")
     assert status is Status.SUCCESS
