@@ -16,7 +16,9 @@ wall second of the runs.  ``--scene``
 picks the sim scene that every run lays out with its own seed; a seed for
 which the scene cannot be laid out is not run: it is counted in
 ``layout_failed`` and named in ``layout_failed_seeds``, outside ``scenes`` and
-the success rate, instead of stopping the bench.
+the success rate, instead of stopping the bench.  ``--runs-out PATH`` also
+writes each run as a JSON line (seed, status, failure with its node and
+message, oracle, branches, attempts): the causes behind the aggregate.
 """
 
 from __future__ import annotations
@@ -142,7 +144,8 @@ def one_run(tree: str, params: dict[str, Any], backend: str, seed: int, inject: 
     trace.close()
     history = _history(trace.records)
     return {"seed": seed, "status": result.status, "code": result.failure.code if result.failure else None,
-            "failure": result.failure.as_dict() if result.failure else None, "phases": result.phases, "sim_s": result.sim_time_s, "wall_s": result.wall_time_s,
+            "failure": result.failure.as_dict() if result.failure else None,
+            "phases": result.phases, "sim_s": result.sim_time_s, "wall_s": result.wall_time_s,
             "oracle": result.oracle, "branches": branches_used(root, history),
             "attempts": attempts_made(history),
             "compute_ms": sum(ms for name, ms in result.phases.items() if name != PHYSICS_PHASE)}

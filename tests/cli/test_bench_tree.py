@@ -37,6 +37,17 @@ def test_a_detection_failure_is_not_counted_as_a_second_look(capsys: pytest.Capt
     assert RE_PERCEIVE not in data["branches"] and "attempts_mean" not in data
 
 
+def test_runs_out_names_each_run_and_where_it_failed(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    runs = tmp_path / "runs.jsonl"
+    _bench(capsys, str(PICK), "object=bottle", "--scenes", "2", "--seed", "7", "--backend", "fake",
+           "--inject", "detect=miss", "--runs-out", str(runs))
+    lines = [json.loads(line) for line in runs.read_text().splitlines()]
+    assert [(r["seed"], r["status"], r["code"]) for r in lines] == [(7, "FAILURE", "OBJECT_NOT_FOUND"),
+                                                                    (8, "FAILURE", "OBJECT_NOT_FOUND")]
+    assert lines[0]["failure"]["node"].endswith("first_look/find_object/detect_and_cluster/detect")
+    assert "phases" not in lines[0]
+
+
 def test_a_scene_that_cannot_be_laid_out_is_skipped_and_named(tmp_path: Path,
                                                              capsys: pytest.CaptureFixture[str]) -> None:
     scene = tmp_path / "crowd.yaml"
