@@ -111,3 +111,4 @@ root:
               child:
                 move_joints: {name: back_to_table_stare, pose: table_stare, velocity: 0.5}
       - object_on_table
+      - object_upright

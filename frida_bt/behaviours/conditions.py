@@ -1,6 +1,6 @@
 """Conditions: world-state checks after acting, and branch choices.
 
-Postconditions (``object_in_gripper``, ``object_on_table``) ask the backends
+Postconditions (``object_in_gripper``, ``object_on_table``, ``object_upright``) ask the backends
 (gripper state, a fresh detection), never ground truth, and record a Failure
 with a code when they do not hold.  Branch choices (``is_one_of``,
 ``is_true``, ``failure_is``, ``is_tall``) only steer a selector: their FAILURE is not a
@@ -197,6 +197,7 @@ class ObjectOnTable(Action):
         Port("pick_result", keys.PICK_RESULT, doc="the object and its height"),
         Port("place_point", keys.PLACE_POINT, required=False, doc="where it was placed"),
     )
+    outputs = (Port("seen", keys.PLACED, doc="the object as re-detected"),)
     resources = frozenset({"camera"})
     needs = ("perception",)
 
@@ -209,6 +210,7 @@ class ObjectOnTable(Action):
         """Check height and position."""
         plane: PlaneCloud = self.ports.get("plane")  # type: ignore[assignment]
         held: PickResult = self.ports.get("pick_result")  # type: ignore[assignment]
+        self.ports.set("seen", value)
         tol, z = self.params.tolerance, value.point.xyz[2]
         if not plane.height - tol <= z <= plane.height + held.object_height + tol:
             return Failure(FailureKind.POSTCONDITION, Code.NOT_PLACED,
@@ -220,3 +222,38 @@ class ObjectOnTable(Action):
                 return Failure(FailureKind.POSTCONDITION, Code.NOT_PLACED,
                                f"'{value.label}' is {(dx * dx + dy * dy) ** 0.5:.3f} m from the place point")
         return None
+
+
+@BEHAVIOURS.register("object_upright")
+class ObjectUpright(Action):
+    """Cluster the re-detected placed object and check it stands as tall as it was picked.
+
+    A can that tipped over still rests on the table near its place point, which is all
+    ``object_on_table`` sees; lying, a 12 cm can stands 6.6 cm tall.
+    """
+
+    @dataclass(frozen=True)
+    class Params:
+        min_ratio: float = param(0.7, doc="least cluster height / picked height (a partly hidden bottom "
+                                 "reads lower)", min=0.0, max=1.0)
+
+    inputs = (
+        Port("seen", keys.PLACED, doc="the placed object as re-detected"),
+        Port("pick_result", keys.PICK_RESULT, doc="the object's height when it was picked"),
+    )
+    resources = frozenset({"camera"})
+    needs = ("perception",)
+
+    def start(self) -> Job[Cluster]:
+        """Cluster the object where it was seen."""
+        seen: Detection = self.ports.get("seen")  # type: ignore[assignment]
+        return self.backends["perception"].pick_cloud(seen.label, seen.point)
+
+    def finish(self, value: Cluster) -> Failure | None:
+        """Compare its height with the picked height."""
+        held: PickResult = self.ports.get("pick_result")  # type: ignore[assignment]
+        if held.object_height <= 0.0 or value.height >= self.params.min_ratio * held.object_height:
+            return None
+        return Failure(FailureKind.POSTCONDITION, Code.NOT_PLACED,
+                       f"'{value.label}' stands {value.height:.3f} m tall, picked at {held.object_height:.3f} m: "
+                       "it fell over")

@@ -53,6 +53,7 @@ HAND_POINT = Key("hand_point", Point, doc="where a person's hand is, for go_to_h
 DESCENT = Key("descent", DescentResult, doc="result of the last force-guarded descent")
 EE_TARGET = Key("ee_target", Pose, doc="the gripper_grasp_frame pose the last pose move commanded (lift starts from it)")
 CLOSE_TARGET = Key("close_target", Detection, doc="the object a place should land close to")
+PLACED = Key("placed", Detection, doc="the placed object as object_on_table saw it")
 LAST_FAILURE = Key("last_failure", Failure, doc="the most recent failure recorded in this run")
 
 ALL_KEYS: dict[str, Key] = {

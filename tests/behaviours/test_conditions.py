@@ -121,6 +121,23 @@ def test_object_on_table_after_a_place(kit, values) -> None:
     assert kit.tick(kit.leaf("object_on_table", "again"), kw)[0] is Status.SUCCESS
 
 
+def test_object_upright_tells_a_standing_object_from_one_that_fell_over(kit, values) -> None:
+    from dataclasses import replace
+
+    kw = kit.fakes()
+    kit.put("plane", values["plane"])
+    kit.put("pick_result", values["pick_result"])  # the bottle, picked 0.20 m tall
+    kit.put("place_point", type(values["place_point"])((0.0, -0.45, 0.0)))
+    assert kit.tick(kit.leaf("object_on_table"), kw)[0] is Status.SUCCESS
+    assert kit.get("placed").label == "bottle"
+    assert kit.tick(kit.leaf("object_upright"), kw)[0] is Status.SUCCESS
+    world = kw["motion"].world
+    world.objects["bottle"] = replace(world.objects["bottle"], size=(0.20, 0.065, 0.065))  # on its side
+    assert kit.tick(kit.leaf("object_upright", "again"), kw)[0] is Status.FAILURE
+    failure = kit.get("last_failure")
+    assert failure.code == Code.NOT_PLACED and "fell over" in failure.message
+
+
 def test_an_opening_that_fits_no_object_is_not_a_grasp(kit, values) -> None:
     from frida_bt.types import GripperState
 
