@@ -324,8 +324,8 @@ class MotionOptions:
     min_fraction: float = 0.95
     """Cartesian moves: the reached fraction below which the move fails."""
     max_tilt: float = 0.0
-    """Planned pose moves with an object attached: keep the grasp frame's approach axis within
-    this angle (rad) of the start's along the whole path (0 = no limit)."""
+    """Planned pose moves with an object attached: keep what is up in the hand at the start (the
+    held object's up) within this angle (rad) of up along the whole path (0 = no limit)."""
 
 
 @dataclass(frozen=True, eq=False)
