@@ -3,9 +3,10 @@
 ``frida-bt bench trees/pick.yaml object=bottle --scenes 50 --seed 0 --workers 2 --json -``
 runs the tree once per scene, scene i with seed S + i, in W worker
 processes, and writes one JSON line.  ``branches`` counts, per recovery node,
-in how many runs it was used: a fallback (selector) child other than the
-first that was ticked (a sequence opening with a branch choice that declined
-is not), or a retry/try_each whose child failed and ran again.
+in how many runs it was used: a fallback (selector) child that ran after an
+earlier child had run (a sequence opening with a branch choice that declined
+did not run, in either place), or a retry/try_each whose child failed and ran
+again.
 Phases are per-run wall ms per top-level phase (see :mod:`frida_bt.runtime`),
 summarised as p50 and p95 across runs; ``compute_p50_ms`` is the per-run wall
 time outside physics (perception, grasps, planning, ticking), for the whole
@@ -80,8 +81,9 @@ def _history(records: list[dict[str, Any]]) -> dict[str, list[str]]:
 def branches_used(root: Any, history: dict[str, list[str]]) -> list[str]:
     """Return the recovery nodes a run used, from its trace's status history (``_history``) and the live tree.
 
-    A fallback child that opens with a branch choice (``failure_is``, ``is_true``...) that
-    never held was only asked, not used: it is not counted.
+    A selector child that opens with a branch choice (``failure_is``, ``is_true``...) that
+    never held was only asked, not used: it is not counted, and the first child after it
+    that ran is the plan, not a fallback (pick's frontal config behind a declined top_first).
     """
     import py_trees
 
@@ -92,8 +94,9 @@ def branches_used(root: Any, history: dict[str, list[str]]) -> list[str]:
     for node in preorder(root):
         path = paths[id(node)]
         if isinstance(node, py_trees.composites.Selector):
-            used += [paths[id(c)] for c in node.children[1:] if paths[id(c)] in history
+            tried = [paths[id(c)] for c in node.children if paths[id(c)] in history
                      and not _declined(c, paths, history)]
+            used += tried[1:]  # the first child that did not decline is the plan, the rest fallbacks
         elif _is_retry(node) and node.children:
             child = history.get(paths[id(node.children[0])], [])
             if "FAILURE" in child[:-1]:  # failed, then ran again

@@ -37,6 +37,18 @@ def test_a_detection_failure_is_not_counted_as_a_second_look(capsys: pytest.Capt
     assert RE_PERCEIVE not in data["branches"] and "attempts_mean" not in data
 
 
+def test_the_plan_behind_a_declined_choice_is_not_a_fallback(capsys: pytest.CaptureFixture[str]) -> None:
+    configs = "pick/pick_or_recover/gpd_pick/looks/first_look/undisturbed/grasp_configs"
+    # frontal first (top_first declines): frontal is the plan; its misses send two runs to top
+    data = _bench(capsys, str(PICK), "object=bottle", "--scenes", "2", "--backend", "fake",
+                  "--inject", "close=miss*5,ok")
+    assert f"{configs}/frontal" not in data["branches"] and data["branches"][f"{configs}/top"] == 2
+    # top first: top is the plan, frontal the fallback
+    data = _bench(capsys, str(PICK), "object=bottle", "first_config=top", "--scenes", "2", "--backend", "fake",
+                  "--inject", "close=miss*5,ok")
+    assert f"{configs}/top_first" not in data["branches"] and data["branches"][f"{configs}/frontal"] == 2
+
+
 def test_runs_out_names_each_run_and_where_it_failed(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     runs = tmp_path / "runs.jsonl"
     _bench(capsys, str(PICK), "object=bottle", "--scenes", "2", "--seed", "7", "--backend", "fake",
