@@ -82,8 +82,12 @@ root:
                       - move_to_place: {name: above_place_free, above: 0.10}
                 - selector:
                     name: descend
+                    doc: >
+                      to 2 cm over the surface: at 1 cm the held object's padded box met the
+                      padded table and the line was refused in 198 of 200 runs; set_down does
+                      the rest
                     children:
-                      - move_to_place: {name: down, planner: cartesian}
+                      - move_to_place: {name: down, planner: cartesian, clearance: 0.02}
                       - move_to_place: {name: down_5cm, above: 0.05, planner: cartesian}
       - guarded_descent: {name: set_down, max_distance: 0.08, require_contact: false, beyond_expected: 0.01}
       - open_gripper
