@@ -54,7 +54,14 @@ root:
             sequence:
               name: pour_attempt
               children:
-                - move_above_bowl
+                - selector:
+                    name: carry
+                    doc: >
+                      straight lines up, across and down; where a line is blocked, a plan
+                      that keeps the container within 10 deg of upright
+                    children:
+                      - move_above_bowl: {name: carry_straight}
+                      - move_above_bowl: {name: carry_planned, planner: RRTConnect, max_tilt: 10.0}
                 - pour: {hold: $hold, tilt: $tilt, velocity: $tilt_velocity}
       - object_in_gripper: {name: still_held, code: GRASP_SLIPPED}
       - force_success:

@@ -82,8 +82,9 @@ class MoveAboveBowl(PoseMove):
     With the cartesian planner the carry is straight lines through the higher
     of the start and goal heights: up, across, down.  Orientations along the way
     differ from the pick's only by a turn about the vertical, so the container
-    stays upright; a joint-space plan (RRTConnect) may tip it on the way (measured
-    in the sim: one carry of 25 s spilled all 20 particles before the pour).
+    stays upright; a free joint-space plan (RRTConnect) may tip it on the way
+    (measured in the sim: one carry of 25 s spilled all 20 particles before the
+    pour), so a planned carry takes ``max_tilt``.
     """
 
     @dataclass(frozen=True)
@@ -91,6 +92,8 @@ class MoveAboveBowl(PoseMove):
         planner: str = param("cartesian", doc="planner", choices=PLANNERS)
         allow: tuple[str, ...] = param((), doc="more scene ids the arm may touch")
         velocity: float = param(0.0, doc="velocity scaling 0..1 (0 = default)", min=0.0, max=1.0)
+        max_tilt: float = param(0.0, doc="a planned carry keeps the held container's up within this, deg "
+                                "(0 = free)", min=0.0, max=90.0)
 
     inputs = (
         Port("plan", keys.POUR_PLAN, doc="the pour plan being tried"),
