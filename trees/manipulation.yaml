@@ -3,10 +3,11 @@ description: >
   FRIDA's ManipulationAction: dispatch on task_type to the pick, place and pour
   trees (a selector of branches, each opened by a static is_one_of check, so a
   failing branch's code is the run's failure).  pick_and_place passes pick's result to place through the blackboard
-  key 'picked' (a visible remap), never through hidden node state; it stays
-  at the lift pose and looks for a place from there (no joint move to nav_pose
-  or table_stare while holding: those turn a held can on its side and it
-  pivots in the fingers).  A lone place takes the caller's pick_result or
+  key 'picked' (a visible remap), never through hidden node state; its pick
+  tries top-down grasps first (a can held from the side pivots when carried),
+  stays at the lift pose, rises 15 cm and looks for a place from there (no
+  joint move to nav_pose or table_stare while holding: those turn a held can
+  on its side and it pivots in the fingers).  A lone place takes the caller's pick_result or
   assumes a top-down hold.
 params:
   task_type: {type: str, required: true, choices: [pick, place, pour, pick_and_place], doc: what to do}
