@@ -34,7 +34,7 @@ import numpy as np
 
 from frida_bt.backends.jobs import ComputeJob
 from frida_bt.backends.perception import snap
-from frida_bt.backends.perception.cloud import plane_z
+from frida_bt.backends.perception.cloud import heights, plane_z
 from frida_bt.backends.perception.config import HeatmapConfig
 from frida_bt.errors import BackendError
 from frida_bt.types import Code, FailureKind, PlaceRequest, PlaneCloud, Point
@@ -182,9 +182,7 @@ def _under_hand(grid: Grid, plane: PlaneCloud, request: PlaceRequest, config: He
     if not request.hand or plane.obstacles is None or not len(plane.obstacles):
         return blocked
     hand = np.asarray(request.hand, dtype=float)
-    obstacles = plane.obstacles
-    height = obstacles[:, 2] - plane_z(plane.plane, obstacles[:, 0], obstacles[:, 1])
-    tall = obstacles[height >= hand[:, 2].min()]
+    tall = plane.obstacles[heights(plane.obstacles, plane.plane) >= hand[:, 2].min()]
     if not len(tall):
         return blocked
     n = int(math.ceil((np.abs(hand[:, :2]).max() + config.hand_margin) / config.grid)) + 1
