@@ -189,8 +189,8 @@ class MoveToPlace(PoseMove):
         planner: str = param("RRTConnect", doc="planner", choices=PLANNERS)
         allow: tuple[str, ...] = param((), doc="more scene ids the arm may touch, e.g. [table] when lifting off it")
         velocity: float = param(0.0, doc="velocity scaling 0..1 (0 = default)", min=0.0, max=1.0)
-        max_tilt: float = param(0.0, doc="planned moves holding an attached object: keep the approach axis "
-                                "within this of the start's on the whole path, deg (0 = free)", min=0.0, max=90.0)
+        max_tilt: float = param(0.0, doc="planned moves holding an attached object: keep its up within this "
+                                "of up on the whole path, deg (0 = free)", min=0.0, max=90.0)
 
     inputs = (
         Port("place_point", keys.PLACE_POINT, doc="the point on the surface"),
