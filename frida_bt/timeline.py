@@ -13,6 +13,18 @@ from typing import Any
 
 _MARK = {"RUNNING": "R", "SUCCESS": "S", "FAILURE": "F", "INVALID": "-"}
 
+GOLDEN_DIGITS = 6
+"""Significant digits of the floats in a golden trace's start and end lines.
+
+Full repr digits differ between machines in the last place (another CPU, BLAS
+or numpy 2.x gives 0.49993016550266595 for 0.49993016550266584); six digits
+are far above any tolerance a test asserts and far below that noise.
+"""
+
+ZERO_BELOW = 1e-9
+"""Floats smaller than this in magnitude (a nanometre, a nanoradian) are written as 0 in
+goldens and summaries: an exact 0 on one machine is often 1e-17 on another."""
+
 
 def read_trace(path: str | Path) -> list[dict[str, Any]]:
     """Return the records of a JSONL trace file."""
@@ -73,17 +85,28 @@ def dump_text(records: Iterable[dict[str, Any]]) -> str:
         fold()
         if kind == "start":
             head = {k: v for k, v in rec.items() if k not in ("kind", "nodes")}
-            lines.append("start " + json.dumps(head, sort_keys=True))
+            lines.append("start " + json.dumps(rounded(head), sort_keys=True))
         elif kind == "tick":
             lines.append(f"tick {rec['tick']} t={rec['t']}")
             lines += [line[1:] for line in _events(rec)]
         else:
             body = {k: v for k, v in rec.items() if k not in ("kind", "status_changes", "calls")}
-            lines.append("end " + json.dumps(body, sort_keys=True))
+            lines.append("end " + json.dumps(rounded(body), sort_keys=True))
             lines += [f"  {status:<8} {path}" for path, status in rec.get("status_changes", {}).items()]
             lines += [line[1:] for line in _call_lines(rec)]
     fold()
     return "\n".join(lines) + "\n"
+
+
+def rounded(value: Any, digits: int = GOLDEN_DIGITS) -> Any:
+    """Return ``value`` with every float in it rounded to ``digits`` significant digits (dicts, lists kept)."""
+    if isinstance(value, float):
+        return 0.0 if abs(value) < ZERO_BELOW else float(f"{value:.{digits}g}")
+    if isinstance(value, dict):
+        return {k: rounded(v, digits) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [rounded(v, digits) for v in value]
+    return value
 
 
 def _node_lines(changes: dict[str, list[str]], width: int, every_node: bool) -> list[str]:

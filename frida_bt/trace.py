@@ -26,6 +26,8 @@ from typing import IO, Any
 
 import py_trees
 
+from frida_bt.timeline import ZERO_BELOW, dump_text, read_trace, render_timeline
+
 TASK_BACKENDS = ("perception", "grasping", "placing", "motion", "gripper")
 """The setup kwargs whose calls a trace records (not world, clock, rng, recorder)."""
 
@@ -37,14 +39,14 @@ SUMMARY_LIMIT = 120
 
 
 def summarize(value: Any, limit: int = SUMMARY_LIMIT) -> str:
-    """Return a short, deterministic text for ``value`` (no ids, floats to 4 significant digits)."""
+    """Return a short, deterministic text for ``value`` (no ids, floats to 4 significant digits, tiny ones 0)."""
     text = _short(value, depth=0)
     return text if len(text) <= limit else text[: limit - 1] + "…"
 
 
 def _short(v: Any, depth: int) -> str:
     if isinstance(v, float):
-        return f"{v:.4g}"
+        return "0" if abs(v) < ZERO_BELOW else f"{v:.4g}"
     if isinstance(v, enum.Enum):
         return str(v.value)
     if v is None or isinstance(v, (bool, int, str)):
@@ -299,8 +301,5 @@ class Trace:
         if self._file is not None:
             self._file.write(json.dumps(rec, sort_keys=False) + "\n")
             self._file.flush()
-
-
-from frida_bt.timeline import dump_text, read_trace, render_timeline  # noqa: E402 - re-exported
 
 __all__ = ["Trace", "dump_text", "node_paths", "preorder", "read_trace", "render_timeline", "summarize"]

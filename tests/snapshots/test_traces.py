@@ -7,9 +7,11 @@ can never silently capture the wrong path.
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 
 from frida_bt.backends import make_backends
@@ -83,3 +85,17 @@ def test_pour_trace(name: str, params: dict[str, Any], script: str | None, statu
     traced = tree_trace_snapshot(TREES / "pour.yaml", params, backend=backend, inject=script, name=name)
     assert traced.status == status, traced.result.failure
     assert traced.ticked(branch)
+
+
+@pytest.mark.parametrize("direction", [np.inf, -np.inf], ids=["up", "down"])
+def test_a_one_ulp_change_of_the_scene_gives_the_same_golden(direction: float, tree_trace_snapshot: Callable[..., Any],
+                                                              monkeypatch: pytest.MonkeyPatch) -> None:
+    # Another CPU or numpy moves floats by an ulp or so; the golden must not see it (timeline.GOLDEN_DIGITS).
+    from frida_bt.backends.fake import world
+
+    nudged = tuple(replace(o, centroid=tuple(float(np.nextafter(c, direction)) for c in o.centroid))
+                   for o in world.DEFAULT_OBJECTS)
+    assert nudged != world.DEFAULT_OBJECTS
+    monkeypatch.setattr(world, "DEFAULT_OBJECTS", nudged)
+    traced = tree_trace_snapshot(TREES / "pick.yaml", {"object": "bottle"}, name="success")
+    assert traced.status == "SUCCESS"

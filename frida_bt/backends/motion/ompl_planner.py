@@ -12,8 +12,10 @@ each plan reproducible whatever ran before; OMPL logs an error line about
 checks (``planning_time`` x ``EDGE_CHECKS_PER_S``), not on the clock alone: a
 query that fails on a quiet machine after 0.5 s would, on a loaded one, fail
 after fewer samples, or one that succeeds late would fail, and the same seed
-would give another trace.  The clock stays as a cap at ``WALL_CAP`` x the
-planning time.
+would give another trace.  No clock ends a plan at all, not even as a cap: a cap
+that fires only on a busy machine still changes the outcome there.  The count
+always moves, since RRTConnect checks an edge on every extension of its start
+tree, so a plan is bounded by its budget.
 """
 
 from __future__ import annotations
@@ -33,9 +35,6 @@ EDGE_CHECKS_PER_S = 4000
 """Edge checks standing for one second of planning time: about what RRTConnect does per
 second here (random 0.2-1 rad edges at 0.02 rad: 2,255 per second measured at load 13 on
 2 cores, so a quiet machine does more and a budget ends sooner than the clock would)."""
-WALL_CAP = 5.0
-"""The clock still ends a plan after this many times its planning time (then, and only
-then, a loaded machine changes the outcome)."""
 
 
 @dataclass(frozen=True)
@@ -150,14 +149,13 @@ class OMPLPlanner:
         return PlanResult(np.zeros((0, 6)), False, spent, max(1, attempts), status)
 
     def _termination(self, planning_time: float) -> ob.PlannerTerminationCondition:
-        """End on the edge-check budget, or on the wall-clock cap (module docstring).
+        """End on the edge-check budget alone (module docstring).
 
         Plain conditions: OMPL's solve(seconds) starts a checker thread for budgets of 1 s
         and more, and joining it cost up to its 10 ms polling period per plan.
         """
         budget = self._validator.checks + max(1, round(planning_time * EDGE_CHECKS_PER_S))
-        spent = ob.PlannerTerminationCondition(lambda: self._validator.checks >= budget)
-        return ob.plannerOrTerminationCondition(spent, ob.timedPlannerTerminationCondition(WALL_CAP * planning_time))
+        return ob.PlannerTerminationCondition(lambda: self._validator.checks >= budget)
 
     def check_with_ompl(self, path: np.ndarray) -> bool:
         """Return OMPL's ``PathGeometric.check()`` of ``path`` (every edge through our validator)."""
