@@ -258,8 +258,10 @@ def trace_show(
     path: Path = typer.Argument(..., help="A .jsonl trace from `run --trace`."),
     ticks: bool = typer.Option(False, "--ticks", help="Also list each tick's writes, calls and feedback."),
     every_node: bool = typer.Option(False, "--all", help="List every node of subtrees that never ticked."),
+    failed: bool = typer.Option(False, "--failed", help="Only the failure chain, with its evidence."),
 ) -> None:
-    """Render a trace back into a tree timeline (R@3 = RUNNING from tick 3)."""
+    """Render a trace back into a tree timeline (R@3 = RUNNING from tick 3, S@1..9 = SUCCESS on ticks 1 to 9)."""
+    from frida_bt.failure_chain import render_failure_chain
     from frida_bt.trace import read_trace, render_timeline
 
     if not path.exists():
@@ -268,7 +270,10 @@ def trace_show(
         records = read_trace(path)
     except (json.JSONDecodeError, UnicodeDecodeError) as e:
         raise UsageError(f"{path}: not a JSONL trace ({e})") from None
-    sys.stdout.write(render_timeline(records, ticks=ticks, every_node=every_node))
+    if failed:
+        sys.stdout.write(render_failure_chain(records))
+    else:
+        sys.stdout.write(render_timeline(records, ticks=ticks, every_node=every_node))
 
 
 if __name__ == "__main__":  # pragma: no cover

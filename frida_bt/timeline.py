@@ -13,6 +13,10 @@ from typing import Any
 
 _MARK = {"RUNNING": "R", "SUCCESS": "S", "FAILURE": "F", "INVALID": "-"}
 
+LEGEND = ("legend: R@3 running from tick 3, S success, F failure, - stopped by its parent (INVALID); "
+          "S@1..466 = S on every tick from 1 to 466")
+"""The line under a timeline's head that says what its marks mean."""
+
 GOLDEN_DIGITS = 6
 """Significant digits of the floats in a golden trace's start and end lines.
 
@@ -43,22 +47,50 @@ def render_timeline(records: Iterable[dict[str, Any]], *, ticks: bool = False, e
     records = list(records)
     start = next((r for r in records if r.get("kind") == "start"), {"nodes": []})
     end = next((r for r in records if r.get("kind") == "end"), {})
-    changes: dict[str, list[str]] = {n["path"]: [] for n in start["nodes"]}
-    for rec in records:
-        if rec.get("kind") == "tick":
-            for path, status in rec.get("status", {}).items():
-                changes.setdefault(path, []).append(f"{_MARK.get(status, '?')}@{rec['tick']}")
+    changes = {path: fold_marks(marks) for path, marks in status_marks(records).items()}
     width = max((len(_label(p)) for p in changes), default=10) + 2
-    head = f"{start.get('tree', '?')}: {end.get('status', '?')} after {end.get('ticks', '?')} ticks, " \
-           f"{end.get('sim_time_s', '?')} s sim"
-    lines = [head]
-    if end.get("failure"):
-        f = end["failure"]
-        lines.append(f"failure: {f['kind']}/{f['code']} at {f['node']}: {f['message']}")
+    lines = head_lines(start, end) + [LEGEND]
     lines += _node_lines(changes, width, every_node)
     if ticks:
         lines += list(_tick_lines(records))
     return "\n".join(lines) + "\n"
+
+
+def head_lines(start: dict[str, Any], end: dict[str, Any]) -> list[str]:
+    """Return the outcome line and, for a failed run, the failure line."""
+    lines = [f"{start.get('tree', '?')}: {end.get('status', '?')} after {end.get('ticks', '?')} ticks, "
+             f"{end.get('sim_time_s', '?')} s sim"]
+    if end.get("failure"):
+        f = end["failure"]
+        lines.append(f"failure: {f['kind']}/{f['code']} at {f['node']}: {f['message']}")
+    return lines
+
+
+def status_marks(records: Iterable[dict[str, Any]]) -> dict[str, list[tuple[str, int]]]:
+    """Return each node's status changes as (letter, tick), nodes in the start record's order."""
+    marks: dict[str, list[tuple[str, int]]] = {}
+    for rec in records:
+        if rec.get("kind") == "start":
+            marks.update({n["path"]: [] for n in rec.get("nodes", [])})
+        elif rec.get("kind") == "tick":
+            for path, status in rec.get("status", {}).items():
+                marks.setdefault(path, []).append((_MARK.get(status, "?"), rec["tick"]))
+    return marks
+
+
+def fold_marks(marks: list[tuple[str, int]]) -> list[str]:
+    """Return ``marks`` as text, a run of one letter on consecutive ticks as a span (``S@1..466``)."""
+    out: list[str] = []
+    i = 0
+    while i < len(marks):
+        letter, first = marks[i]
+        j = i
+        while j + 1 < len(marks) and marks[j + 1] == (letter, marks[j][1] + 1):
+            j += 1
+        last = marks[j][1]
+        out.append(f"{letter}@{first}" if j == i else f"{letter}@{first}..{last}")
+        i = j + 1
+    return out
 
 
 def dump_text(records: Iterable[dict[str, Any]]) -> str:

@@ -98,8 +98,9 @@ def node_paths(root: py_trees.behaviour.Behaviour) -> dict[int, str]:
 class _TappedJob:
     """A Job that reports when it ends, passing everything else through."""
 
-    def __init__(self, job: Any, backend: str, method: str, trace: Trace) -> None:
+    def __init__(self, job: Any, backend: str, method: str, trace: Trace, started: dict[str, Any]) -> None:
         self._job, self._backend, self._method, self._trace = job, backend, method, trace
+        self._started = started  # the call record that made this job: its node is the job's node
         self.name = job.name
         self._ended = False
 
@@ -110,8 +111,11 @@ class _TappedJob:
             self._ended = True
             failure = self._job.failure
             outcome = status.value + (f" {failure.code}" if failure is not None else "")
-            self._trace.call(self._backend, self._method, None, outcome, time.perf_counter() - t0)
+            self._end(outcome, time.perf_counter() - t0)
         return status
+
+    def _end(self, outcome: str, seconds: float) -> None:
+        self._trace.call(self._backend, self._method, None, outcome, seconds, started=self._started)
 
     def result(self) -> Any:
         return self._job.result()
@@ -124,7 +128,7 @@ class _TappedJob:
         self._job.cancel()
         if not self._ended:
             self._ended = True
-            self._trace.call(self._backend, self._method, None, "CANCELED", 0.0)
+            self._end("CANCELED", 0.0)
 
 
 class _Tapped:
@@ -148,8 +152,8 @@ class _Tapped:
                 raise
             is_job = hasattr(out, "poll") and hasattr(out, "cancel") and hasattr(out, "result")
             outcome = "job" if is_job else summarize(out, 60)
-            self._trace.call(self._name, attr, summary, outcome, time.perf_counter() - t0)
-            return _TappedJob(out, self._name, attr, self._trace) if is_job else out
+            rec = self._trace.call(self._name, attr, summary, outcome, time.perf_counter() - t0)
+            return _TappedJob(out, self._name, attr, self._trace, rec) if is_job else out
 
         return call
 
@@ -158,17 +162,19 @@ class _Tapped:
 
 
 class _StatusVisitor(py_trees.visitors.VisitorBase):
-    """Collect (node, status) as each node is ticked."""
+    """Collect (node, status) as each node is ticked, and tell ``on_node`` which node just ticked."""
 
-    def __init__(self) -> None:
+    def __init__(self, on_node: Any) -> None:
         super().__init__(full=False)
         self.seen: list[py_trees.behaviour.Behaviour] = []
+        self._on_node = on_node
 
     def initialise(self) -> None:
         self.seen = []
 
     def run(self, behaviour: py_trees.behaviour.Behaviour) -> None:
         self.seen.append(behaviour)
+        self._on_node(behaviour)
 
 
 class Trace:
@@ -185,7 +191,8 @@ class Trace:
         self._own_file = isinstance(sink, (str, Path))
         self._file: IO[str] | None = open(sink, "w") if self._own_file else sink  # noqa: SIM115 - closed in close()
         self._calls: list[dict[str, Any]] = []
-        self._visitor = _StatusVisitor()
+        self._unowned: list[dict[str, Any]] = []  # calls made since the last node was visited
+        self._visitor = _StatusVisitor(self._own_calls)
         self._paths: dict[int, str] = {}
         self._last: dict[int, tuple[str, str]] = {}
         self._nodes: list[py_trees.behaviour.Behaviour] = []
@@ -206,8 +213,15 @@ class Trace:
         self._stream_was_on = py_trees.blackboard.Blackboard.activity_stream is not None
         py_trees.blackboard.Blackboard.enable_activity_stream(maximum_size=100_000)
 
-    def call(self, backend: str, method: str, args: str | None, outcome: str, seconds: float) -> None:
-        """Record one backend call (or a job's end when ``args`` is None)."""
+    def call(self, backend: str, method: str, args: str | None, outcome: str, seconds: float,
+             started: dict[str, Any] | None = None) -> dict[str, Any]:
+        """Record one backend call (or, when ``args`` is None, the end of the job that call ``started`` made).
+
+        A call's ``node`` is the node that made it: a node ticks (and calls) before the tree yields it to
+        the visitors, so the calls made since the previous node was visited are its own.  A job's end
+        belongs to the node that started the job, even when another node cancels it (a guard stopping
+        its child).  Calls made outside a tick (the runtime's ``motion.stop()``) have no node.
+        """
         rec: dict[str, Any] = {"backend": backend, "method": method}
         if args is not None:
             rec["args"] = args
@@ -215,6 +229,19 @@ class Trace:
         if self.timings:
             rec["ms"] = round(seconds * 1e3, 3)
         self._calls.append(rec)
+        if started is not None and "node" in started:
+            rec["node"] = started["node"]
+        else:
+            self._unowned.append(rec)
+        return rec
+
+    def _own_calls(self, node: py_trees.behaviour.Behaviour) -> None:
+        path = self._paths.get(id(node))
+        if path is None or not self._unowned:
+            return
+        for rec in self._unowned:
+            rec["node"] = path
+        self._unowned = []
 
     # ------------------------------------------------------------------ records
     def begin(self, **header: Any) -> None:
@@ -294,6 +321,7 @@ class Trace:
 
     def _drain_calls(self) -> list[dict[str, Any]]:
         calls, self._calls = self._calls, []
+        self._unowned = []
         return calls
 
     def _write(self, rec: dict[str, Any]) -> None:

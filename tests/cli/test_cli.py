@@ -108,8 +108,9 @@ def test_trace_file_and_trace_show(mini_tree: Path, tmp_path: Path, capsys: pyte
     assert main(["trace", "show", str(trace)]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert lines[0] == "mini: SUCCESS after 3 ticks, 0.04 s sim"
-    assert lines[1].split() == ["mini", "R@1", "S@3"]
-    assert lines[2].split() == ["move_joints", "R@1", "S@3"]
+    assert lines[1].startswith("legend: R@3 running from tick 3")
+    assert lines[2].split() == ["mini", "R@1", "S@3"]
+    assert lines[3].split() == ["move_joints", "R@1", "S@3"]
 
 
 def test_list_describes_behaviours(capsys: pytest.CaptureFixture[str]) -> None:

@@ -8,6 +8,7 @@ from typing import Any
 
 from frida_bt.clock import SimClock
 from frida_bt.runtime import run
+from frida_bt.timeline import LEGEND
 from frida_bt.trace import Trace, read_trace, render_timeline, summarize
 
 
@@ -25,13 +26,15 @@ def test_records_status_changes_writes_and_calls(make_tree: Any, motion: Any) ->
     assert t1 == {"kind": "tick", "tick": 1, "t": 0.0,
                   "status": {"task/move": "RUNNING", "task": "RUNNING"},
                   "feedback": {"task/move": "move_2: running"},
-                  "calls": [{"backend": "motion", "method": "move_joints", "args": "2, None", "outcome": "job"}]}
+                  "calls": [{"backend": "motion", "method": "move_joints", "args": "2, None", "outcome": "job",
+                             "node": "task/move"}]}
     assert t2["t"] == 0.02
     assert t2["status"] == {"task/move": "SUCCESS", "task/move_2": "FAILURE", "task": "FAILURE"}
     assert t2["bb"][0] == {"key": "count", "value": "2"}
     assert t2["bb"][1]["key"] == "last_failure" and "NO_GRASP" in t2["bb"][1]["value"]
-    assert t2["calls"] == [{"backend": "motion", "method": "move_joints", "outcome": "SUCCEEDED"}]
+    assert t2["calls"] == [{"backend": "motion", "method": "move_joints", "outcome": "SUCCEEDED", "node": "task/move"}]
     assert end["kind"] == "end" and end["status"] == "FAILURE" and end["failure"]["node"] == "task/move_2"
+    # the runtime stops the arm outside any tick: no node made that call
     assert end["calls"] == [{"backend": "motion", "method": "stop", "args": "", "outcome": "None"}]
     assert "wall_time_s" not in end
 
@@ -49,7 +52,8 @@ def test_cancel_records_stopped_nodes(make_tree: Any, motion: Any) -> None:
         cancel=lambda: len(trace.records) > 2)
     end = trace.records[-1]
     assert end["status_changes"] == {"task": "INVALID", "task/move": "INVALID"}
-    assert end["calls"][0] == {"backend": "motion", "method": "move_joints", "outcome": "CANCELED"}
+    # cancelled by the run's stop, outside a tick: still the job of the node that started it
+    assert end["calls"][0] == {"backend": "motion", "method": "move_joints", "outcome": "CANCELED", "node": "task/move"}
 
 
 def test_jsonl_file_and_timeline(make_tree: Any, motion: Any, tmp_path: Path) -> None:
@@ -61,6 +65,7 @@ def test_jsonl_file_and_timeline(make_tree: Any, motion: Any, tmp_path: Path) ->
     text = render_timeline(records)
     assert text.splitlines() == [
         "task: SUCCESS after 2 ticks, 0.02 s sim",
+        LEGEND,
         "task      R@1 S@2",
         "  move    R@1 S@2",
         "  move_2  S@2",  # done on its first poll: never RUNNING
@@ -80,11 +85,11 @@ def test_timeline_folds_subtrees_that_never_ticked() -> None:
     records = [{"kind": "start", "tree": "t", "nodes": nodes},
                {"kind": "tick", "tick": 1, "t": 0.0, "status": {"t": "SUCCESS", "t/a": "SUCCESS", "t/e": "SUCCESS"}},
                {"kind": "end", "status": "SUCCESS", "ticks": 1, "sim_time_s": 0.0}]
-    assert render_timeline(records).splitlines()[1:] == [  # labels padded to the deepest ("      d") + 2
+    assert render_timeline(records).splitlines()[2:] == [  # labels padded to the deepest ("      d") + 2
         "t        S@1",
         "  a      S@1",
         "  b      (never ticked, nor the 2 nodes below)",
         "  e      S@1",
     ]
-    assert render_timeline(records, every_node=True).splitlines()[3:6] == [
+    assert render_timeline(records, every_node=True).splitlines()[4:7] == [
         "  b      (never ticked)", "    c    (never ticked)", "      d  (never ticked)"]

@@ -1,0 +1,144 @@
+"""`frida-bt trace show`: per-tick runs folded into spans, a legend, and `--failed`'s chain with its evidence."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from pathlib import Path
+
+import pytest
+
+from frida_bt.cli import main
+from frida_bt.timeline import LEGEND, fold_marks, read_trace
+
+SMALL = """
+tree: small
+description: a guard over a slow move, then a detection retried twice
+params:
+  object: {type: str, default: bottle, doc: label to find}
+root:
+  sequence:
+    name: small
+    children:
+      - guard:
+          name: watched
+          when: {is_one_of: {name: is_bottle, value: $object, options: [bottle, cup]}}
+          child: {move_joints: {name: to_stare, pose: table_stare}}
+      - retry:
+          name: find
+          attempts: 2
+          child:
+            detect: {label: $object}
+"""
+
+# the move lasts 0.1 s (five 20 ms ticks), every detection misses
+SCRIPT = "move_joints=ok~0.1;detect=miss"
+
+
+@pytest.fixture
+def small_trace(tree_file: Callable[..., Path], tmp_path: Path) -> Path:
+    trace = tmp_path / "small.jsonl"
+    code = main(["run", str(tree_file(SMALL, "small.yaml")), "--backend", "fake", "--inject", SCRIPT, "-q",
+                 "--trace", str(trace)])
+    assert code == 1
+    return trace
+
+
+def _show(capsys: pytest.CaptureFixture[str], *args: str) -> str:
+    assert main(["trace", "show", *args]) == 0
+    return capsys.readouterr().out
+
+
+def test_timeline_folds_every_tick_runs_into_spans(small_trace: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    capsys.readouterr()
+    assert _show(capsys, str(small_trace)).splitlines() == [
+        "small: FAILURE after 7 ticks, 0.12 s sim",
+        "failure: PERCEPTION/OBJECT_NOT_FOUND at small/find/detect: fake detect: scripted miss",
+        LEGEND,
+        "small          R@1 F@7",
+        "  watched      R@1 S@6",
+        "    is_bottle  S@1..6",  # the guard's `when` succeeded on each of ticks 1 to 6
+        "    to_stare   R@1 S@6",
+        "  find         R@6 F@7",
+        "    detect     F@6..7",
+    ]
+
+
+def test_failed_shows_the_chain_and_its_evidence(small_trace: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    capsys.readouterr()
+    assert _show(capsys, str(small_trace), "--failed").splitlines() == [
+        "small: FAILURE after 7 ticks, 0.12 s sim",
+        "failure: PERCEPTION/OBJECT_NOT_FOUND at small/find/detect: fake detect: scripted miss",
+        "failure chain, root first (type, the tick it last failed, its last feedback):",
+        "  small       Sequence         F@7",
+        "    find      Retry            F@7  'final failure [status: 2 failure from 2]'",
+        "      detect  Detect           F@7 (failed 2 times)  'OBJECT_NOT_FOUND: fake detect: scripted miss'",
+        "evidence at small/find/detect (tick 7):",
+        "  feedback OBJECT_NOT_FOUND: fake detect: scripted miss",
+        "  write    last_failure = Failure(kind=PERCEPTION, code='OBJECT_NOT_FOUND', "
+        "message='fake detect: scripted miss', node='small/find/detect')  [tick 7]",
+        "  call     perception.detect('bottle') -> job  [tick 7]",
+        "  call     perception.detect -> FAILED OBJECT_NOT_FOUND  [tick 7]",
+    ]
+
+
+def test_failed_lists_the_recoveries_that_failed_too(trees_dir: Path, tmp_path: Path,
+                                                     capsys: pytest.CaptureFixture[str]) -> None:
+    trace = tmp_path / "pick.jsonl"
+    assert main(["run", str(trees_dir / "pick.yaml"), "object=bottle", "--backend", "fake", "--inject", "detect=miss",
+                 "-q", "--trace", str(trace)]) == 1
+    capsys.readouterr()
+    lines = _show(capsys, str(trace), "--failed").splitlines()
+    chain = [line.split()[0] for line in lines[3:lines.index(next(x for x in lines if x.startswith("evidence")))]]
+    assert chain == ["pick", "pick_or_recover", "gpd_pick", "looks", "first_look", "find_object",
+                     "detect_and_cluster", "detect", "+", "+"]
+    assert any(line.strip().startswith("+ re_perceive") and line.endswith("(also failed)") for line in lines)
+    assert any(line.strip().startswith("+ on_failure") and "'success is failure'" in line for line in lines)
+    assert lines[-1] == "  call     perception.detect -> FAILED OBJECT_NOT_FOUND  [tick 3]"
+
+
+def test_failed_on_a_run_that_succeeded(tree_file: Callable[..., Path], tmp_path: Path,
+                                        capsys: pytest.CaptureFixture[str]) -> None:
+    trace = tmp_path / "ok.jsonl"
+    assert main(["run", str(tree_file(SMALL, "small.yaml")), "--backend", "fake", "--inject", "detect=miss,ok", "-q",
+                 "--trace", str(trace)]) == 0
+    capsys.readouterr()
+    assert _show(capsys, str(trace), "--failed").splitlines() == [
+        "small: SUCCESS after 2 ticks, 0.02 s sim",
+        "no failure chain: the run ended SUCCESS (1 leaves failed on the way and were recovered)",
+    ]
+
+
+def test_a_trace_without_call_owners_lists_the_calls_of_the_failing_ticks(small_trace: Path, tmp_path: Path,
+                                                                          capsys: pytest.CaptureFixture[str]) -> None:
+    # traces written before calls named their node
+    records = read_trace(small_trace)
+    for rec in records:
+        for call in rec.get("calls", []):
+            call.pop("node", None)
+    old = tmp_path / "old.jsonl"
+    old.write_text("".join(json.dumps(rec) + "\n" for rec in records))
+    capsys.readouterr()
+    text = _show(capsys, str(old), "--failed")
+    assert "  call     perception.detect -> FAILED OBJECT_NOT_FOUND  [tick 7]" in text
+    assert "every call of those ticks is listed" in text
+
+
+def test_failed_after_a_timeout_shows_the_leaf_that_was_running(tree_file: Callable[..., Path], tmp_path: Path,
+                                                                 capsys: pytest.CaptureFixture[str]) -> None:
+    trace = tmp_path / "late.jsonl"
+    assert main(["run", str(tree_file(SMALL, "small.yaml")), "--backend", "fake", "--inject", SCRIPT, "-q",
+                 "--max-sim-time", "0.05", "--trace", str(trace)]) == 1
+    capsys.readouterr()
+    lines = _show(capsys, str(trace), "--failed").splitlines()
+    assert lines[1] == "failure: TIMEOUT/TIMEOUT at small: no result within 0.05 s"
+    assert lines[3] == "  small  Sequence         did not fail (ended by the run)"
+    assert lines[4] == "evidence at small/watched/to_stare (running since tick 1):"
+    assert lines[-1] == "  call     motion.move_joints -> CANCELED  [at the end]"
+
+
+def test_fold_marks() -> None:
+    assert fold_marks([("S", 1), ("S", 2), ("S", 3), ("F", 4), ("S", 5), ("S", 7), ("S", 8)]) == [
+        "S@1..3", "F@4", "S@5", "S@7..8"]
+    assert fold_marks([("R", 1), ("S", 2), ("R", 3), ("S", 4)]) == ["R@1", "S@2", "R@3", "S@4"]
+    assert fold_marks([]) == []
