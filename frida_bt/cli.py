@@ -253,6 +253,40 @@ def scene(
         out.print(text, markup=False)
 
 
+@app.command("replay")
+def replay_trace(trace: Path = typer.Argument(..., help="A .jsonl trace from `run --trace`.")) -> None:
+    """Run again what a trace records; exit 0 when the new trace matches, 1 naming the first difference."""
+    from frida_bt.replay import replay
+
+    records = _read_trace_file(trace)
+    with _stdout_is_stderr(True):  # the sim's C libraries print to fd 1; the verdict is the output
+        done = replay(trace, records)
+    start, end = records[0], done.records[-1]
+    what = f"{start['tree']} on {start['backend']}, seed {start['seed']}" + \
+        (f", inject {start['inject']}" if start.get("inject") else "")
+    failure = end.get("failure") or {}
+    outcome = f"{end.get('status')}" + (f" {failure['code']} at {failure['node']}" if failure else "")
+    if done.matches:
+        out.print(f"replay of {trace} ({what}): matches the recorded trace, {len(records)} records; "
+                  f"{outcome} after {end.get('ticks')} ticks, as recorded", markup=False)
+        _exit(EXIT_OK)
+    out.print(f"replay of {trace} ({what}): differs from the recorded trace", markup=False)
+    out.print(str(done.difference), markup=False)
+    out.print(f"the replay ended {outcome} after {end.get('ticks')} ticks", markup=False)
+    _exit(EXIT_FAILED)
+
+
+def _read_trace_file(path: Path) -> list[dict[str, Any]]:
+    from frida_bt.trace import read_trace
+
+    if not path.exists():
+        raise UsageError(f"{path}: no such trace file")
+    try:
+        return read_trace(path)
+    except (json.JSONDecodeError, UnicodeDecodeError) as e:
+        raise UsageError(f"{path}: not a JSONL trace ({e})") from None
+
+
 @trace_app.command("show")
 def trace_show(
     path: Path = typer.Argument(..., help="A .jsonl trace from `run --trace`."),

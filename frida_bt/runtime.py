@@ -171,7 +171,9 @@ def run(tree: str | Path | Any, params: Mapping[str, Any] | None = None, *,
     try:
         result = _run_loop(root, kwargs, tracer, cancel=cancel, inputs=inputs, max_sim_time=max_sim_time,
                            realtime=realtime, seed=seed, on_tick=on_tick,
-                           header={"backend": backends if owned else "custom", "params": _params_json(params)})
+                           header=_header(tree, root, backends if owned else "custom", params, scene=scene,
+                                          inject=inject, max_sim_time=max_sim_time, search_path=search_path,
+                                          inputs=inputs, realtime=realtime, gui=gui) if tracer is not None else {})
     finally:
         if tracer is not None and tracer is not trace:
             tracer.close()
@@ -335,6 +337,13 @@ def _oracle(world: Any) -> dict[str, Any] | None:
     if world is None or not hasattr(world, "oracle"):
         return None
     return dict(world.oracle())
+
+
+def _header(tree: Any, root: Any, backend: str, params: Mapping[str, Any] | None, **options: Any) -> dict[str, Any]:
+    """The trace's start record fields: what ran and the options a replay needs (frida_bt.trace.run_options)."""
+    from frida_bt.trace import run_options
+
+    return run_options(tree, root, backend=backend, params=_params_json(params), **options)
 
 
 def _params_json(params: Mapping[str, Any] | None) -> dict[str, Any]:

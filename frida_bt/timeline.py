@@ -30,6 +30,12 @@ ZERO_BELOW = 1e-9
 goldens and summaries: an exact 0 on one machine is often 1e-17 on another."""
 
 
+RUN_OPTION_KEYS = ("trace_format", "tree_file", "tree_files", "scene", "inject", "max_sim_time", "search_path",
+                   "inputs", "realtime", "gui")
+"""Start-record fields a golden leaves out: they say how to re-run the run (``frida-bt replay``), not what it
+did, and hold this machine's paths and the tree files' hashes, which change with every edit of a comment."""
+
+
 def read_trace(path: str | Path) -> list[dict[str, Any]]:
     """Return the records of a JSONL trace file."""
     with open(path) as f:
@@ -116,7 +122,7 @@ def dump_text(records: Iterable[dict[str, Any]]) -> str:
             continue
         fold()
         if kind == "start":
-            head = {k: v for k, v in rec.items() if k not in ("kind", "nodes")}
+            head = {k: v for k, v in rec.items() if k not in ("kind", "nodes", *RUN_OPTION_KEYS)}
             lines.append("start " + json.dumps(rounded(head), sort_keys=True))
         elif kind == "tick":
             lines.append(f"tick {rec['tick']} t={rec['t']}")

@@ -19,8 +19,11 @@ from __future__ import annotations
 
 import dataclasses
 import enum
+import hashlib
 import json
+import os
 import time
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import IO, Any
 
@@ -90,6 +93,52 @@ def node_paths(root: py_trees.behaviour.Behaviour) -> dict[int, str]:
     for top in root.children if getattr(root, "is_tree_root", False) else [root]:
         walk(top, "")
     return paths
+
+
+# --------------------------------------------------------------------------- the start record's run options
+
+TRACE_FORMAT = 2
+"""Version of the record schema (docs/trace-format.md): 2 added the run options and calls' ``node``."""
+
+
+def run_options(tree: Any, root: Any, *, backend: str, params: dict[str, Any], scene: str | None,
+                inject: str | None, max_sim_time: float, search_path: Sequence[str | Path],
+                inputs: Mapping[str, Any] | None, realtime: bool, gui: bool) -> dict[str, Any]:
+    """Return the start record's fields that let ``frida-bt replay`` run the same run again.
+
+    ``tree`` is what the caller passed to :func:`frida_bt.runtime.run` (a file, or a loaded tree: then
+    ``tree_file`` is None and the run cannot be replayed); ``root`` the loaded tree.  ``tree_files``
+    hashes the tree file and every file it includes (paths relative to the tree file's directory), so
+    a replay can tell that the tree it would load is not the one that ran.
+    """
+    top = Path(tree).resolve() if isinstance(tree, (str, Path)) else None
+    return {
+        "trace_format": TRACE_FORMAT, "tree_file": str(top) if top else None,
+        "tree_files": _tree_files(top, getattr(root, "spec", None)) if top else {},
+        "params": params, "scene": scene, "inject": inject, "max_sim_time": max_sim_time,
+        "search_path": [str(Path(d).resolve()) for d in search_path],
+        "inputs": sorted(inputs) if inputs else [], "realtime": realtime, "gui": gui, "backend": backend,
+    }
+
+
+def file_sha256(path: Path) -> str:
+    """Return the hex sha256 of a file's bytes."""
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _tree_files(top: Path, spec: Any) -> dict[str, str]:
+    """Hash the tree file and the files its nodes came from (its includes), by path relative to its directory."""
+    files = {top}
+    stack = [getattr(spec, "root", None)]
+    while stack:
+        node = stack.pop()
+        if node is None:
+            continue
+        mark = getattr(node, "mark", None)
+        if mark is not None and getattr(mark, "file", ""):
+            files.add(Path(mark.file).resolve())
+        stack.extend(getattr(node, "children", ()))
+    return {os.path.relpath(f, top.parent): file_sha256(f) for f in sorted(files) if f.is_file()}
 
 
 # --------------------------------------------------------------------------- backend calls
