@@ -88,16 +88,20 @@ def run(
     realtime: bool = typer.Option(False, "--realtime", help="Pace sim time to the wall clock."),
     inject: str = typer.Option(None, "--inject", help="Failure-injection script for the fake backend."),
     max_sim_time: float = typer.Option(600.0, "--max-sim-time", help="Fail with TIMEOUT after this many sim seconds."),
-    quiet: bool = typer.Option(False, "--quiet", "-q", help="No live tree, just the result."),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="No live view, just the result."),
+    live_mode: str = typer.Option("branch", "--live", help="branch: the running branch, failures, progress "
+                                  "(fits 40 lines) | full: the whole tree."),
 ) -> None:
-    """Run a tree once and print the live tree, then the result."""
+    """Run a tree once and print the live view, then the result."""
     from frida_bt import runtime
-    from frida_bt.cli_view import LiveTree, print_result
+    from frida_bt.cli_view import LIVE_MODES, LiveTree, print_result
 
+    if live_mode not in LIVE_MODES:
+        raise UsageError(f"unknown --live '{live_mode}'; known: {', '.join(LIVE_MODES)}")
     typed = _tree_params(tree, params or [])
     name = _backend_name(backend)
     screen = err if json_out == "-" else out
-    live = LiveTree(screen, enabled=not quiet)
+    live = LiveTree(screen, enabled=not quiet, mode=live_mode)
     with _stdout_is_stderr(json_out == "-"), live:
         result = runtime.run(tree, typed, backends=name, seed=seed, scene=scene, trace=trace, record=record,
                              gui=gui, realtime=realtime, inject=inject, max_sim_time=max_sim_time,

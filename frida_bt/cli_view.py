@@ -8,6 +8,7 @@ the caller (stdout, or stderr when stdout carries JSON).
 from __future__ import annotations
 
 import dataclasses
+import time
 from typing import Any
 
 from rich.console import Console
@@ -18,17 +19,30 @@ from rich.text import Text
 from frida_bt.result import RunResult
 
 
-class LiveTree:
-    """The tree with statuses, redrawn whenever a node's status changes (rich Live).
+QUIET_REDRAW_S = 0.25
+"""Wall seconds between redraws while no status changes."""
 
-    On a terminal it redraws in place; elsewhere (CI, pipes) rich prints only
-    the final frame, so logs get the tree once, not once per tick.
+LIVE_MODES = ("branch", "full")
+"""``run --live``: the running branch with failures and progress (fits 40 lines), or the whole tree."""
+
+
+class LiveTree:
+    """The run's live view, redrawn whenever a node's status changes (rich Live).
+
+    ``branch`` (the default) draws :func:`frida_bt.live.render_branch`: a progress line, the
+    running branch and the leaves that failed so far, at most 40 lines for every tree; ``full``
+    draws the whole tree with statuses.  On a terminal it redraws in place; elsewhere (CI,
+    pipes) rich prints only the final frame, so logs get the view once, not once per tick.
     """
 
-    def __init__(self, console: Console, enabled: bool = True) -> None:
+    def __init__(self, console: Console, enabled: bool = True, mode: str = "branch") -> None:
         self._console = console
         self._enabled = enabled
+        self._mode = mode
         self._live: Live | None = None
+        self._progress: Any = None
+        self._phases: dict[type, str] = {}
+        self._drawn = 0.0
 
     def __enter__(self) -> LiveTree:
         # The Live display starts with the first tick, so errors raised while the
@@ -42,16 +56,34 @@ class LiveTree:
 
     def update(self, view: Any) -> None:
         """Redraw after a tick that changed something (the runtime's on_tick hook)."""
-        if not self._enabled or not view.changed:
+        if not self._enabled:
             return
+        if self._mode == "branch" and self._progress is None:
+            from frida_bt.live import Progress, phase_names
+
+            self._progress = Progress(view.root, tick=view.tick)  # sees every later tick as it runs
+            view.tree.add_visitor(self._progress)
+            self._phases = phase_names()
+        # a quiet stretch (a long move) still moves the progress line's clock, a few times a second
+        if not view.changed and time.monotonic() - self._drawn < QUIET_REDRAW_S:
+            return
+        self._drawn = time.monotonic()
         if self._live is None:
             self._live = Live(Text(""), console=self._console, auto_refresh=False, transient=False)
             self._live.__enter__()
+        self._live.update(Text(self.frame(view) + "\n"), refresh=True)
+
+    def frame(self, view: Any) -> str:
+        """The text drawn after the tick ``view`` describes."""
+        if self._mode == "branch":
+            from frida_bt.live import render_branch
+
+            return render_branch(view.root, self._progress, view.tick, view.sim_time, width=self._console.width,
+                                 phase_of=self._phases)
         import py_trees
 
         drawing = py_trees.display.unicode_tree(view.root, show_status=True)
-        head = f"tick {view.tick}  t={view.sim_time:.2f} s\n"
-        self._live.update(Text(head + drawing), refresh=True)
+        return f"tick {view.tick}  t={view.sim_time:.2f} s\n" + drawing.rstrip("\n")
 
 
 def print_result(console: Console, result: RunResult) -> None:
