@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import io
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -17,6 +16,9 @@ from frida_bt.cli import main
 from frida_bt.cli_view import LiveTree
 from frida_bt.live import MAX_LINES, Progress, render_branch
 from frida_bt.runtime import run
+
+SMALL = Path(__file__).with_name("small.yaml")
+"""A guard over a slow move, then a detection retried twice."""
 
 # moves last 0.1 s (five ticks), so the view has running leaves to show; one grasp slips
 SLOW = "move_joints=ok~0.1;move_to_pose=ok~0.1;close=slip,ok"
@@ -82,10 +84,8 @@ def test_a_pick_frame_mid_grasp(trees_dir: Path) -> None:
     assert any(line.startswith("  x holding @") and "GRASP_FAILED" in line for line in after.splitlines())
 
 
-def test_the_frame_of_a_small_tree(tree_file: Callable[..., Path]) -> None:
-    from tests.cli.test_trace_show import SMALL
-
-    frames = _frames(tree_file(SMALL, "small.yaml"), {}, inject="move_joints=ok~0.1;detect=miss,ok")
+def test_the_frame_of_a_small_tree() -> None:
+    frames = _frames(SMALL, {}, inject="move_joints=ok~0.1;detect=miss,ok")
     assert frames[2][0].splitlines() == [
         "tick 3  t=0.04 s  phase move_joints  failed 0",
         "[*] small",
@@ -124,10 +124,8 @@ def test_many_failures_still_fit() -> None:
     assert max(len(line) for line in lines) <= 60
 
 
-def test_run_live_flag(tree_file: Callable[..., Path], capsys: pytest.CaptureFixture[str]) -> None:
-    from tests.cli.test_trace_show import SMALL
-
-    small = str(tree_file(SMALL, "small.yaml"))
+def test_run_live_flag(capsys: pytest.CaptureFixture[str]) -> None:
+    small = str(SMALL)
     assert main(["run", small, "--backend", "fake"]) == 0
     assert "[o] small" in capsys.readouterr().out  # the branch view's last frame, in a log
     assert main(["run", small, "--backend", "fake", "--live", "full"]) == 0

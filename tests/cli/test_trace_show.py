@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -11,34 +10,17 @@ import pytest
 from frida_bt.cli import main
 from frida_bt.timeline import LEGEND, fold_marks, read_trace
 
-SMALL = """
-tree: small
-description: a guard over a slow move, then a detection retried twice
-params:
-  object: {type: str, default: bottle, doc: label to find}
-root:
-  sequence:
-    name: small
-    children:
-      - guard:
-          name: watched
-          when: {is_one_of: {name: is_bottle, value: $object, options: [bottle, cup]}}
-          child: {move_joints: {name: to_stare, pose: table_stare}}
-      - retry:
-          name: find
-          attempts: 2
-          child:
-            detect: {label: $object}
-"""
+SMALL = Path(__file__).with_name("small.yaml")
+"""A guard over a slow move, then a detection retried twice (also the live view's test tree)."""
 
 # the move lasts 0.1 s (five 20 ms ticks), every detection misses
 SCRIPT = "move_joints=ok~0.1;detect=miss"
 
 
 @pytest.fixture
-def small_trace(tree_file: Callable[..., Path], tmp_path: Path) -> Path:
+def small_trace(tmp_path: Path) -> Path:
     trace = tmp_path / "small.jsonl"
-    code = main(["run", str(tree_file(SMALL, "small.yaml")), "--backend", "fake", "--inject", SCRIPT, "-q",
+    code = main(["run", str(SMALL), "--backend", "fake", "--inject", SCRIPT, "-q",
                  "--trace", str(trace)])
     assert code == 1
     return trace
@@ -97,10 +79,9 @@ def test_failed_lists_the_recoveries_that_failed_too(trees_dir: Path, tmp_path: 
     assert lines[-1] == "  call     perception.detect -> FAILED OBJECT_NOT_FOUND  [tick 3]"
 
 
-def test_failed_on_a_run_that_succeeded(tree_file: Callable[..., Path], tmp_path: Path,
-                                        capsys: pytest.CaptureFixture[str]) -> None:
+def test_failed_on_a_run_that_succeeded(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     trace = tmp_path / "ok.jsonl"
-    assert main(["run", str(tree_file(SMALL, "small.yaml")), "--backend", "fake", "--inject", "detect=miss,ok", "-q",
+    assert main(["run", str(SMALL), "--backend", "fake", "--inject", "detect=miss,ok", "-q",
                  "--trace", str(trace)]) == 0
     capsys.readouterr()
     assert _show(capsys, str(trace), "--failed").splitlines() == [
@@ -124,10 +105,10 @@ def test_a_trace_without_call_owners_lists_the_calls_of_the_failing_ticks(small_
     assert "every call of those ticks is listed" in text
 
 
-def test_failed_after_a_timeout_shows_the_leaf_that_was_running(tree_file: Callable[..., Path], tmp_path: Path,
+def test_failed_after_a_timeout_shows_the_leaf_that_was_running(tmp_path: Path,
                                                                  capsys: pytest.CaptureFixture[str]) -> None:
     trace = tmp_path / "late.jsonl"
-    assert main(["run", str(tree_file(SMALL, "small.yaml")), "--backend", "fake", "--inject", SCRIPT, "-q",
+    assert main(["run", str(SMALL), "--backend", "fake", "--inject", SCRIPT, "-q",
                  "--max-sim-time", "0.05", "--trace", str(trace)]) == 1
     capsys.readouterr()
     lines = _show(capsys, str(trace), "--failed").splitlines()
