@@ -8,7 +8,9 @@ after the chain's own child (the recoveries that were tried and failed too)
 are listed under it.  The evidence follows: the failing node's feedback,
 blackboard writes and the backend calls its last activation made, with their
 outcomes.  When the run itself ended the tree (a timeout, a cancel), the
-evidence is the leaves that were still running.
+evidence is the leaves that were still running; when a decorator or composite
+failed on its own account (a try_each out of candidates), the leaves under it
+that failed in its last activation.
 """
 
 from __future__ import annotations
@@ -19,6 +21,10 @@ from typing import Any
 from frida_bt.timeline import head_lines, status_marks
 
 
+EVIDENCE_LEAVES = 3
+"""How many failed leaves under a failing decorator or composite get their evidence listed."""
+
+
 def render_failure_chain(records: Iterable[dict[str, Any]]) -> str:
     """Render the failure chain of a trace, with its evidence, as text."""
     records = list(records)
@@ -27,8 +33,10 @@ def render_failure_chain(records: Iterable[dict[str, Any]]) -> str:
     lines = head_lines(start, end)
     failure = end.get("failure")
     marks = status_marks(records)
+    choices = {n["path"] for n in start.get("nodes", []) if n.get("choice")}
     if not failure:
-        recovered = [p for p, m in marks.items() if _is_leaf(p, marks) and any(letter == "F" for letter, _ in m)]
+        recovered = [p for p, m in marks.items()
+                     if p not in choices and _is_leaf(p, marks) and any(letter == "F" for letter, _ in m)]
         lines.append(f"no failure chain: the run ended {end.get('status', 'without an end record')}"
                      + (f" ({len(recovered)} leaves failed on the way and were recovered)" if recovered else ""))
         return "\n".join(lines) + "\n"
@@ -36,7 +44,7 @@ def render_failure_chain(records: Iterable[dict[str, Any]]) -> str:
     feedback = _last_feedback(records)
     lines.append("failure chain, root first (type, the tick it last failed, its last feedback):")
     lines += _chain_lines(failure["node"], marks, types, feedback)
-    lines += _evidence(failure["node"], records, marks, feedback)
+    lines += _evidence(failure["node"], records, {p: m for p, m in marks.items() if p not in choices}, feedback)
     return "\n".join(lines) + "\n"
 
 
@@ -80,13 +88,20 @@ def _evidence(node: str, records: list[dict[str, Any]], marks: dict[str, list[tu
               feedback: dict[str, str]) -> list[str]:
     if not any(p.startswith(node + "/") for p in marks):
         return _activation(node, records, marks, feedback)
-    running = [p for p in marks if p.startswith(node + "/") and _is_leaf(p, marks)
-               and marks[p] and marks[p][-1][0] == "R"]
-    if not running:
-        return [f"evidence: no leaf under {node} was running when it ended"]
-    out: list[str] = []
-    for leaf in running:
-        out += _activation(leaf, records, marks, feedback)
+    leaves = [p for p in marks if p.startswith(node + "/") and _is_leaf(p, marks) and marks[p]]
+    running = [p for p in leaves if marks[p][-1][0] == "R"]
+    if running:  # the run stopped the tree (timeout, cancel): what was going on
+        return [line for leaf in running for line in _activation(leaf, records, marks, feedback)]
+    # a decorator or composite failed on its own account (try_each exhausted, a timeout): the leaves
+    # under it that failed in its last activation, latest first
+    first, last = _last_activation(marks.get(node, []) or [("F", 0)])
+    failed = sorted((p for p in leaves if (t := _last_failed(marks[p])) is not None and first <= t <= last),
+                    key=lambda p: -(_last_failed(marks[p]) or 0))
+    if not failed:
+        return [f"evidence: no leaf under {node} failed or was running when it ended"]
+    out = [line for leaf in failed[:EVIDENCE_LEAVES] for line in _activation(leaf, records, marks, feedback)]
+    if len(failed) > EVIDENCE_LEAVES:
+        out.append(f"... and {len(failed) - EVIDENCE_LEAVES} more leaves under {node} failed in ticks {first}..{last}")
     return out
 
 
@@ -123,7 +138,12 @@ def _activation(path: str, records: list[dict[str, Any]], marks: dict[str, list[
 
 
 def _last_activation(m: list[tuple[str, int]]) -> tuple[int, int]:
-    """(first tick, last tick) of the last activation in a node's marks: its last R up to what followed."""
+    """(first tick, last tick) of the last activation in a node's marks: its last R up to how it ended.
+
+    A stop by the parent after the node ended (``-@4`` after ``F@3``) is not an activation of its own.
+    """
+    while len(m) > 1 and m[-1][0] == "-":
+        m = m[:-1]
     last = m[-1][1]
     if m[-1][0] == "R" or len(m) < 2 or m[-2][0] != "R":
         return last, last

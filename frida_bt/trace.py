@@ -295,7 +295,11 @@ class Trace:
     # ------------------------------------------------------------------ records
     def begin(self, **header: Any) -> None:
         """Write the ``start`` record: the header fields and the tree's nodes in order."""
-        nodes = [{"path": self._paths[id(n)], "type": type(n).__name__} for n in self._nodes]
+        from frida_bt.behaviours.conditions import Choice
+
+        # A branch choice's FAILURE is an answer ("no"), not a fault: readers of the trace tell them apart.
+        nodes = [{"path": self._paths[id(n)], "type": type(n).__name__, **({"choice": True} if isinstance(n, Choice)
+                                                                         else {})} for n in self._nodes]
         self._write({"kind": "start", **header, "nodes": nodes})
 
     def tick(self, tick: int, sim_time: float) -> dict[str, Any]:

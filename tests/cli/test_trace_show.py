@@ -123,3 +123,20 @@ def test_fold_marks() -> None:
         "S@1..3", "F@4", "S@5", "S@7..8"]
     assert fold_marks([("R", 1), ("S", 2), ("R", 3), ("S", 4)]) == ["R@1", "S@2", "R@3", "S@4"]
     assert fold_marks([]) == []
+
+
+def test_failed_at_a_decorator_shows_the_leaves_that_failed_under_it(trees_dir: Path, tmp_path: Path,
+                                                                     capsys: pytest.CaptureFixture[str]) -> None:
+    # every pre-grasp motion fails to plan: the last config's try_each runs out of candidates
+    trace = tmp_path / "exhausted.jsonl"
+    assert main(["run", str(trees_dir / "pick.yaml"), "object=bottle", "--backend", "fake", "--inject",
+                 "move_to_pose=fail:PLAN_FAILED", "-q", "--trace", str(trace)]) == 1
+    capsys.readouterr()
+    lines = _show(capsys, str(trace), "--failed").splitlines()
+    top = "pick/pick_or_recover/gpd_pick/looks/re_perceive/second_look/undisturbed/grasp_configs/top/top_grasps"
+    assert lines[1].startswith(f"failure: PLANNING/CANDIDATES_EXHAUSTED at {top}: 5 of 5 candidates failed")
+    assert lines[12].split()[:3] == ["top_grasps", "TryEach", "F@17"]
+    evidence = [line for line in lines if line.startswith("evidence")]
+    # the leaf whose failure the try_each passed on; not the branch choices under it that answered "no"
+    assert evidence == [f"evidence at {top}/grasp_attempt/grasp/pre_grasp (tick 17):"]
+    assert lines[-1] == "  call     motion.move_to_pose -> FAILED PLAN_FAILED  [tick 17]"
