@@ -99,20 +99,25 @@ def check_replayable(trace_path: str | Path, records: list[dict[str, Any]]) -> d
         raise NotReplayable(f"{trace_path}: the run was given blackboard inputs ({', '.join(start['inputs'])}), "
                             "whose values a trace does not hold")
     _check_tree_files(trace_path, Path(start["tree_file"]), start["tree_files"])
+    if start.get("scene_sha256"):
+        _check_file(trace_path, "scene", Path(start["scene"]), start["scene_sha256"])
     return start
 
 
 def _check_tree_files(trace_path: str | Path, top: Path, hashes: dict[str, str]) -> None:
+    for rel, digest in hashes.items():
+        _check_file(trace_path, "tree", (top.parent / rel).resolve(), digest)
+
+
+def _check_file(trace_path: str | Path, what: str, path: Path, digest: str) -> None:
     from frida_bt.trace import file_sha256
 
-    for rel, digest in hashes.items():
-        path = (top.parent / rel).resolve()
-        if not path.is_file():
-            raise NotReplayable(f"{trace_path}: tree file {path} is gone; the run cannot be repeated without it")
-        if file_sha256(path) != digest:
-            raise NotReplayable(f"{trace_path}: tree file {path} changed since the trace was written "
-                                f"(sha256 {digest[:12]}… then, {file_sha256(path)[:12]}… now); "
-                                "a replay would run another tree")
+    if not path.is_file():
+        raise NotReplayable(f"{trace_path}: {what} file {path} is gone; the run cannot be repeated without it")
+    now = file_sha256(path)
+    if now != digest:
+        raise NotReplayable(f"{trace_path}: {what} file {path} changed since the trace was written "
+                            f"(sha256 {digest[:12]}… then, {now[:12]}… now); a replay would run another {what}")
 
 
 def params_of(start: dict[str, Any]) -> dict[str, Any]:

@@ -30,8 +30,8 @@ ZERO_BELOW = 1e-9
 goldens and summaries: an exact 0 on one machine is often 1e-17 on another."""
 
 
-RUN_OPTION_KEYS = ("trace_format", "tree_file", "tree_files", "scene", "inject", "max_sim_time", "search_path",
-                   "inputs", "realtime", "gui")
+RUN_OPTION_KEYS = ("trace_format", "tree_file", "tree_files", "scene", "scene_sha256", "inject", "max_sim_time",
+                   "search_path", "inputs", "realtime", "gui")
 """Start-record fields a golden leaves out: they say how to re-run the run (``frida-bt replay``), not what it
 did, and hold this machine's paths and the tree files' hashes, which change with every edit of a comment."""
 

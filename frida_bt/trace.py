@@ -112,10 +112,14 @@ def run_options(tree: Any, root: Any, *, backend: str, params: dict[str, Any], s
     a replay can tell that the tree it would load is not the one that ran.
     """
     top = Path(tree).resolve() if isinstance(tree, (str, Path)) else None
+    # a scene given as a file: absolute, so a replay from another directory finds it, and hashed like the tree
+    scene_file = Path(scene).resolve() if scene and Path(scene).suffix in (".yaml", ".yml") and Path(scene).is_file() \
+        else None
     return {
         "trace_format": TRACE_FORMAT, "tree_file": str(top) if top else None,
         "tree_files": _tree_files(top, getattr(root, "spec", None)) if top else {},
-        "params": params, "scene": scene, "inject": inject, "max_sim_time": max_sim_time,
+        "params": params, "scene": str(scene_file) if scene_file else scene,
+        "scene_sha256": file_sha256(scene_file) if scene_file else None, "inject": inject, "max_sim_time": max_sim_time,
         "search_path": [str(Path(d).resolve()) for d in search_path],
         "inputs": sorted(inputs) if inputs else [], "realtime": realtime, "gui": gui, "backend": backend,
     }

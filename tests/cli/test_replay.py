@@ -135,3 +135,25 @@ def test_runs_with_inputs_or_ready_backends_cannot_be_replayed(trees: Path, tmp_
         check_replayable("t.jsonl", [{**records[0], "inputs": ["pick_result"]}, *records[1:]])
     with pytest.raises(NotReplayable, match="backend 'custom'"):
         check_replayable("t.jsonl", [{**records[0], "backend": "custom"}, *records[1:]])
+
+
+def test_a_scene_file_is_kept_absolute_and_checked(trees: Path, tmp_path: Path, repo_root: Path,
+                                                   monkeypatch: pytest.MonkeyPatch) -> None:
+    from frida_bt.replay import NotReplayable, check_replayable
+    from frida_bt.trace import run_options
+
+    scene = tmp_path / "scenes" / "mine.yaml"
+    scene.parent.mkdir()
+    shutil.copy(repo_root / "frida_bt" / "bench" / "scenes" / "cutlery_fork.yaml", scene)
+    monkeypatch.chdir(tmp_path)
+    options = run_options(trees / "pick.yaml", None, backend="sim", params={}, scene="scenes/mine.yaml",
+                          inject=None, max_sim_time=60.0, search_path=(), inputs=None, realtime=False, gui=False)
+    assert options["scene"] == str(scene)  # found again from any directory
+    start = {"kind": "start", "tree": "pick", "seed": 0, **options}
+    assert check_replayable("t.jsonl", [start]) is start
+    scene.write_text(scene.read_text() + "# moved a cup\n")
+    with pytest.raises(NotReplayable, match=f"scene file {scene} changed since the trace was written"):
+        check_replayable("t.jsonl", [start])
+    named = run_options(trees / "pick.yaml", None, backend="sim", params={}, scene="default", inject=None,
+                        max_sim_time=60.0, search_path=(), inputs=None, realtime=False, gui=False)
+    assert (named["scene"], named["scene_sha256"]) == ("default", None)  # a packaged scene, by name
