@@ -259,7 +259,7 @@ def scene(
 
 @app.command("replay")
 def replay_trace(trace: Path = typer.Argument(..., help="A .jsonl trace from `run --trace`.")) -> None:
-    """Run again what a trace records; exit 0 when the new trace matches, 1 naming the first difference."""
+    """Run again what a trace records: exit 0 if the new trace matches, 1 naming the first difference, 2 if it can't."""
     from frida_bt.replay import replay
 
     records = _read_trace_file(trace)
