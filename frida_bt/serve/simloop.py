@@ -1,0 +1,282 @@
+"""The sim thread of ``serve sim``: one thread owns the world and its backends.
+
+pybullet, the planners and the sim's Jobs are not thread-safe, and ROS
+callbacks arrive on executor threads.  So every request is a :class:`Task`
+handed to :class:`SimLoop`, whose single thread starts it, polls its Job and
+steps physics, exactly as :func:`frida_bt.runtime.run` does in one process:
+poll the running Jobs, then advance the world one control period.
+
+**The stepping rule.**  Physics never stops while the server runs, so
+``/clock`` always moves, as Gazebo's does:
+
+* while a Task's Job is running (an arm motion, a gripper stroke, a descent,
+  a flat-grasp average), the world steps as fast as it can (unpaced), so a pick
+  served over ROS runs faster than real time, as it does in one process;
+* while nothing runs, the world steps at real time (the arm holds, objects
+  rest), so an idle server costs little and a client's waits on sim time
+  pass as they would on the robot;
+* ``realtime=True`` paces every step to the wall clock (for watching).
+
+**Compute waits for nobody and the world waits for compute.**  A Task's first
+poll runs on this thread between two steps; a compute Job (perception, grasp
+search, heatmap, planning) finishes inside that poll, so no sim time passes
+while it computes -- the same as in one process, where compute Jobs finish in
+one tick.  That keeps served results equal to in-process ones for the same
+world state, and a slow machine changes wall time, not outcomes.
+"""
+
+from __future__ import annotations
+
+import logging
+import queue
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+from frida_bt.backends.base import JobStatus
+from frida_bt.types import Code, Failure, FailureKind
+
+log = logging.getLogger("frida_bt.serve.sim")
+
+IDLE_RESYNC = 0.1
+"""If paced stepping falls this far behind the wall clock, seconds, it restarts its reference."""
+
+
+class Task:
+    """A request for the sim thread: ``start()`` runs there and returns a Job (or a plain value)."""
+
+    def __init__(self, name: str, start: Callable[[], Any]) -> None:
+        self.name = name
+        self._start = start
+        self.job: Any = None
+        self.status = JobStatus.RUNNING
+        self.value: Any = None
+        self.failure: Failure | None = None
+        self.done = threading.Event()
+        self._cancel = threading.Event()
+
+    def cancel(self) -> None:
+        """Ask the sim thread to cancel the Job (it stops the arm); safe from any thread."""
+        self._cancel.set()
+
+    def wait(self, timeout: float | None = None) -> bool:
+        """Block until the Task ended; False on timeout."""
+        return self.done.wait(timeout)
+
+    @property
+    def ok(self) -> bool:
+        """Whether the Task succeeded."""
+        return self.status is JobStatus.SUCCEEDED
+
+    def _begin(self) -> None:
+        try:
+            started = self._start()
+        except Exception as e:  # noqa: BLE001 - a fault in a request fails that request, not the server
+            self._end(JobStatus.FAILED, failure=_fault(self.name, e))
+            return
+        if hasattr(started, "poll") and hasattr(started, "result"):
+            self.job = started
+        else:
+            self._end(JobStatus.SUCCEEDED, value=started)
+
+    def _advance(self) -> None:
+        if self.done.is_set() or self.job is None:
+            return
+        if self._cancel.is_set():
+            self.job.cancel()
+        try:
+            status = self.job.poll()
+        except Exception as e:  # noqa: BLE001 - Jobs should not raise; a bad one fails its Task
+            self._end(JobStatus.FAILED, failure=_fault(self.name, e))
+            return
+        if status is JobStatus.RUNNING:
+            return
+        if status is JobStatus.SUCCEEDED:
+            self._end(status, value=self.job.result())
+        else:
+            self._end(status, failure=self.job.failure)
+
+    def _end(self, status: JobStatus, value: Any = None, failure: Failure | None = None) -> None:
+        self.status, self.value, self.failure = status, value, failure
+        if status is not JobStatus.SUCCEEDED and failure is None:
+            self.failure = Failure(FailureKind.EXECUTION, Code.BACKEND_ERROR, f"{self.name} ended {status.value}")
+        self.done.set()
+
+
+def _fault(name: str, e: Exception) -> Failure:
+    failure = getattr(e, "failure", None)
+    if isinstance(failure, Failure):
+        return failure
+    return Failure(FailureKind.EXECUTION, Code.BACKEND_ERROR, f"{name}: {type(e).__name__}: {e}")
+
+
+@dataclass
+class StepInfo:
+    """What the loop tells its listener after a step (for /clock and /joint_states)."""
+
+    now: float
+    joints: tuple[float, ...]
+    velocities: tuple[float, ...]
+    efforts: tuple[float, ...]
+
+
+class SimLoop:
+    """Owns the sim backends on one thread; serves :class:`Task` requests between physics steps.
+
+    Args:
+        build: returns the setup kwargs of the sim bundle (``make_sim_backends``), called on the thread.
+        realtime: pace every step to the wall clock.
+        on_step: called on the thread after each step with a :class:`StepInfo` (publishers).
+    """
+
+    def __init__(self, build: Callable[[], dict[str, Any]], *, realtime: bool = False,
+                 on_step: Callable[[StepInfo], None] | None = None) -> None:
+        self._build = build
+        self.realtime = realtime
+        self.on_step = on_step
+        self.backends: dict[str, Any] = {}
+        self._queue: queue.Queue[Task] = queue.Queue()
+        self._active: list[Task] = []
+        self._stop = threading.Event()
+        self._ready = threading.Event()
+        self._error: BaseException | None = None
+        self._thread = threading.Thread(target=self._main, name="sim", daemon=True)
+        self._anchor = (0.0, 0.0)
+
+    # ------------------------------------------------------------------ life
+
+    def start(self, timeout: float = 120.0) -> None:
+        """Start the thread and wait until the world is built (raises what building raised)."""
+        self._thread.start()
+        if not self._ready.wait(timeout):
+            raise TimeoutError(f"the sim world was not built within {timeout:g} s")
+        if self._error is not None:
+            raise self._error
+
+    def stop(self) -> None:
+        """Cancel what runs, stop the arm, close the world and join the thread."""
+        self._stop.set()
+        self._thread.join(timeout=10.0)
+
+    @property
+    def world(self) -> Any:
+        """The sim world (read it only from Tasks)."""
+        return self.backends["world"]
+
+    # ------------------------------------------------------------------ requests
+
+    def submit(self, name: str, start: Callable[[], Any]) -> Task:
+        """Queue a Task; ``start`` runs on the sim thread and returns a Job or a value."""
+        task = Task(name, start)
+        if self._stop.is_set():
+            task._end(JobStatus.FAILED, failure=Failure(FailureKind.EXECUTION, Code.BACKEND_ERROR,
+                                                       "the sim server is stopping"))
+            return task
+        self._queue.put(task)
+        return task
+
+    def call(self, name: str, start: Callable[[], Any], timeout: float = 60.0) -> Task:
+        """Submit and wait; a Task still running after ``timeout`` is canceled and reported TIMEOUT."""
+        task = self.submit(name, start)
+        if not task.wait(timeout):
+            task.cancel()
+            task.wait(5.0)
+            if not task.done.is_set():
+                task._end(JobStatus.FAILED, failure=Failure(FailureKind.TIMEOUT, Code.TIMEOUT,
+                                                           f"{name}: no result within {timeout:g} s"))
+        return task
+
+    def reset(self, rebuild: Callable[[], dict[str, Any]]) -> None:
+        """On the thread: cancel every running Task, close the world and build anew (t = 0)."""
+        for task in self._active:
+            task.cancel()
+            task._advance()
+        self._stop_arm()
+        self._close()
+        self.backends = rebuild()
+        self._anchor = (time.perf_counter(), float(self.world.now))
+
+    # ------------------------------------------------------------------ the thread
+
+    def _main(self) -> None:
+        try:
+            self.backends = self._build()
+        except BaseException as e:  # noqa: BLE001 - reported to start()
+            self._error = e
+            self._ready.set()
+            return
+        self._anchor = (time.perf_counter(), float(self.world.now))
+        self._ready.set()
+        try:
+            while not self._stop.is_set():
+                self._cycle()
+        finally:
+            for task in self._active:
+                task.cancel()
+                task._advance()
+            self._stop_arm()
+            self._close()
+
+    def _cycle(self) -> None:
+        self._take(block=not self._active)
+        for task in list(self._active):
+            task._advance()
+        self._active = [t for t in self._active if not t.done.is_set()]
+        paced = self.realtime or not self._active
+        try:
+            self.world.step(self.world.control_period)
+        except Exception:  # noqa: BLE001 - keep serving; the fault shows in the next requests
+            log.exception("world.step failed")
+        if self.on_step is not None:
+            self._notify()
+        if paced:
+            self._pace()
+        else:
+            self._anchor = (time.perf_counter(), float(self.world.now))
+
+    def _take(self, block: bool) -> None:
+        """Start queued Tasks; when idle, wait for one at most until the next paced step is due."""
+        timeout = max(0.0, self._ahead()) if block else 0.0
+        while True:
+            try:
+                task = self._queue.get(timeout=timeout) if timeout > 0 else self._queue.get_nowait()
+            except queue.Empty:
+                return
+            timeout = 0.0
+            task._begin()
+            if not task.done.is_set():
+                self._active.append(task)
+
+    def _ahead(self) -> float:
+        wall0, sim0 = self._anchor
+        return (float(self.world.now) - sim0) - (time.perf_counter() - wall0)
+
+    def _pace(self) -> None:
+        ahead = self._ahead()
+        if ahead < -IDLE_RESYNC:
+            self._anchor = (time.perf_counter(), float(self.world.now))
+        elif ahead > 0 and self.realtime:
+            time.sleep(ahead)
+
+    def _notify(self) -> None:
+        arm = self.world.arm
+        try:
+            self.on_step(StepInfo(float(self.world.now), tuple(arm.joints()), tuple(arm.velocities()),
+                                  tuple(arm.efforts())))
+        except Exception:  # noqa: BLE001 - a publisher fault must not stop physics
+            log.exception("step listener failed")
+
+    def _stop_arm(self) -> None:
+        motion = self.backends.get("motion")
+        if motion is not None:
+            try:
+                motion.stop()
+            except Exception:  # noqa: BLE001
+                log.exception("stopping the arm failed")
+
+    def _close(self) -> None:
+        world = self.backends.get("world")
+        if world is not None:
+            world.close()

@@ -1,0 +1,79 @@
+"""serve manipulation's goal -> tree mapping and the pick result it keeps (no ROS needed)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from frida_bt.serve.tasks import PICK, PICK_CLOSEST, PLACE, POUR, Goal, TaskPlanner, UnsupportedGoal, place_side
+from frida_bt.types import Code, PickResult, Pose
+
+TREES = Path(__file__).resolve().parents[2] / "trees"
+HELD = PickResult("bottle", Pose((0.1, -0.5, 0.2)), 0.9, 0.08, 0.2)
+
+
+def test_pick_runs_manipulation_and_keeps_its_result_for_the_next_place() -> None:
+    planner = TaskPlanner(TREES)
+    pick = planner.call_for(Goal(PICK, object_name="bottle"))
+    assert pick.tree == TREES / "manipulation.yaml"
+    assert pick.params == {"task_type": "pick", "object": "bottle"} and pick.inputs == {}
+    planner.finished(Goal(PICK, object_name="bottle"), True, {"pick_result": HELD})
+    place = planner.call_for(Goal(PLACE))
+    assert place.tree == TREES / "place.yaml"
+    assert place.inputs == {"pick_result": HELD}
+    assert place.params == {"prefer_closest": True, "close_to": "", "side": ""}
+
+
+def test_a_failed_pick_forgets_the_result_and_a_lone_place_assumes_a_hold() -> None:
+    planner = TaskPlanner(TREES)
+    planner.finished(Goal(PICK, object_name="bottle"), True, {"pick_result": HELD})
+    planner.finished(Goal(PICK, object_name="can"), False, {})
+    place = planner.call_for(Goal(PLACE))
+    assert place.tree == TREES / "manipulation.yaml" and place.params["task_type"] == "place"
+    assert place.inputs == {}
+
+
+def test_only_a_successful_place_empties_the_hand() -> None:
+    planner = TaskPlanner(TREES)
+    planner.finished(Goal(PICK, object_name="bottle"), True, {"pick_result": HELD})
+    planner.finished(Goal(PLACE), False, {})
+    assert planner.held == HELD
+    planner.finished(Goal(PLACE), True, {})
+    assert planner.held is None
+
+
+def test_pour_passes_its_params() -> None:
+    call = TaskPlanner(TREES).call_for(Goal(POUR, pour_object="cup", bowl_name="bowl", object_already_grasped=True))
+    assert call.params == {"task_type": "pour", "object": "cup", "object_already_grasped": True, "bowl": "bowl"}
+
+
+@pytest.mark.parametrize("goal, words", [
+    (Goal(PICK_CLOSEST), "PICK_CLOSEST is not supported"),
+    (Goal(7), "unknown task_type 7"),
+    (Goal(PICK), "PICK needs pick_params.object_name"),
+])
+def test_refused_goals_say_why(goal: Goal, words: str) -> None:
+    with pytest.raises(UnsupportedGoal) as err:
+        TaskPlanner(TREES).call_for(goal)
+    assert words in str(err.value)
+    assert err.value.failure.code == Code.MISSING_INPUT and err.value.failure.node == "manipulation_action_server"
+
+
+@pytest.mark.parametrize("request_, close_to, expected", [
+    ('{"request": "close_by", "object": "can", "position": "left"}', "", ("can", "left")),
+    ('{"request": "close_by", "object": "can"}', "", ("can", "close")),
+    ('{"request": "close_by", "object": "can", "position": "top"}', "", ("can", "close")),
+    ("not json", "cup", ("cup", "")),
+    ("", "cup", ("cup", "")),
+    ('{"request": "other"}', "cup", ("cup", "")),
+])
+def test_special_request_close_by(request_: str, close_to: str, expected: tuple[str, str]) -> None:
+    assert place_side(request_, close_to) == expected
+
+
+def test_the_call_describes_itself_for_the_log() -> None:
+    planner = TaskPlanner(TREES)
+    planner.held = HELD
+    assert planner.call_for(Goal(PLACE, close_to="can")).describe() == \
+        "place.yaml prefer_closest=True close_to=can side= inputs=pick_result"
