@@ -1,0 +1,24 @@
+cmake_minimum_required(VERSION 3.16)
+project(frida_interfaces)
+
+find_package(ament_cmake REQUIRED)
+find_package(rosidl_default_generators REQUIRED)
+find_package(action_msgs REQUIRED)
+find_package(geometry_msgs REQUIRED)
+find_package(sensor_msgs REQUIRED)
+find_package(shape_msgs REQUIRED)
+find_package(std_msgs REQUIRED)
+
+# Every definition in msg/, srv/ and action/; the conformance test holds them against
+# tests/ros2/frida_interfaces_17dff8b6.txt.
+file(GLOB interface_files RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}"
+  CONFIGURE_DEPENDS "msg/*.msg" "srv/*.srv" "action/*.action")
+list(SORT interface_files)
+
+rosidl_generate_interfaces(${PROJECT_NAME}
+  ${interface_files}
+  DEPENDENCIES action_msgs geometry_msgs sensor_msgs shape_msgs std_msgs
+)
+
+ament_export_dependencies(rosidl_default_runtime)
+ament_package()
