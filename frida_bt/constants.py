@@ -122,3 +122,32 @@ GRIPPER_MAX_OPENING = 0.085
 HAND_BOX = ((-0.038, 0.038), (-0.086, 0.086), (-0.18, 0.012))
 """Bounds (x, y, z) in gripper_grasp_frame, metres, of the open gripper and link6: the hand
 that comes down with a placed object (tests/motion re-derive it from the URDF)."""
+
+# ------------------------------------------------------------------ ROS 2: standard topics and frida_bt extensions
+# Added for `frida-bt serve sim`; the ros2 client reads the same names.  FRIDA has no endpoint for
+# these, so they use standard types under /frida_bt (docs/ros2.md lists them as extensions).
+ESTIMATE_FLAT_GRASP_SERVICE = "/manipulation/estimate_flat_grasp"
+FIXED_DISTANCE_MOVE_SERVICE = "/manipulation/fixed_distance_move"
+CLOCK_TOPIC = "/clock"
+JOINT_STATES_TOPIC = "/joint_states"
+GRIPPER_JOINT_NAME = "gripper"
+"""/joint_states entry of the gripper: position = pad-to-pad opening (m), effort = 1 while both pads touch."""
+SIM_NODE = "/frida_bt_sim"
+"""The serve-sim node; its ROS parameters ``scene`` and ``seed`` say what the reset builds."""
+FRIDA_BT_ORACLE_SERVICE = "/frida_bt/sim/oracle"
+"""std_srvs/Trigger: ``message`` is the JSON of the sim world's oracle (ground truth)."""
+FRIDA_BT_RESET_SERVICE = "/frida_bt/sim/reset"
+"""std_srvs/Trigger: rebuild the world from the node's ``scene`` and ``seed`` parameters (t = 0)."""
+FRIDA_BT_UPDATE_OCTOMAP_SERVICE = "/frida_bt/update_octomap"
+"""std_srvs/Trigger: insert the camera's cloud into the occupancy map (scan_environment)."""
+FRIDA_BT_MOTION_OPTIONS_NODE = "/frida_bt/motion_options"
+"""Node whose ROS parameters carry the MotionOptions that MoveToPose/MoveJoints have no field for,
+set (rcl_interfaces/SetParameters at ``<node>/set_parameters``) before the goal they apply to:
+``allowed_contacts`` (string[], scene ids the arm may touch), ``min_fraction`` (double, cartesian
+moves), ``max_tilt`` (double, rad), ``descent_speed`` and ``descent_max_distance`` (double, m/s
+and m, for the next guarded descent)."""
+FRIDA_BT_GUARDED_DESCENT_SERVICE = "/frida_bt/guarded_descent"
+"""std_srvs/Trigger: descend straight down with the motion-options node's ``descent_speed`` until
+contact or ``descent_max_distance``; ``message`` is the JSON {descended, contact, contact_z}."""
+FRIDA_BT_STOP_SERVICE = "/frida_bt/stop"
+"""std_srvs/Trigger: stop the arm where it is (the safe state after a cancel or a fault)."""

@@ -1,4 +1,4 @@
-"""Backends: the Protocols in ``base`` and their implementations (sim, fake, later ros2).
+"""Backends: the Protocols in ``base`` and their implementations (sim, fake, ros2).
 
 :func:`make_backends` is the one place that names a concrete backend: it turns
 a short name into the keyword arguments ``BehaviourTree.setup(**kwargs)``
@@ -25,6 +25,7 @@ BACKENDS: Registry[BackendFactory] = Registry("backend", entry_point_group="frid
 
 SIM_BUNDLE = "frida_bt.backends.sim.bundle"
 FAKE_MODULE = "frida_bt.backends.fake"
+ROS2_BUNDLE = "frida_bt.backends.ros2.bundle"
 
 
 class BackendUnavailable(UsageError):
@@ -67,6 +68,18 @@ def _sim(*, seed: int, scene: str | None = None, gui: bool = False, inject: str 
     bundle = _import(SIM_BUNDLE, "sim")
     kwargs = dict(bundle.make_sim_backends(seed=seed, scene=scene, gui=gui, **options))
     return injection.inject(kwargs, script) if script is not None else kwargs
+
+
+@BACKENDS.register("ros2")
+def _ros2(*, seed: int, scene: str | None = None, gui: bool = False, inject: str | None = None,
+          **options: Any) -> dict[str, Any]:
+    """FRIDA's nodes over ROS 2 (FRIDA's stack, or ``frida-bt serve sim``); options in backends/ros2/bundle.py."""
+    if scene is not None or gui or inject:
+        flag = "--scene" if scene is not None else "--gui" if gui else "--inject"
+        raise UsageError(f"backend 'ros2' drives the robot's (or a server's) world: {flag} does not apply;"
+                         " give the scene to the server (frida-bt serve sim --scene NAME)")
+    bundle = _import(ROS2_BUNDLE, "ros2")
+    return dict(bundle.make_ros2_backends(seed=seed, **options))
 
 
 def sim_available() -> bool:

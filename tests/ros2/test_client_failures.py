@@ -1,0 +1,206 @@
+"""The ros2 client against servers that are absent, silent, killed, rejecting or aborting.
+
+Real rclpy in two processes on loopback: the client (this process) and a purpose-built server
+(stub_servers.py, a child under a hard timeout).  Every test asserts the failure's kind and code,
+and that no goal is left running on the client.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+pytestmark = pytest.mark.ros
+pytest.importorskip("rclpy", reason="ROS 2 is not installed")
+pytest.importorskip("frida_interfaces.action", reason="frida_interfaces is not built")
+
+from frida_bt.backends.base import JobStatus  # noqa: E402
+from frida_bt.backends.ros2.bundle import make_ros2_backends  # noqa: E402
+from frida_bt.runtime import run  # noqa: E402
+from frida_bt.types import Code, FailureKind, MotionOptions  # noqa: E402
+
+STUB = Path(__file__).with_name("stub_servers.py")
+GUARD_S = 60.0
+"""No poll loop here waits longer than this, wall seconds: a hang fails the test instead of the suite."""
+FAST = {"discovery": 3.0, "quick": 1.5, "motion": 2.0, "accept": 3.0}
+"""Short deadlines so that the deadline tests end quickly; the outcome does not depend on speed."""
+
+TREE = """\
+tree: probe
+description: one move, then one detection
+root:
+  sequence:
+    name: probe
+    children:
+      - move_joints: {name: home, pose: table_stare}
+      - detect: {label: bottle}
+"""
+
+
+@pytest.fixture
+def bundle(ros_domain: int) -> Any:
+    """A ros2 bundle against FRIDA-only servers (no frida_bt extensions), closed after the test."""
+    made: list[dict[str, Any]] = []
+
+    def make(**deadlines: float) -> dict[str, Any]:
+        kwargs = make_ros2_backends(clock="wall", extensions=False, deadlines={**FAST, **deadlines})
+        made.append(kwargs)
+        return kwargs
+
+    yield make
+    for kwargs in made:
+        kwargs["ros2_node"].close()
+
+
+def _stub(ros_processes: Any, mode: str) -> Any:
+    child = ros_processes.python(STUB, mode, name=f"stub-{mode}", timeout=120.0)
+    assert child.wait_for_output("READY", 60.0), child.describe()
+    return child
+
+
+def _finish(job: Any, guard: float = GUARD_S) -> tuple[JobStatus, float]:
+    t0 = time.monotonic()
+    while job.poll() is JobStatus.RUNNING:
+        assert time.monotonic() - t0 < guard, f"{job.name} still running after {guard} s"
+        time.sleep(0.01)
+    return job.poll(), time.monotonic() - t0
+
+
+def _tree(tmp_path: Path) -> Path:
+    path = tmp_path / "probe.yaml"
+    path.write_text(TREE)
+    return path
+
+
+def _no_goal_running(kwargs: dict[str, Any]) -> None:
+    assert kwargs["motion"].caller.cancel_goals() == 0
+
+
+def test_absent_server_fails_the_leaf_with_backend_unavailable(bundle: Any, tmp_path: Path) -> None:
+    kwargs = bundle(discovery=1.0)
+    t0 = time.monotonic()
+    result = run(_tree(tmp_path), backends=kwargs)
+    elapsed = time.monotonic() - t0
+    assert result.status == "FAILURE"
+    assert (result.failure.kind, result.failure.code, result.failure.node) == (
+        FailureKind.EXECUTION, Code.BACKEND_UNAVAILABLE, "probe/home")
+    assert "/manipulation/move_joints_action_server" in result.failure.message
+    assert elapsed < 30.0  # 1 s of discovery wait, and never a hang
+    _no_goal_running(kwargs)
+
+
+def test_silent_service_fails_the_leaf_with_timeout(bundle: Any, ros_processes: Any, tmp_path: Path) -> None:
+    stub = _stub(ros_processes, "silent")
+    kwargs = bundle()
+    job = kwargs["perception"].detect("bottle")
+    status, _ = _finish(job)
+    assert status is JobStatus.FAILED
+    assert (job.failure.kind, job.failure.code) == (FailureKind.TIMEOUT, Code.TIMEOUT)
+    assert "/vision/detection_handler" in job.failure.message
+    assert "REQUEST" in stub.output()  # it was sent and not answered
+    _no_goal_running(kwargs)
+
+
+def test_silent_action_times_out_and_the_goal_is_cancelled_on_the_server(bundle: Any, ros_processes: Any) -> None:
+    stub = _stub(ros_processes, "silent")
+    kwargs = bundle()
+    job = kwargs["motion"].move_joints([0.0] * 6, MotionOptions())
+    status, _ = _finish(job)
+    assert status is JobStatus.FAILED
+    assert (job.failure.kind, job.failure.code) == (FailureKind.TIMEOUT, Code.TIMEOUT)
+    assert stub.wait_for_output("CANCELED", 30.0), stub.describe()
+    _no_goal_running(kwargs)
+
+
+def test_tree_with_silent_server_times_out_at_that_leaf(bundle: Any, ros_processes: Any, tmp_path: Path) -> None:
+    _stub(ros_processes, "silent")
+    result = run(_tree(tmp_path), backends=bundle())
+    assert result.failure is not None
+    assert (result.failure.code, result.failure.node) == (Code.TIMEOUT, "probe/home")
+
+
+def test_cancel_reaches_the_server_once(bundle: Any, ros_processes: Any) -> None:
+    stub = _stub(ros_processes, "silent")
+    kwargs = bundle(motion=60.0)
+    job = kwargs["motion"].move_to_pose(_pose(), MotionOptions(planner_id="cartesian"))
+    t0 = time.monotonic()
+    while "GOAL" not in stub.output():
+        assert job.poll() is JobStatus.RUNNING, job.failure
+        assert time.monotonic() - t0 < GUARD_S
+        time.sleep(0.01)
+    job.cancel()
+    job.cancel()  # idempotent
+    assert job.poll() is JobStatus.CANCELED and job.failure.code == Code.CANCELED
+    assert stub.wait_for_output("CANCELED", 30.0), stub.describe()
+    assert stub.output().count("CANCEL_REQUESTED") == 1
+    _no_goal_running(kwargs)
+
+
+def test_cancelled_run_cancels_the_goal_on_the_server(bundle: Any, ros_processes: Any, tmp_path: Path) -> None:
+    stub = _stub(ros_processes, "silent")
+    kwargs = bundle(motion=60.0)
+    cancel = threading.Event()
+
+    def on_tick(view: Any) -> None:
+        if "GOAL" in stub.output():
+            cancel.set()
+
+    result = run(_tree(tmp_path), backends=kwargs, cancel=cancel, on_tick=on_tick)
+    assert (result.failure.kind, result.failure.code) == (FailureKind.CANCELED, Code.CANCELED)
+    assert stub.wait_for_output("CANCELED", 30.0), stub.describe()
+    _no_goal_running(kwargs)
+
+
+def test_server_killed_mid_goal_is_server_lost(bundle: Any, ros_processes: Any) -> None:
+    stub = _stub(ros_processes, "silent")
+    kwargs = bundle(motion=GUARD_S)  # the deadline is far: the loss must be noticed on its own
+    job = kwargs["motion"].move_joints([0.0] * 6, MotionOptions())
+    t0 = time.monotonic()
+    while "GOAL" not in stub.output():
+        assert job.poll() is JobStatus.RUNNING, job.failure
+        assert time.monotonic() - t0 < GUARD_S
+        time.sleep(0.01)
+    stub.proc.kill()
+    stub.killed = True  # the fixture cleans its shared memory
+    stub.proc.wait(10)
+    status, _ = _finish(job, guard=GUARD_S - 5.0)
+    assert status is JobStatus.FAILED
+    assert (job.failure.kind, job.failure.code) == (FailureKind.EXECUTION, Code.SERVER_LOST)
+    _no_goal_running(kwargs)
+
+
+def test_rejected_goal_is_goal_rejected(bundle: Any, ros_processes: Any) -> None:
+    _stub(ros_processes, "reject")
+    kwargs = bundle()
+    job = kwargs["motion"].move_joints([0.0] * 6, MotionOptions())
+    assert _finish(job)[0] is JobStatus.FAILED
+    assert (job.failure.kind, job.failure.code) == (FailureKind.EXECUTION, Code.GOAL_REJECTED)
+    _no_goal_running(kwargs)
+
+
+def test_aborted_goal_carries_its_moveit_code(bundle: Any, ros_processes: Any) -> None:
+    _stub(ros_processes, "abort")
+    kwargs = bundle()
+    job = kwargs["motion"].move_to_pose(_pose(), MotionOptions())
+    assert _finish(job)[0] is JobStatus.FAILED
+    assert (job.failure.kind, job.failure.code) == (FailureKind.PLANNING, Code.IK_FAILED)
+    _no_goal_running(kwargs)
+
+
+def test_goal_succeeds_and_joints_come_from_joint_states(bundle: Any, ros_processes: Any) -> None:
+    _stub(ros_processes, "ok")
+    kwargs = bundle()
+    job = kwargs["motion"].move_joints([0.0] * 6, MotionOptions(velocity=0.3))
+    assert _finish(job)[0] is JobStatus.SUCCEEDED, job.failure
+    assert kwargs["motion"].joints() == pytest.approx((0.1,) * 6)
+    _no_goal_running(kwargs)
+
+
+def _pose() -> Any:
+    from frida_bt.types import Pose
+
+    return Pose((0.4, 0.0, 0.3), (1.0, 0.0, 0.0, 0.0))
