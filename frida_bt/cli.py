@@ -32,6 +32,8 @@ app = typer.Typer(
 )
 trace_app = typer.Typer(no_args_is_help=True, help="Read JSONL traces written by `run --trace`.")
 app.add_typer(trace_app, name="trace")
+serve_app = typer.Typer(no_args_is_help=True, help="Serve FRIDA's ROS 2 endpoints (needs the ros2 extra; docs/ros2.md).")
+app.add_typer(serve_app, name="serve")
 
 out = Console(highlight=False, soft_wrap=True)
 err = Console(stderr=True, highlight=False, soft_wrap=True)
@@ -269,6 +271,38 @@ def trace_show(
     except (json.JSONDecodeError, UnicodeDecodeError) as e:
         raise UsageError(f"{path}: not a JSONL trace ({e})") from None
     sys.stdout.write(render_timeline(records, ticks=ticks, every_node=every_node))
+
+
+# --------------------------------------------------------------------------- serve
+
+
+@serve_app.command("sim")
+def serve_sim(
+    scene: str = typer.Option("default", "--scene", help="Sim scene name or YAML file."),
+    seed: int = typer.Option(0, "--seed", help="Seeds the scene and every random choice."),
+    realtime: bool = typer.Option(False, "--realtime", help="Pace physics to the wall clock (default: as fast as it runs)."),
+) -> None:
+    """Serve the simulated FRIDA as FRIDA's lower nodes (motion, gripper, perception, grasps, /clock)."""
+    from frida_bt.serve import ros, sim_node
+
+    ros.configure_logging()
+    _exit(sim_node.serve(scene=scene, seed=seed, realtime=realtime))
+
+
+@serve_app.command("manipulation")
+def serve_manipulation(
+    backend: str = typer.Option("sim", "--backend", "-b", help="sim (trees in this process) | ros2 (drive FRIDA's nodes)."),
+    seed: int = typer.Option(0, "--seed", help="Seeds the backends (and the sim scene)."),
+    scene: str = typer.Option(None, "--scene", help="Sim scene name or YAML file (--backend sim)."),
+    trees_dir: Path = typer.Option(None, "--trees", help="Directory of manipulation.yaml and go_to_hand.yaml."),
+) -> None:
+    """Serve FRIDA's ManipulationAction and GoToHand (a drop-in for manipulation_core) with frida_bt's trees."""
+    from frida_bt.serve import manipulation, ros
+
+    if backend not in ("sim", "ros2"):
+        raise UsageError(f"serve manipulation: unknown backend '{backend}'; known: sim, ros2")
+    ros.configure_logging()
+    _exit(manipulation.serve(backend=backend, seed=seed, scene=scene, trees_dir=trees_dir))
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -188,12 +188,16 @@ class SimLoop:
                                                            f"{name}: no result within {timeout:g} s"))
         return task
 
-    def reset(self, rebuild: Callable[[], dict[str, Any]]) -> None:
-        """On the thread: cancel every running Task, close the world and build anew (t = 0)."""
+    def stop_all(self) -> None:
+        """On the thread: cancel every running Task (each stops what it moves) and hold the arm."""
         for task in self._active:
             task.cancel()
             task._advance()
         self._stop_arm()
+
+    def reset(self, rebuild: Callable[[], dict[str, Any]]) -> None:
+        """On the thread: cancel every running Task, close the world and build anew (t = 0)."""
+        self.stop_all()
         self._close()
         self.backends = rebuild()
         self._anchor = (time.perf_counter(), float(self.world.now))
@@ -213,10 +217,7 @@ class SimLoop:
             while not self._stop.is_set():
                 self._cycle()
         finally:
-            for task in self._active:
-                task.cancel()
-                task._advance()
-            self._stop_arm()
+            self.stop_all()
             self._close()
 
     def _cycle(self) -> None:
