@@ -230,3 +230,44 @@ def test_descent_json_round_trip_and_bad_answer():
     assert convert.descent_from_json(convert.descent_to_json(r)) == r
     with pytest.raises(BackendError, match="bad guarded descent"):
         convert.descent_from_json("{}")
+
+
+# --------------------------------------------------------------------------- the client's Cluster
+
+
+def _bottle_on_table() -> tuple[np.ndarray, np.ndarray]:
+    rng = np.random.default_rng(2)
+    a = rng.uniform(-np.pi / 2, np.pi / 2, 600)  # the camera sees the front half of the wall
+    h = rng.uniform(0.0, 0.2, 600)
+    bottle = np.column_stack([0.5 + 0.033 * np.cos(a), 0.1 + 0.033 * np.sin(a), 0.72 + 0.01 + h])
+    g = np.mgrid[0.1:0.9:0.01, -0.4:0.6:0.01].reshape(2, -1).T
+    table = np.column_stack([g, np.full(len(g), 0.72)])
+    return bottle, table
+
+
+def test_cluster_from_fridas_answers_builds_the_sims_primitives():
+    from frida_bt.backends.ros2.perception import RosPerception
+
+    bottle, table = _bottle_on_table()
+    cluster = RosPerception(caller=None)._cluster("bottle", bottle, Point((0.5, 0.1, 0.8)), table, [])
+    assert [p.id for p in cluster.primitives] == ["table", "bottle"]
+    assert cluster.plane == pytest.approx((0.0, 0.0, 1.0, -0.72), abs=1e-9)
+    box = cluster.primitives[0]
+    assert box.pose.position[2] + box.dimensions[2] / 2 == pytest.approx(0.72)  # top face on the plane
+    assert box.dimensions[0] == pytest.approx(0.79, abs=1e-6)  # the table inside the +-0.5 m crop
+    assert cluster.primitives[1].shape == "cylinder"
+    assert cluster.primitives[1].dimensions[0] == pytest.approx(0.033 + 0.005, abs=0.003)  # radius + padding
+    assert len(cluster.scene_points) > 0 and cluster.height == pytest.approx(0.2, abs=0.005)
+
+
+def test_cluster_prefers_the_servers_primitives():
+    from frida_bt.backends.ros2.perception import RosPerception
+
+    bottle, table = _bottle_on_table()
+    served = [CollisionObject("other_0", "box", Pose((0.6, 0.3, 0.8)), (0.05, 0.05, 0.1)),
+              CollisionObject("bottle", "cylinder", Pose((0.5, 0.1, 0.83)), (0.035, 0.21)),
+              CollisionObject("table", "box", Pose((0.5, 0.1, 0.71)), (0.8, 1.0, 0.025)),
+              CollisionObject("shelf_ceiling_guard", "box", Pose((0.5, 0.1, 1.2)), (0.4, 0.8, 0.2))]
+    cluster = RosPerception(caller=None)._cluster("bottle", bottle, Point((0.5, 0.1, 0.8)), table, served)
+    assert [p.id for p in cluster.primitives] == ["table", "bottle", "other_0"]
+    assert cluster.primitives[1] is served[1]

@@ -28,6 +28,7 @@ extension calls fail with BACKEND_UNAVAILABLE.
 
 from __future__ import annotations
 
+import json
 import time
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -39,8 +40,8 @@ from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
 from std_srvs.srv import Empty, SetBool, Trigger
 
-from frida_bt.backends.base import Job
-from frida_bt.backends.jobs import ChainJob, JobBase, StepJob, done
+from frida_bt.backends.base import Job, JobStatus
+from frida_bt.backends.jobs import ChainJob, JobBase, done
 from frida_bt.backends.ros2 import convert
 from frida_bt.backends.ros2.calls import Caller
 from frida_bt.backends.ros2.joints import JointStates
@@ -63,6 +64,7 @@ from frida_bt.types import (
     Code,
     CollisionObject,
     DescentResult,
+    Failure,
     FailureKind,
     GripperState,
     MotionOptions,
@@ -264,38 +266,19 @@ class RosGripper:
         return self._command(False)
 
     def _command(self, open_: bool) -> Job[GripperState]:
-        """Call set_state; then the value is the state of the first /joint_states message after the answer.
-
-        The sim answers when the fingers have stopped, so that message shows where they
-        stopped.  Without a gripper entry on /joint_states (FRIDA's driver) nothing is awaited.
-        """
+        """Call set_state, then report the state the gripper is left in (:class:`_Settle`)."""
         name = "open" if open_ else "close"
-        answered: list[int] = []
 
-        def answer(response: Any) -> None:
+        def answer(response: Any) -> GripperState | None:
             if not response.success:
                 raise BackendError(FailureKind.EXECUTION, Code.BACKEND_ERROR,
                                    f"gripper {name}: {response.message or 'success=false'}")
             self._closing = not open_
-            answered.append(self.joint_states.count)
+            return _state_in(response.message)
 
-        def settled() -> Any:
-            if self.joint_states.gripper() is None or self.joint_states.count > answered[0]:
-                return self.state()
-            if time.monotonic() - answered_at[0] > self.caller.deadlines.quick:
-                raise BackendError(FailureKind.TIMEOUT, Code.TIMEOUT,
-                                   f"gripper {name}: no /joint_states within {self.caller.deadlines.quick:g} s")
-            return StepJob.PENDING
-
-        answered_at: list[float] = []
-
-        def wait() -> Job[GripperState]:
-            answered_at.append(time.monotonic())
-            return StepJob(f"{name} state", settled)
-
-        return ChainJob(name, [lambda: self.caller.call(name, SetBool, GRIPPER_SET_STATE_SERVICE,
-                                                        SetBool.Request(data=open_), answer,
-                                                        deadline=self.caller.deadlines.quick), wait])
+        call = self.caller.call(name, SetBool, GRIPPER_SET_STATE_SERVICE, SetBool.Request(data=open_), answer,
+                                deadline=self.caller.deadlines.quick)
+        return _Settle(name, call, self, self.caller.deadlines.quick)
 
     def state(self) -> GripperState:
         """Return the opening and contact of the /joint_states ``gripper`` entry.
@@ -311,3 +294,49 @@ class RosGripper:
                                 closed=self._closing)
         width, effort = entry
         return GripperState(width=width, contact=effort > 0.5, closed=self._closing and width < CLOSED_WIDTH)
+
+
+class _Settle(JobBase[GripperState]):
+    """A set_state call, then the state it left the gripper in.
+
+    A frida_bt server answers when the fingers have stopped, with the state as JSON in
+    ``message``: that is the value.  Otherwise the value is the state of the first
+    /joint_states message after the answer; FRIDA's driver publishes no gripper entry, and
+    then nothing is awaited (the state is the command's, :meth:`RosGripper.state`).
+    """
+
+    def __init__(self, name: str, call: Job[GripperState | None], gripper: RosGripper, timeout: float) -> None:
+        super().__init__(name, on_cancel=call.cancel)
+        self._call, self._gripper, self._timeout = call, gripper, timeout
+        self._seen: int | None = None
+        self._since = 0.0
+
+    def _advance(self) -> None:
+        states = self._gripper.joint_states
+        if self._seen is None:
+            status = self._call.poll()
+            if status is JobStatus.RUNNING:
+                return
+            if status is not JobStatus.SUCCEEDED:
+                self._fail(self._call.failure or Failure(FailureKind.EXECUTION, Code.BACKEND_ERROR, self.name))
+                return
+            sent = self._call.result()
+            if sent is not None:
+                self._succeed(sent)
+                return
+            self._seen, self._since = states.count, time.monotonic()
+        if states.gripper() is None or states.count > self._seen:
+            self._succeed(self._gripper.state())
+        elif time.monotonic() - self._since > self._timeout:
+            self._fail(Failure(FailureKind.TIMEOUT, Code.TIMEOUT,
+                               f"gripper {self.name}: no /joint_states within {self._timeout:g} s"))
+
+
+def _state_in(message: str) -> GripperState | None:
+    """The GripperState a frida_bt server's set_state answer carries as JSON, else None."""
+    try:
+        data = json.loads(message) if message.strip().startswith("{") else None
+        return None if data is None else GripperState(float(data["width"]), bool(data["contact"]),
+                                                      bool(data["closed"]))
+    except (json.JSONDecodeError, KeyError, TypeError, ValueError):
+        return None

@@ -5,7 +5,8 @@ Protocol call      FRIDA endpoint                                type
 =================  ============================================  ==============================
 detect             /vision/detection_handler                     DetectionHandler
 pick_cloud         /manipulation/pick_perception_service, then   PickPerceptionService,
-                   /manipulation/place_perception_service        PlacePerceptionService
+                   /manipulation/place_perception_service, then  PlacePerceptionService,
+                   /manipulation/get_collision_objects           GetCollisionObjects
 place_cloud        /manipulation/place_perception_service        PlacePerceptionService
 flat_grasp         /manipulation/estimate_flat_grasp             EstimateFlatGrasp
 rim_grasp          /manipulation/estimate_flat_grasp             EstimateFlatGrasp (FRIDA's
@@ -16,25 +17,28 @@ snap_to_plane      (computed here: frida_bt's snap on the plane cloud)
 =================  ============================================  ==============================
 
 **The cluster.**  FRIDA's pick perception answers with the object's cloud
-alone (it puts the table and sphere primitives into MoveIt itself).  A
-:class:`~frida_bt.types.Cluster` means more: the table plane, collision
-primitives with the ids trees use (``table``, the label, ``other_<i>``) and a
-scene cloud for grasp checks.  So the client asks place perception for the
-surface the object stands on (its lowest point +- ``TABLE_WINDOW``) and builds
-the plane, the table box and the object's primitive with frida_bt's own
-(numpy) primitive code, as the sim does.  Neighbours are not in FRIDA's
-answer: ``others`` is empty, and neighbours are avoided through the server's
-occupancy map, as on FRIDA.
+alone and puts the cluster's collision primitives into the planning scene
+itself.  A :class:`~frida_bt.types.Cluster` means more: the table plane,
+collision primitives with the ids trees use (``table``, the label,
+``other_<i>``) and a scene cloud for grasp checks.  So the client also asks
+place perception for the surface the object stands on (its lowest point +-
+``TABLE_WINDOW``: the plane), and reads the scene's collision objects back: a
+frida_bt server's primitives are used as they are (the sim's meaning exactly);
+without them (FRIDA's server sends no sizes) the table box and the object's
+primitive are made here with frida_bt's own numpy primitive code, and
+neighbours are left to the server's occupancy map, as on FRIDA.
 """
 
 from __future__ import annotations
 
+import json
 from typing import Any
 
 import numpy as np
 from frida_interfaces.srv import (
     DetectionHandler,
     EstimateFlatGrasp,
+    GetCollisionObjects,
     GraspDetection,
     HeatmapPlace,
     PickPerceptionService,
@@ -51,6 +55,7 @@ from frida_bt.backends.ros2.calls import Caller
 from frida_bt.constants import (
     DETECTION_HANDLER_SERVICE,
     ESTIMATE_FLAT_GRASP_SERVICE,
+    GET_COLLISION_OBJECTS_SERVICE,
     GRASP_DETECTION_SERVICE,
     GRIPPER_MAX_OPENING,
     HEATMAP_PLACE_SERVICE,
@@ -58,7 +63,7 @@ from frida_bt.constants import (
     PLACE_PERCEPTION_SERVICE,
 )
 from frida_bt.errors import BackendError
-from frida_bt.types import Cluster, Code, FailureKind, Grasp, PlaceRequest, PlaneCloud, Point, Pose
+from frida_bt.types import Cluster, Code, CollisionObject, FailureKind, Grasp, PlaceRequest, PlaneCloud, Point, Pose
 
 TABLE_WINDOW = 0.05
 """The surface under a cluster is looked for within this of the object's lowest point, metres:
@@ -90,50 +95,76 @@ class RosPerception:
                                 deadline=self.caller.deadlines.quick)
 
     def pick_cloud(self, label: str, point: Point) -> JobBase[Cluster]:
-        """Cluster the object at ``point`` (pick perception), then find its table (place perception)."""
+        """Cluster the object at ``point``, find its table, and read back the server's primitives.
+
+        Three calls: pick perception (``add_collision_objects``: FRIDA's server puts the
+        cluster's primitives into the planning scene), place perception around the object's
+        foot, and the scene's collision objects.
+        """
         from frida_bt.backends.jobs import ChainJob
 
-        got: dict[str, np.ndarray] = {}
+        got: dict[str, Any] = {}
         deadline = self.caller.deadlines.perception
 
-        def object_points(response: Any) -> np.ndarray:
+        def object_points(response: Any) -> None:
             pts = convert.cloud_from_msg(response.cluster_result)
             if len(pts) == 0:
                 raise BackendError(FailureKind.PERCEPTION, Code.NO_CLUSTER, f"no cluster of '{label}' at the point")
             got["object"] = pts
-            return pts
 
-        def first() -> JobBase[Any]:
-            request = PickPerceptionService.Request(point=convert.point_to_msg(point), add_collision_objects=False)
+        def surface(response: Any) -> None:
+            got["surface"] = convert.cloud_from_msg(response.cluster_result)
+
+        def cluster(response: Any) -> Cluster:
+            scene = [convert.collision_object_from_msg(m) for m in response.collision_objects
+                     if m.type in ("box", "sphere", "cylinder")]
+            return self._cluster(label, got["object"], point, got["surface"], scene)
+
+        def pick() -> JobBase[Any]:
+            request = PickPerceptionService.Request(point=convert.point_to_msg(point), add_collision_objects=True)
             return self.caller.call(f"pick_cloud {label}", PickPerceptionService, PICK_PERCEPTION_SERVICE, request,
                                     object_points, deadline=deadline)
 
-        def second() -> JobBase[Any]:
+        def table() -> JobBase[Any]:
             low = float(got["object"][:, 2].min())
             request = PlacePerceptionService.Request(place_params=convert.place_params_to_msg(
                 PlaceRequest(table_height=low, table_height_tolerance=TABLE_WINDOW)))
             return self.caller.call(f"pick_cloud {label} table", PlacePerceptionService, PLACE_PERCEPTION_SERVICE,
-                                    request, lambda r: self._cluster(label, got["object"], point, r),
-                                    deadline=deadline)
+                                    request, surface, deadline=deadline)
 
-        return ChainJob(f"pick_cloud {label}", [first, second])
+        def primitives() -> JobBase[Any]:
+            return self.caller.call(f"pick_cloud {label} scene", GetCollisionObjects, GET_COLLISION_OBJECTS_SERVICE,
+                                    GetCollisionObjects.Request(), cluster, deadline=self.caller.deadlines.quick)
 
-    def _cluster(self, label: str, obj: np.ndarray, point: Point, table_response: Any) -> Cluster:
-        surface = convert.cloud_from_msg(table_response.cluster_result)
-        half = self.config.crop_xy
+        return ChainJob(f"pick_cloud {label}", [pick, table, primitives])
+
+    def _cluster(self, label: str, obj: np.ndarray, point: Point, surface: np.ndarray,
+                 scene: list[CollisionObject]) -> Cluster:
+        """The Cluster of the object's points on its surface, with the sim's primitive ids.
+
+        The server's own ``table``, ``<label>`` and ``other_<i>`` primitives are used when
+        the scene has them (frida_bt's server adds what its perception made); otherwise the
+        table box and the object's primitive are made here from the clouds (FRIDA's
+        server names its primitives differently and sends no sizes).
+        """
+        c = self.config
+        half = c.crop_xy
         near = (np.abs(surface[:, 0] - point.xyz[0]) <= half) & (np.abs(surface[:, 1] - point.xyz[1]) <= half)
         surface = surface[near]
-        c = self.config
         if len(surface) >= 3:
             plane = convert.plane_from_points(surface)
-            primitives = [table_box(surface, plane, c.table_thickness)]
         else:  # no table answer: the object stands on a horizontal plane through its lowest point
             plane = (0.0, 0.0, 1.0, -float(obj[:, 2].min()))
-            primitives = []
-        primitives += object_primitives(obj, plane, label, c.primitive, c.primitive_padding, c.sphere_voxel)
-        scene = np.vstack([_voxels(surface, c.plane_voxel), _voxels(obj, c.voxel)])
+        served = {o.id: o for o in scene if o.id in ("table", label) or o.id.startswith("other_")}
+        if label in served:
+            primitives = [served[k] for k in sorted(served, key=lambda k: (k != "table", k != label, k))]
+        else:
+            primitives = [table_box(surface, plane, c.table_thickness)] if len(surface) >= 3 else []
+            primitives += object_primitives(obj, plane, label, c.primitive, c.primitive_padding, c.sphere_voxel)
+            primitives += [o for k, o in sorted(served.items()) if k.startswith("other_")]
+        scene_points = np.vstack([_voxels(surface, c.plane_voxel), _voxels(obj, c.voxel)])
         return Cluster(label=label, points=obj, plane=plane, others=np.zeros((0, 3)), primitives=tuple(primitives),
-                       scene_points=scene)
+                       scene_points=scene_points)
 
     def place_cloud(self, request: PlaceRequest) -> JobBase[PlaneCloud]:
         """Ask place perception for the support surface; NO_PLANE when it is empty."""
@@ -186,7 +217,11 @@ class RosGrasping:
         self.caller = caller
 
     def grasps(self, cluster: Cluster, config: str, max_candidates: int) -> JobBase[tuple[Grasp, ...]]:
-        """Ask for grasps of the cluster's cloud; best score first, at most ``max_candidates``."""
+        """Ask for grasps of the cluster's cloud; best score first, at most ``max_candidates``.
+
+        The opening of each grasp is the one a frida_bt server sends in ``message``; FRIDA's
+        gpd_service sends none, so it is measured on the cluster (:func:`opening`).
+        """
         request = GraspDetection.Request(cfg_path=config, pcd_path="", input_cloud=convert.cloud_to_msg(cluster.points))
 
         def answer(response: Any) -> tuple[Grasp, ...]:
@@ -194,13 +229,25 @@ class RosGrasping:
                 raise BackendError(FailureKind.PLANNING, Code.NO_GRASP,
                                    f"no '{config}' grasp of '{cluster.label}'" + (f": {response.message}"
                                                                                  if response.message else ""))
-            poses = [convert.pose_from_msg(p) for p in response.grasp_poses]
-            widths = [opening(cluster.points, p) for p in poses]
+            widths = _sent_widths(response.message, len(response.grasp_poses))
+            if widths is None:
+                widths = [opening(cluster.points, convert.pose_from_msg(p)) for p in response.grasp_poses]
             ranked = convert.grasps_from_msg(response.grasp_poses, response.grasp_scores, config, widths)
             return ranked[:max_candidates]
 
         return self.caller.call(f"grasps {config}", GraspDetection, GRASP_DETECTION_SERVICE, request, answer,
                                 deadline=self.caller.deadlines.perception)
+
+
+def _sent_widths(message: str, count: int) -> list[float] | None:
+    """The openings a frida_bt server sends in ``message`` (JSON ``{"widths": [...]}``), else None."""
+    try:
+        widths = json.loads(message).get("widths") if message.strip().startswith("{") else None
+    except (json.JSONDecodeError, AttributeError):
+        return None
+    if not isinstance(widths, list) or len(widths) != count:
+        return None
+    return [float(w) for w in widths]
 
 
 def opening(points: np.ndarray, pose: Pose) -> float:
