@@ -4,9 +4,14 @@ Only rclpy and frida_interfaces, so it talks to ``frida-bt serve manipulation`` 
 own client would: ``send_goal_async``, ``spin_until_future_complete`` with a timeout, then
 ``get_result_async`` and ``if result.success:``.  One JSON line per goal on stdout:
 
-    python serve_task_manager.py pick:bottle place [--cancel-on TEXT] [--result-timeout S]
+    python serve_task_manager.py pick:bottle oracle place oracle [--cancel-on TEXT] [--result-timeout S]
 
-``--cancel-on TEXT`` cancels a goal as soon as a feedback message contains TEXT.
+``oracle`` reads serve sim's ground truth between goals (std_srvs/Trigger at /frida_bt/sim/oracle,
+milliseconds, so the robot does not idle with the object in hand while a checker starts).
+
+``--cancel-on TEXT`` cancels a goal as soon as a feedback message contains TEXT;
+``--cancel-when-moving`` cancels it once /joint_states shows the arm moving, and then reports how
+far the joints moved in the second after the goal ended (``moved_after_end``, rad).
 """
 
 from __future__ import annotations
@@ -19,12 +24,31 @@ import time
 import rclpy
 from action_msgs.msg import GoalStatus
 from rclpy.action import ActionClient
+from sensor_msgs.msg import JointState
+from std_srvs.srv import Trigger
 
 from frida_interfaces.action import ManipulationAction
 from frida_interfaces.msg import ManipulationTask
 
 SERVER = "/manipulation/manipulation_action_server"
+ORACLE = "/frida_bt/sim/oracle"
 TIMEOUT = 10.0
+ARM = ("joint1", "joint2", "joint3", "joint4", "joint5", "joint6")
+MOVING = 0.05
+"""The arm counts as moving once a joint is this far from where it was when the goal was sent, rad."""
+
+
+class Joints:
+    def __init__(self, node) -> None:
+        self.last: list[float] | None = None
+        node.create_subscription(JointState, "/joint_states", self._on, 10)
+
+    def _on(self, msg) -> None:
+        self.last = [msg.position[msg.name.index(n)] for n in ARM]
+
+
+def spread(samples: list[list[float]]) -> float:
+    return max(max(s[i] for s in samples) - min(s[i] for s in samples) for i in range(len(ARM)))
 
 
 def goal_of(command: str) -> ManipulationAction.Goal:
@@ -44,9 +68,14 @@ def goal_of(command: str) -> ManipulationAction.Goal:
     return goal
 
 
-def send(node, client, command: str, cancel_on: str | None, result_timeout: float) -> dict:
+def send(node, client, command: str, cancel_on: str | None, result_timeout: float, joints: Joints | None) -> dict:
     feedback: list[str] = []
     handle_box: list = []
+    start = list(joints.last) if joints is not None and joints.last else None
+
+    def moving() -> bool:
+        return start is not None and joints.last is not None and \
+            max(abs(a - b) for a, b in zip(joints.last, start)) > MOVING
 
     def on_feedback(msg) -> None:
         text = msg.feedback.execution_state
@@ -62,19 +91,37 @@ def send(node, client, command: str, cancel_on: str | None, result_timeout: floa
         return {"command": command, "accepted": False, "feedback": feedback}
     handle_box.append(handle)
     result_future = handle.get_result_async()
-    rclpy.spin_until_future_complete(node, result_future, timeout_sec=result_timeout)
-    wrapped = result_future.result()
+    deadline = time.monotonic() + result_timeout
+    while not result_future.done() and time.monotonic() < deadline:
+        rclpy.spin_once(node, timeout_sec=0.02)
+        if joints is not None and len(handle_box) == 1 and moving():
+            handle_box.append(handle.cancel_goal_async())
+    wrapped = result_future.result() if result_future.done() else None
     if wrapped is None:
         return {"command": command, "accepted": True, "timed_out": True, "feedback": feedback,
                 "wall_s": time.monotonic() - t0}
-    end = time.monotonic() + 0.5  # late feedback messages (the failure's) still arrive
+    ended = time.monotonic() - t0
+    samples: list[list[float]] = []
+    end = time.monotonic() + 1.0  # late feedback messages (the failure's) still arrive
     while time.monotonic() < end:
-        rclpy.spin_once(node, timeout_sec=0.05)
-    return {"command": command, "accepted": True, "status": int(wrapped.status),
+        rclpy.spin_once(node, timeout_sec=0.02)
+        if joints is not None and joints.last is not None:
+            samples.append(list(joints.last))
+    extra = {"moved_after_end": spread(samples), "cancel_sent": len(handle_box) > 1} if joints is not None else {}
+    return {"command": command, "accepted": True, "status": int(wrapped.status), "ended_s": ended, **extra,
             "succeeded": wrapped.status == GoalStatus.STATUS_SUCCEEDED,
             "aborted": wrapped.status == GoalStatus.STATUS_ABORTED,
             "canceled": wrapped.status == GoalStatus.STATUS_CANCELED,
             "success": int(wrapped.result.success), "feedback": feedback, "wall_s": time.monotonic() - t0}
+
+
+def ask_oracle(node, client) -> dict:
+    if not client.wait_for_service(timeout_sec=TIMEOUT):
+        return {}
+    future = client.call_async(Trigger.Request())
+    rclpy.spin_until_future_complete(node, future, timeout_sec=TIMEOUT)
+    answer = future.result()
+    return json.loads(answer.message) if answer is not None and answer.success else {}
 
 
 def main() -> int:
@@ -82,15 +129,25 @@ def main() -> int:
     parser.add_argument("commands", nargs="+")
     parser.add_argument("--cancel-on", default=None)
     parser.add_argument("--result-timeout", type=float, default=60.0)
+    parser.add_argument("--cancel-when-moving", action="store_true")
     args = parser.parse_args()
     rclpy.init()
     node = rclpy.create_node("task_manager_stand_in")
     client = ActionClient(node, ManipulationAction, SERVER)
+    joints = Joints(node) if args.cancel_when_moving else None
     if not client.wait_for_server(timeout_sec=60.0):
         print(json.dumps({"error": f"no server {SERVER}"}), flush=True)
         return 1
+    if joints is not None:
+        deadline = time.monotonic() + 30.0
+        while joints.last is None and time.monotonic() < deadline:
+            rclpy.spin_once(node, timeout_sec=0.05)
+    oracle = node.create_client(Trigger, ORACLE)
     for command in args.commands:
-        print(json.dumps(send(node, client, command, args.cancel_on, args.result_timeout)), flush=True)
+        if command == "oracle":
+            print(json.dumps({"command": "oracle", "oracle": ask_oracle(node, oracle)}), flush=True)
+            continue
+        print(json.dumps(send(node, client, command, args.cancel_on, args.result_timeout, joints)), flush=True)
     node.destroy_node()
     rclpy.try_shutdown()
     return 0
