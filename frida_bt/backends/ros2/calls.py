@@ -242,6 +242,15 @@ class Caller:
         self.node = node
         self.deadlines = deadlines
         self._goals: list[GoalJob[Any]] = []
+        self._pool: Any = None
+
+    def compute(self, name: str, fn: Callable[[], T]) -> WorkerJob[T]:
+        """Run ``fn`` in this bundle's worker thread (one, so results come in call order)."""
+        if self._pool is None:
+            from concurrent.futures import ThreadPoolExecutor
+
+            self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="frida_bt-ros2")
+        return WorkerJob(name, fn, self._pool)
 
     def call(self, name: str, srv_type: Any, endpoint: str, request: Any, answer: Callable[[Any], T], *,
              deadline: float, on_cancel: Callable[[], None] | None = None) -> ServiceJob[T]:
@@ -265,3 +274,18 @@ class Caller:
             g.cancel()
         self._goals = []
         return len(running)
+
+
+class WorkerJob(JobBase[T]):
+    """Client-side computation on an answer (a cluster's primitives) in a worker thread.
+
+    The tick only polls it, so a host ticking the tree is never held up by numpy work.
+    """
+
+    def __init__(self, name: str, fn: Callable[[], T], pool: Any) -> None:
+        super().__init__(name, on_cancel=lambda: self._future.cancel())
+        self._future = pool.submit(fn)
+
+    def _advance(self) -> None:
+        if self._future.done():
+            self._succeed(self._future.result())

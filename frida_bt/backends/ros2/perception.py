@@ -99,7 +99,7 @@ class RosPerception:
 
         Three calls: pick perception (``add_collision_objects``: FRIDA's server puts the
         cluster's primitives into the planning scene), place perception around the object's
-        foot, and the scene's collision objects.
+        foot, and the scene's collision objects; then the Cluster is built in a worker.
         """
         from frida_bt.backends.jobs import ChainJob
 
@@ -115,10 +115,9 @@ class RosPerception:
         def surface(response: Any) -> None:
             got["surface"] = convert.cloud_from_msg(response.cluster_result)
 
-        def cluster(response: Any) -> Cluster:
-            scene = [convert.collision_object_from_msg(m) for m in response.collision_objects
-                     if m.type in ("box", "sphere", "cylinder")]
-            return self._cluster(label, got["object"], point, got["surface"], scene)
+        def scene(response: Any) -> None:
+            got["scene"] = [convert.collision_object_from_msg(m) for m in response.collision_objects
+                            if m.type in ("box", "sphere", "cylinder")]
 
         def pick() -> JobBase[Any]:
             request = PickPerceptionService.Request(point=convert.point_to_msg(point), add_collision_objects=True)
@@ -134,9 +133,13 @@ class RosPerception:
 
         def primitives() -> JobBase[Any]:
             return self.caller.call(f"pick_cloud {label} scene", GetCollisionObjects, GET_COLLISION_OBJECTS_SERVICE,
-                                    GetCollisionObjects.Request(), cluster, deadline=self.caller.deadlines.quick)
+                                    GetCollisionObjects.Request(), scene, deadline=self.caller.deadlines.quick)
 
-        return ChainJob(f"pick_cloud {label}", [pick, table, primitives])
+        def build() -> JobBase[Cluster]:
+            return self.caller.compute(f"pick_cloud {label} cluster",
+                                       lambda: self._cluster(label, got["object"], point, got["surface"], got["scene"]))
+
+        return ChainJob(f"pick_cloud {label}", [pick, table, primitives, build])
 
     def _cluster(self, label: str, obj: np.ndarray, point: Point, surface: np.ndarray,
                  scene: list[CollisionObject]) -> Cluster:
