@@ -24,10 +24,16 @@ from frida_bt.runtime import run  # noqa: E402
 from frida_bt.types import Code, FailureKind, MotionOptions  # noqa: E402
 
 STUB = Path(__file__).with_name("stub_servers.py")
+SHORT_LEASE = Path(__file__).with_name("short_lease.xml")
+"""A Fast DDS profile whose participants announce a 2 s lease: a peer that dies is dropped from the
+graph 2 s after its last announcement instead of Fast DDS's default 20 s."""
 GUARD_S = 60.0
 """No poll loop here waits longer than this, wall seconds: a hang fails the test instead of the suite."""
-FAST = {"discovery": 3.0, "quick": 1.5, "motion": 2.0, "accept": 3.0}
-"""Short deadlines so that the deadline tests end quickly; the outcome does not depend on speed."""
+FAST = {"discovery": 20.0, "quick": 20.0, "motion": 20.0, "accept": 10.0}
+SHORT = {"quick": 1.5, "motion": 2.0}
+"""Deadlines of the tests: generous, since on a loaded machine (load 15 on 2 cores) a fresh participant
+took over 3 s to see the server; the timeout tests use SHORT answer deadlines so that they end quickly
+(a server that never answers times out whatever the speed)."""
 
 TREE = """\
 tree: probe
@@ -56,8 +62,8 @@ def bundle(ros_domain: int) -> Any:
         kwargs["ros2_node"].close()
 
 
-def _stub(ros_processes: Any, mode: str) -> Any:
-    child = ros_processes.python(STUB, mode, name=f"stub-{mode}", timeout=120.0)
+def _stub(ros_processes: Any, mode: str, env: dict[str, str] | None = None) -> Any:
+    child = ros_processes.python(STUB, mode, name=f"stub-{mode}", timeout=120.0, env=env)
     assert child.wait_for_output("READY", 60.0), child.describe()
     return child
 
@@ -95,7 +101,7 @@ def test_absent_server_fails_the_leaf_with_backend_unavailable(bundle: Any, tmp_
 
 def test_silent_service_fails_the_leaf_with_timeout(bundle: Any, ros_processes: Any, tmp_path: Path) -> None:
     stub = _stub(ros_processes, "silent")
-    kwargs = bundle()
+    kwargs = bundle(**SHORT)
     job = kwargs["perception"].detect("bottle")
     status, _ = _finish(job)
     assert status is JobStatus.FAILED
@@ -107,7 +113,7 @@ def test_silent_service_fails_the_leaf_with_timeout(bundle: Any, ros_processes: 
 
 def test_silent_action_times_out_and_the_goal_is_cancelled_on_the_server(bundle: Any, ros_processes: Any) -> None:
     stub = _stub(ros_processes, "silent")
-    kwargs = bundle()
+    kwargs = bundle(**SHORT)
     job = kwargs["motion"].move_joints([0.0] * 6, MotionOptions())
     status, _ = _finish(job)
     assert status is JobStatus.FAILED
@@ -118,7 +124,7 @@ def test_silent_action_times_out_and_the_goal_is_cancelled_on_the_server(bundle:
 
 def test_tree_with_silent_server_times_out_at_that_leaf(bundle: Any, ros_processes: Any, tmp_path: Path) -> None:
     _stub(ros_processes, "silent")
-    result = run(_tree(tmp_path), backends=bundle())
+    result = run(_tree(tmp_path), backends=bundle(**SHORT))
     assert result.failure is not None
     assert (result.failure.code, result.failure.node) == (Code.TIMEOUT, "probe/home")
 
@@ -156,7 +162,8 @@ def test_cancelled_run_cancels_the_goal_on_the_server(bundle: Any, ros_processes
 
 
 def test_server_killed_mid_goal_is_server_lost(bundle: Any, ros_processes: Any) -> None:
-    stub = _stub(ros_processes, "silent")
+    # The server announces a 2 s lease (Fast DDS's default is 20 s): its death is noticed in ~2 s.
+    stub = _stub(ros_processes, "silent", env={"FASTDDS_DEFAULT_PROFILES_FILE": str(SHORT_LEASE)})
     kwargs = bundle(motion=GUARD_S)  # the deadline is far: the loss must be noticed on its own
     job = kwargs["motion"].move_joints([0.0] * 6, MotionOptions())
     t0 = time.monotonic()
@@ -167,8 +174,8 @@ def test_server_killed_mid_goal_is_server_lost(bundle: Any, ros_processes: Any) 
     stub.proc.kill()
     stub.killed = True  # the fixture cleans its shared memory
     stub.proc.wait(10)
-    status, _ = _finish(job, guard=GUARD_S - 5.0)
-    assert status is JobStatus.FAILED
+    status, waited = _finish(job, guard=GUARD_S - 5.0)
+    assert status is JobStatus.FAILED, waited
     assert (job.failure.kind, job.failure.code) == (FailureKind.EXECUTION, Code.SERVER_LOST)
     _no_goal_running(kwargs)
 

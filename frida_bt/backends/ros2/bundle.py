@@ -38,9 +38,6 @@ from frida_bt.constants import CLOCK_TOPIC, MOVE_JOINTS_ACTION_SERVER
 from frida_bt.errors import UsageError
 
 CLOCKS = ("auto", "ros", "wall")
-CLOCK_PROBE_S = 3.0
-"""``clock=auto`` looks this long for a /clock publisher, seconds; it stops early once the motion
-server is discovered without one (a real robot on the wall clock)."""
 SERVER_WITHOUT_CLOCK_S = 0.5
 """A motion server discovered this long without a /clock publisher is on the wall clock, seconds
 (the server's endpoints are announced together, within milliseconds on loopback)."""
@@ -87,7 +84,9 @@ def _clock(node: RosNode, caller: Caller, mode: str) -> RosClock:
             raise UsageError(f"clock=ros: no {CLOCK_TOPIC} message within {caller.deadlines.discovery:g} s")
         return clock
     motion_server = node.action(_move_joints_type(), MOVE_JOINTS_ACTION_SERVER)
-    deadline, ready_since = time.monotonic() + CLOCK_PROBE_S, None
+    # Look for a /clock publisher as long as a server may take to be discovered; stop early once
+    # the motion server is there without one (a real robot, on the wall clock).
+    deadline, ready_since = time.monotonic() + caller.deadlines.discovery, None
     while time.monotonic() < deadline:
         if node.publishers(CLOCK_TOPIC) > 0:
             return clock if clock.wait_first(caller.deadlines.discovery) else RosClock(node, use_sim_time=False)

@@ -33,9 +33,10 @@ from frida_bt.types import Code, Failure, FailureKind
 
 T = TypeVar("T")
 
-DISCOVERY_S = 5.0
-"""A server not discovered within this is absent, seconds.  A fresh Context pays DDS discovery
-(0.1-1 s on loopback, measured); 5 s leaves room on a loaded machine and still fails fast."""
+DISCOVERY_S = 10.0
+"""A server not discovered within this is absent, seconds.  A fresh Context pays DDS discovery:
+0.1-1 s on loopback on a quiet machine, over 3 s measured at load 15 on 2 cores; each endpoint pays
+it once per bundle (clients are kept)."""
 QUICK_S = 10.0
 """Scene, gripper and detection calls, seconds: milliseconds of work on the server, so 10 s only
 covers a slow machine (FRIDA waits 5 s for a service and 8 s for a flat grasp)."""
