@@ -7,7 +7,9 @@ MODE:
     DetectionHandler and the scene services take requests and never answer;
   * ``reject``  - the motion actions reject every goal;
   * ``abort``   - the motion actions abort every goal with success -31 (MoveIt's NO_IK_SOLUTION);
-  * ``ok``      - the motion actions succeed after 50 ms; /joint_states is published at 50 Hz.
+  * ``ok``      - the motion actions succeed after 50 ms; /joint_states (joint1..6 at 0.1 rad, the
+    gripper entry at 0.04 m) and /clock (100 s + wall time since start) are published at 50 Hz; the
+    gripper's set_state answers FRIDA's way (success, no message).
 
 Every event is printed on its own line (``GOAL``, ``CANCEL_REQUESTED``, ``CANCELED``) so the test can
 read what the server saw.  ``READY`` is printed once every server exists.  Run by the tests through
@@ -26,7 +28,10 @@ from frida_interfaces.srv import DetectionHandler, RemoveCollisionObject
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from builtin_interfaces.msg import Time
+from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
+from std_srvs.srv import SetBool
 
 MODE = sys.argv[1]
 STOP = threading.Event()
@@ -59,6 +64,12 @@ def on_cancel(_goal_handle):
     return CancelResponse.ACCEPT
 
 
+def gripper(request, response):
+    say(f"GRIPPER {'open' if request.data else 'close'}")
+    response.success = True
+    return response
+
+
 def never_answer(_request, response):
     say("REQUEST")
     STOP.wait()
@@ -81,8 +92,17 @@ def main() -> None:
                                         never_answer, callback_group=group))
     if MODE == "ok":
         pub = node.create_publisher(JointState, "/joint_states", 10)
-        names = [f"joint{i}" for i in range(1, 7)]
-        node.create_timer(0.02, lambda: pub.publish(JointState(name=names, position=[0.1] * 6)))
+        clock = node.create_publisher(Clock, "/clock", 10)
+        names = [f"joint{i}" for i in range(1, 7)] + ["gripper"]
+        t0 = time.monotonic()
+
+        def publish() -> None:
+            now = 100.0 + time.monotonic() - t0
+            clock.publish(Clock(clock=Time(sec=int(now), nanosec=int((now % 1) * 1e9))))
+            pub.publish(JointState(name=names, position=[0.1] * 6 + [0.04], effort=[0.0] * 6 + [1.0]))
+
+        node.create_timer(0.02, publish)
+        keep.append(node.create_service(SetBool, "/manipulation/gripper/set_state", gripper, callback_group=group))
     executor = MultiThreadedExecutor(num_threads=4)
     executor.add_node(node)
     say("READY")

@@ -207,6 +207,39 @@ def test_goal_succeeds_and_joints_come_from_joint_states(bundle: Any, ros_proces
     _no_goal_running(kwargs)
 
 
+def test_gripper_state_is_the_joint_states_entry_after_the_answer(bundle: Any, ros_processes: Any) -> None:
+    stub = _stub(ros_processes, "ok")
+    kwargs = bundle()
+    job = kwargs["gripper"].close()
+    assert _finish(job)[0] is JobStatus.SUCCEEDED, job.failure
+    state = job.result()
+    assert (state.width, state.contact, state.closed) == (pytest.approx(0.04), True, False)
+    assert "GRIPPER close" in stub.output()
+
+
+def test_clock_is_ros_time_when_clock_is_published(ros_domain: int, ros_processes: Any) -> None:
+    _stub(ros_processes, "ok")
+    kwargs = make_ros2_backends(extensions=False, deadlines=FAST)
+    try:
+        clock = kwargs["clock"]
+        assert clock.use_sim_time
+        first = clock.now()
+        assert first >= 100.0  # the stub's /clock, not this process's wall time
+        time.sleep(0.2)
+        assert clock.now() > first
+    finally:
+        kwargs["ros2_node"].close()
+
+
+def test_clock_is_the_wall_clock_without_a_clock_publisher(ros_domain: int, ros_processes: Any) -> None:
+    _stub(ros_processes, "silent")
+    kwargs = make_ros2_backends(extensions=False, deadlines=FAST)
+    try:
+        assert not kwargs["clock"].use_sim_time and kwargs["clock"].now() < 100.0
+    finally:
+        kwargs["ros2_node"].close()
+
+
 def _pose() -> Any:
     from frida_bt.types import Pose
 
