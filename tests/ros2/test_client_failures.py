@@ -180,21 +180,17 @@ def test_server_killed_mid_goal_is_server_lost(bundle: Any, ros_processes: Any) 
     _no_goal_running(kwargs)
 
 
-def test_rejected_goal_is_goal_rejected(bundle: Any, ros_processes: Any) -> None:
-    _stub(ros_processes, "reject")
-    kwargs = bundle()
-    job = kwargs["motion"].move_joints([0.0] * 6, MotionOptions())
-    assert _finish(job)[0] is JobStatus.FAILED
-    assert (job.failure.kind, job.failure.code) == (FailureKind.EXECUTION, Code.GOAL_REJECTED)
-    _no_goal_running(kwargs)
-
-
-def test_aborted_goal_carries_its_moveit_code(bundle: Any, ros_processes: Any) -> None:
-    _stub(ros_processes, "abort")
+@pytest.mark.parametrize("mode,kind,code", [
+    ("reject", FailureKind.EXECUTION, Code.GOAL_REJECTED),
+    ("abort", FailureKind.PLANNING, Code.IK_FAILED),  # aborted with success -31, MoveIt's NO_IK_SOLUTION
+])
+def test_refused_goal_fails_with_its_code(bundle: Any, ros_processes: Any, mode: str, kind: FailureKind,
+                                          code: str) -> None:
+    _stub(ros_processes, mode)
     kwargs = bundle()
     job = kwargs["motion"].move_to_pose(_pose(), MotionOptions())
     assert _finish(job)[0] is JobStatus.FAILED
-    assert (job.failure.kind, job.failure.code) == (FailureKind.PLANNING, Code.IK_FAILED)
+    assert (job.failure.kind, job.failure.code) == (kind, code)
     _no_goal_running(kwargs)
 
 
