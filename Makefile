@@ -1,5 +1,6 @@
 # make run   - run the pick tree once (bootstraps .venv on first use)
-# make test  - the default test selection (everything not marked slow)
+# make ros2  - ROS 2 Kilted wheels into .venv and FRIDA's interfaces built into it (minutes once, then cached)
+# make test  - the default test selection (everything not marked slow), ROS 2 tests included
 # make goldens - rewrite tests/snapshots/__goldens__ after an intended change
 # Both are idempotent; tools/bootstrap.sh skips pip while pyproject.toml is unchanged.
 
@@ -11,17 +12,22 @@ PYTEST_ARGS ?=
 # xdist halves the wall time of the sim-heavy default run on 2 cores.
 XDIST      ?= -n 2
 
-.PHONY: bootstrap run test test-serial goldens clean-venv
+.PHONY: bootstrap ros2 run test test-serial goldens clean-venv
 
 bootstrap:
 	@VENV=$(VENV) bash tools/bootstrap.sh
 
+# tools/bootstrap_ros2.sh skips pip and the interface build while nothing they depend on changed.
+ros2: bootstrap
+	@VENV=$(VENV) bash tools/bootstrap_ros2.sh
+
+# The demo runs on the embedded sim: it does not wait for ROS.
 run: bootstrap
 	$(BIN)/frida-bt run trees/pick.yaml object=bottle $(RUN_ARGS)
 
 # pytest's own exit code is kept in $(VENV)/.pytest-rc so that .ci/run can tell
 # "no tests ran" (5) from an ordinary failure; make itself only says "error".
-test: bootstrap
+test: bootstrap ros2
 	@$(BIN)/python -m pytest $(XDIST) $(PYTEST_ARGS); rc=$$?; echo $$rc > $(VENV)/.pytest-rc; \
 	  if [ $$rc -eq 5 ]; then echo "make test: pytest collected no tests" >&2; fi; exit $$rc
 
