@@ -50,7 +50,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--scenes", type=int, default=20, help="number of seeded scenes (runs)")
     parser.add_argument("--seed", type=int, default=0, help="scene i uses seed SEED + i")
     parser.add_argument("--workers", type=int, default=1, help="worker processes")
-    parser.add_argument("--backend", default=None, help="sim | fake (default: sim once it exists)")
+    parser.add_argument("--backend", default=None,
+                        help="sim | fake | ros2 (a served sim in a child process, reset to each seed; default: sim)")
     parser.add_argument("--inject", default=None, help="fake backend failure script, for every run")
     parser.add_argument("--max-sim-time", type=float, default=600.0, help="per-run limit, sim seconds")
     parser.add_argument("--scene", default=None, help="sim scene name or YAML file; each run lays it out with its seed")
@@ -145,11 +146,17 @@ def one_run(tree: str, params: dict[str, Any], backend: str, seed: int, inject: 
     result = run(root, backends=backend, seed=seed, inject=inject, max_sim_time=max_sim_time, trace=trace,
                  scene=scene)
     trace.close()
-    history = _history(trace.records)
+    return run_summary(seed, result, root, trace.records, result.oracle)
+
+
+def run_summary(seed: int, result: Any, root: Any, records: list[dict[str, Any]],
+                oracle: dict[str, Any] | None) -> dict[str, Any]:
+    """Return what the aggregate needs of one finished run (its trace's records, the oracle that judged it)."""
+    history = _history(records)
     return {"seed": seed, "status": result.status, "code": result.failure.code if result.failure else None,
             "failure": result.failure.as_dict() if result.failure else None,
             "phases": result.phases, "sim_s": result.sim_time_s, "wall_s": result.wall_time_s,
-            "oracle": result.oracle, "branches": branches_used(root, history),
+            "oracle": oracle, "branches": branches_used(root, history),
             "attempts": attempts_made(history),
             "compute_ms": sum(ms for name, ms in result.phases.items() if name != PHYSICS_PHASE)}
 
@@ -258,7 +265,12 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     t0 = time.perf_counter()
     with Progress(console=Console(stderr=True), transient=False) as bar:
         task = bar.add_task(f"{Path(args.tree).name} x{args.scenes}", total=len(jobs))
-        if args.workers <= 1:
+        if backend == "ros2":
+            from frida_bt.bench.ros2 import run_scenes
+
+            runs = run_scenes(str(args.tree), params, [j[3] for j in jobs], args.scene, args.max_sim_time,
+                              lambda: bar.advance(task))
+        elif args.workers <= 1:
             for job in jobs:
                 runs.append(one_run(*job))
                 bar.advance(task)

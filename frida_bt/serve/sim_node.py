@@ -184,6 +184,7 @@ class SimNode:
             failure = getattr(e, "failure", None) or Failure(FailureKind.PLANNING, Code.BACKEND_ERROR, str(e))
             log.error("%s: %s %s", name, failure.code, failure.message)
             result.success = convert.motion_success(failure)
+            goal_handle.publish_feedback(action_type.Feedback(execution_state=convert.failure_message(failure)))
             goal_handle.abort()
             return result
         feedback = action_type.Feedback()
@@ -207,6 +208,8 @@ class SimNode:
             goal_handle.canceled()
         else:
             log.error("%s: %s %s", name, failure.code, failure.message)
+            feedback.execution_state = convert.failure_message(failure)  # the client's failure detail
+            goal_handle.publish_feedback(feedback)
             goal_handle.abort()
         return result
 

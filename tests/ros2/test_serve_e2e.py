@@ -91,3 +91,17 @@ def test_killing_serve_sim_mid_goal_ends_it_aborted_with_a_typed_failure(ros_pro
     assert last.startswith("FAILURE ") and any(code in last for code in TYPED), last
     assert ended < LOST_BOUND_S, ended
     assert "goal failed" in manipulation.output()
+
+
+def test_serve_manipulation_on_the_embedded_sim_refuses_pick_closest_then_picks(ros_processes) -> None:
+    server = ros_processes.frida_bt("serve", "manipulation", "--backend", "sim", "--seed", str(SEED),
+                                    name="serve_manipulation", timeout=600.0)
+    assert server.wait_for_output("serve manipulation: ready", START_S), server.describe()
+    tm = _task_manager(ros_processes, "pick_closest", "pick:bottle")
+    assert tm.wait(2 * GOAL_S + 60) == 0, tm.describe()
+    refused, pick = _goals(tm)
+    assert refused["aborted"] and refused["success"] == 0, refused
+    assert pick["succeeded"] and pick["success"] == 1, pick
+    # the first goal's only feedback may go out before the client's feedback topic matched: the log says it
+    assert "goal refused: FAILURE MISSING_INPUT at manipulation_action_server" in server.output()
+    assert "goal succeeded: manipulation.yaml task_type=pick object=bottle" in server.output()

@@ -77,3 +77,21 @@ def test_the_call_describes_itself_for_the_log() -> None:
     planner.held = HELD
     assert planner.call_for(Goal(PLACE, close_to="can")).describe() == \
         "place.yaml prefer_closest=True close_to=can side= inputs=pick_result"
+
+
+def test_feedback_is_the_running_path_and_the_failure_line() -> None:
+    from py_trees.common import Status
+
+    from frida_bt.serve.manipulation import failure_feedback, running_path
+    from frida_bt.types import Failure, FailureKind
+
+    class Node:
+        def __init__(self, name: str, status: Status, children: tuple = ()) -> None:
+            self.name, self.status, self.children = name, status, children
+
+    leaf = Node("pre_grasp", Status.RUNNING)
+    root = Node("pick", Status.RUNNING, (Node("detect", Status.SUCCESS), Node("attempt", Status.RUNNING, (leaf,))))
+    assert running_path(root) == "pick/attempt/pre_grasp"
+    assert running_path(Node("pick", Status.SUCCESS)) == ""
+    failure = Failure(FailureKind.PLANNING, "IK_FAILED", "no IK", "pick/attempt/pre_grasp")
+    assert failure_feedback(failure) == "FAILURE IK_FAILED at pick/attempt/pre_grasp: no IK"
