@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import os
 import shutil
-import signal
 import subprocess
 import sys
 import threading
@@ -115,15 +114,20 @@ class RosChild:
         """End the child by its pid: SIGTERM, then SIGKILL after ``grace`` seconds; return its exit code."""
         with self._lock:
             self._watchdog.cancel()
-            if self.proc.poll() is None:
-                self.proc.send_signal(signal.SIGTERM)
-                try:
-                    self.proc.wait(grace)
-                except subprocess.TimeoutExpired:
-                    self.proc.kill()
-                    self.killed = True
-                    self.proc.wait()
+            self.killed = isolation.end_process(self.proc, grace) or self.killed
             return self.proc.returncode
+
+    def kill(self) -> None:
+        """SIGKILL the child now, by its pid (a crash, for tests of a server dying mid-goal).
+
+        Its Fast DDS shared-memory segments are cleaned when the test ends.
+        """
+        with self._lock:
+            self._watchdog.cancel()
+            if self.proc.poll() is None:
+                self.proc.kill()
+                self.killed = True
+            self.proc.wait()
 
     def _on_timeout(self) -> None:
         self.timed_out = True

@@ -117,3 +117,12 @@ def test_hard_timeout_ends_a_child_by_itself(ros_processes):
     assert child.timed_out
     assert time.monotonic() - start < 30
     assert "timed out" in child.describe()
+
+
+def test_kill_ends_a_child_at_once_and_marks_it_for_the_shm_clean(ros_processes):
+    child = ros_processes.python("import time\nprint('ready', flush=True)\ntime.sleep(600)\n", timeout=120)
+    assert child.wait_for_output("ready", 60)
+    child.kill()
+    assert child.proc.returncode == -signal.SIGKILL
+    assert child.killed
+    assert child.stop() == -signal.SIGKILL  # stopping a dead child is a no-op

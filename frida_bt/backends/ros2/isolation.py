@@ -12,7 +12,7 @@ benches or Makefile targets has, before rclpy is imported:
 :func:`loopback_env` builds that environment for a child process; :func:`apply_loopback` sets it in
 the current one; :func:`lease_domain` draws a domain no other frida_bt session on this machine holds;
 :func:`check_isolated` refuses to start rclpy in a process that has neither the loopback range nor a
-domain the user chose.  Nothing here imports rclpy.
+domain the user chose; :func:`end_process` ends a ROS child by its pid.  Nothing here imports rclpy.
 """
 
 from __future__ import annotations
@@ -20,6 +20,8 @@ from __future__ import annotations
 import fcntl
 import os
 import random
+import signal
+import subprocess
 import tempfile
 from collections.abc import Mapping, MutableMapping
 from dataclasses import dataclass
@@ -134,6 +136,25 @@ def check_isolated(environ: Mapping[str, str] | None = None) -> None:
         f"refusing to start ROS 2 with discovery on every network interface: set {DISCOVERY_RANGE_VAR}=LOCALHOST"
         f" and {LOCALHOST_ONLY_VAR}=1 to stay on this machine, or set {DOMAIN_VAR} to the robot's domain on purpose"
     )
+
+
+def end_process(proc: subprocess.Popen, grace: float) -> bool:
+    """End ``proc`` by its own pid: SIGTERM, then SIGKILL after ``grace`` seconds; return whether it was killed.
+
+    A ROS process gets the chance to shut its executor and context down (rclpy leaves a message and
+    sometimes an RCLError when it cannot); one that does not end in time is killed, and then leaves
+    Fast DDS shared-memory segments behind (``fastdds shm clean`` removes them).
+    """
+    if proc.poll() is not None:
+        return False
+    proc.send_signal(signal.SIGTERM)
+    try:
+        proc.wait(grace)
+        return False
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait()
+        return True
 
 
 require_isolation = check_isolated
