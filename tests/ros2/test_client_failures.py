@@ -76,6 +76,15 @@ def _finish(job: Any, guard: float = GUARD_S) -> tuple[JobStatus, float]:
     return job.poll(), time.monotonic() - t0
 
 
+def _until_goal_seen(stub: Any, job: Any) -> None:
+    """Poll ``job`` until the server says it has the goal."""
+    t0 = time.monotonic()
+    while "GOAL" not in stub.output():
+        assert job.poll() is JobStatus.RUNNING, job.failure
+        assert time.monotonic() - t0 < GUARD_S
+        time.sleep(0.01)
+
+
 def _tree(tmp_path: Path) -> Path:
     path = tmp_path / "probe.yaml"
     path.write_text(TREE)
@@ -133,16 +142,23 @@ def test_cancel_reaches_the_server_once(bundle: Any, ros_processes: Any) -> None
     stub = _stub(ros_processes, "silent")
     kwargs = bundle(motion=60.0)
     job = kwargs["motion"].move_to_pose(_pose(), MotionOptions(planner_id="cartesian"))
-    t0 = time.monotonic()
-    while "GOAL" not in stub.output():
-        assert job.poll() is JobStatus.RUNNING, job.failure
-        assert time.monotonic() - t0 < GUARD_S
-        time.sleep(0.01)
+    _until_goal_seen(stub, job)
     job.cancel()
     job.cancel()  # idempotent
     assert job.poll() is JobStatus.CANCELED and job.failure.code == Code.CANCELED
     assert stub.wait_for_output("CANCELED", 30.0), stub.describe()
     assert stub.output().count("CANCEL_REQUESTED") == 1
+    _no_goal_running(kwargs)
+
+
+def test_stop_cancels_every_open_goal(bundle: Any, ros_processes: Any) -> None:
+    stub = _stub(ros_processes, "silent")
+    kwargs = bundle(motion=60.0)
+    job = kwargs["motion"].move_joints([0.0] * 6, MotionOptions())
+    _until_goal_seen(stub, job)
+    kwargs["motion"].stop()
+    assert job.poll() is JobStatus.CANCELED
+    assert stub.wait_for_output("CANCELED", 30.0), stub.describe()
     _no_goal_running(kwargs)
 
 
@@ -166,11 +182,7 @@ def test_server_killed_mid_goal_is_server_lost(bundle: Any, ros_processes: Any) 
     stub = _stub(ros_processes, "silent", env={"FASTDDS_DEFAULT_PROFILES_FILE": str(SHORT_LEASE)})
     kwargs = bundle(motion=GUARD_S)  # the deadline is far: the loss must be noticed on its own
     job = kwargs["motion"].move_joints([0.0] * 6, MotionOptions())
-    t0 = time.monotonic()
-    while "GOAL" not in stub.output():
-        assert job.poll() is JobStatus.RUNNING, job.failure
-        assert time.monotonic() - t0 < GUARD_S
-        time.sleep(0.01)
+    _until_goal_seen(stub, job)
     stub.proc.kill()
     stub.killed = True  # the fixture cleans its shared memory
     stub.proc.wait(10)

@@ -172,6 +172,11 @@ class GoalJob(JobBase[T]):
         self.cancel_sent = False
         self.poll()
 
+    @property
+    def running(self) -> bool:
+        """Whether the goal is still open (without advancing it)."""
+        return self._status is JobStatus.RUNNING
+
     def _on_feedback(self, msg: Any) -> None:
         self.feedback = str(getattr(msg.feedback, "execution_state", ""))
 
@@ -265,12 +270,12 @@ class Caller:
         """Send an action goal to ``endpoint``; ``answer`` turns the result message into the value."""
         client = self.node.action(action_type, endpoint)
         job = GoalJob(name, endpoint, client, goal, answer, deadline=deadline, deadlines=self.deadlines)
-        self._goals = [g for g in self._goals if g.poll() is JobStatus.RUNNING] + [job]
+        self._goals = [g for g in self._goals if g.running] + [job]
         return job
 
     def cancel_goals(self) -> int:
         """Cancel every goal still running; return how many were."""
-        running = [g for g in self._goals if g.poll() is JobStatus.RUNNING]
+        running = [g for g in self._goals if g.running]
         for g in running:
             g.cancel()
         self._goals = []

@@ -55,6 +55,7 @@ from frida_bt.constants import (
     FRIDA_BT_UPDATE_OCTOMAP_SERVICE,
     GRIPPER_SET_STATE_SERVICE,
     JOINT_NAMES,
+    JOINT_STATES_TOPIC,
     MOVE_JOINTS_ACTION_SERVER,
     MOVE_TO_POSE_ACTION_SERVER,
     REMOVE_COLLISION_OBJECT_SERVICE,
@@ -115,6 +116,8 @@ class RosMotion:
         self.joint_states = joints
         self.extensions = extensions
         self._sent_extras: dict[str, Any] | None = None
+        # Made now, so that the stop service is discovered long before a run ends and needs it.
+        self._stop = caller.node.service(Trigger, FRIDA_BT_STOP_SERVICE) if extensions else None
 
     # ------------------------------------------------------------------ joints and moves
     def joints(self) -> tuple[float, ...]:
@@ -235,11 +238,11 @@ class RosMotion:
     # ------------------------------------------------------------------ safety
     def stop(self) -> None:
         """Stop the arm: cancel every open goal, then ask the stop service (briefly; never hangs)."""
-        self.caller.cancel_goals()
-        if not self.extensions:
+        if self.caller.node.closed:
             return
-        client = self.caller.node.service(Trigger, FRIDA_BT_STOP_SERVICE)
-        if not client.service_is_ready():
+        self.caller.cancel_goals()
+        client = self._stop
+        if client is None or not client.service_is_ready():
             return
         future = client.call_async(Trigger.Request())
         deadline = time.monotonic() + STOP_WAIT_S
@@ -300,9 +303,10 @@ class _Settle(JobBase[GripperState]):
     """A set_state call, then the state it left the gripper in.
 
     A frida_bt server answers when the fingers have stopped, with the state as JSON in
-    ``message``: that is the value.  Otherwise the value is the state of the first
-    /joint_states message after the answer; FRIDA's driver publishes no gripper entry, and
-    then nothing is awaited (the state is the command's, :meth:`RosGripper.state`).
+    ``message``: that is the value.  Otherwise the value is the state after the first
+    /joint_states message that came after the answer (FRIDA's driver has no gripper entry
+    there: the state is then the command's, :meth:`RosGripper.state`); with nobody
+    publishing /joint_states nothing is awaited.
     """
 
     def __init__(self, name: str, call: Job[GripperState | None], gripper: RosGripper, timeout: float) -> None:
@@ -325,7 +329,7 @@ class _Settle(JobBase[GripperState]):
                 self._succeed(sent)
                 return
             self._seen, self._since = states.count, time.monotonic()
-        if states.gripper() is None or states.count > self._seen:
+        if states.count > self._seen or not self._gripper.caller.node.publishers(JOINT_STATES_TOPIC):
             self._succeed(self._gripper.state())
         elif time.monotonic() - self._since > self._timeout:
             self._fail(Failure(FailureKind.TIMEOUT, Code.TIMEOUT,
