@@ -183,9 +183,7 @@ def test_server_killed_mid_goal_is_server_lost(bundle: Any, ros_processes: Any) 
     kwargs = bundle(motion=GUARD_S)  # the deadline is far: the loss must be noticed on its own
     job = kwargs["motion"].move_joints([0.0] * 6, MotionOptions())
     _until_goal_seen(stub, job)
-    stub.proc.kill()
-    stub.killed = True  # the fixture cleans its shared memory
-    stub.proc.wait(10)
+    stub.kill()  # SIGKILL by its pid; the fixture cleans its shared memory
     status, waited = _finish(job, guard=GUARD_S - 5.0)
     assert status is JobStatus.FAILED, waited
     assert (job.failure.kind, job.failure.code) == (FailureKind.EXECUTION, Code.SERVER_LOST)
