@@ -76,6 +76,9 @@ from frida_bt.types import (
 STOP_WAIT_S = 1.0
 """How long stop() waits for the server's stop answer, seconds: stop runs when a run ends, and a
 server that is gone must not hold the run's result back."""
+EEF_CONTACT_LINKS = ("link_eef", "link_6", "gripper", "left_finger", "right_finger")
+"""The links an attached object may touch (FRIDA's manipulation_constants.EEF_CONTACT_LINKS, which its
+pick and place servers send with every attach): the fingers hold it, the palm may brush it."""
 CLOSED_WIDTH = 0.003
 """An opening below this, metres, is a gripper shut on nothing."""
 
@@ -213,8 +216,9 @@ class RosMotion:
             for n in names])
 
     def attach(self, object_id: str, link: str = "gripper_grasp_frame") -> Job[None]:
-        """Attach a scene object to ``link``."""
-        request = AttachCollisionObject.Request(id=object_id, attached_link=link, touch_links=[], detach=False)
+        """Attach a scene object to ``link``; it may touch the hand's links (FRIDA's touch links)."""
+        request = AttachCollisionObject.Request(id=object_id, attached_link=link, touch_links=list(EEF_CONTACT_LINKS),
+                                                detach=False)
         return self._scene(f"attach {object_id}", AttachCollisionObject, ATTACH_COLLISION_OBJECT_SERVICE, request)
 
     def detach(self, object_id: str) -> Job[None]:
