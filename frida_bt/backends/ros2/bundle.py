@@ -31,7 +31,8 @@ from typing import Any
 
 from frida_bt.backends.ros2.calls import Caller, Deadlines
 from frida_bt.backends.ros2.joints import JointStates
-from frida_bt.backends.ros2.motion import RosGripper, RosMotion
+from frida_bt.backends.ros2.gripper import RosGripper
+from frida_bt.backends.ros2.motion import RosMotion
 from frida_bt.backends.ros2.node import RosClock, RosNode
 from frida_bt.backends.ros2.perception import RosGrasping, RosPerception, RosPlacing
 from frida_bt.constants import CLOCK_TOPIC, MOVE_JOINTS_ACTION_SERVER
