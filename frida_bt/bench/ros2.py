@@ -65,7 +65,8 @@ class ServedSim:
         self._log = tempfile.NamedTemporaryFile(prefix="frida_bt_serve_sim_", suffix=".log", delete=False)
         argv = [sys.executable, "-m", "frida_bt.cli", "serve", "sim", "--scene", scene or "default", "--seed", str(seed)]
         env = isolation.loopback_env(dict(os.environ, PYTHONUNBUFFERED="1"), domain=self.domain)
-        self.proc = subprocess.Popen(argv, stdin=subprocess.DEVNULL, stdout=self._log, stderr=subprocess.STDOUT, env=env)
+        self.proc = subprocess.Popen(argv, stdin=subprocess.DEVNULL, stdout=self._log, stderr=subprocess.STDOUT, env=env,
+                                     preexec_fn=_end_with_parent)
         self._watchdog = threading.Timer(timeout, self.stop)
         self._watchdog.daemon = True
         self._watchdog.start()
@@ -104,6 +105,15 @@ class ServedSim:
     def __exit__(self, *exc: object) -> None:
         self.stop()
         Path(self._log.name).unlink(missing_ok=True)
+
+
+def _end_with_parent() -> None:
+    """In the child, before exec: ask Linux for SIGTERM when the bench process dies, however it dies."""
+    if sys.platform.startswith("linux"):
+        import ctypes
+
+        PR_SET_PDEATHSIG = 1
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
 
 
 class SimControl:

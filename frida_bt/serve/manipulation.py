@@ -206,7 +206,7 @@ class ManipulationServer:
             point = convert.point_from_msg(goal_handle.request.point)
         except Exception as e:  # noqa: BLE001 - a point in a frame that needs TF
             failure = getattr(e, "failure", None) or Failure(FailureKind.PRECONDITION, Code.BACKEND_ERROR, str(e))
-            return self._refuse(goal_handle, action, failure)
+            return self._refuse(goal_handle, action, failure.at(failure.node or "go_to_hand_action_server"))
         offset = float(goal_handle.request.hand_offset) or C.HAND_OFFSET
         call = TreeCall(self.planner.trees / "go_to_hand.yaml", {"point": list(point.xyz), "offset": offset})
         return self._result(action, self._run(goal_handle, action, call))

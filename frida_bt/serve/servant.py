@@ -14,6 +14,9 @@ keeps the little state FRIDA's own servers keep between calls:
   objects, the obstacles on the surface).  A grasp or heatmap request whose
   cloud is one served here gets that full answer; any other cloud is taken
   alone, its plane fitted to it.
+
+Pick perception also puts the cluster's primitives (table, object, neighbours)
+into the planning scene, as FRIDA's perception_3d puts them into MoveIt.
 """
 
 from __future__ import annotations
@@ -153,15 +156,26 @@ class SimServant:
                 best, dist = label, d
         return best
 
-    def pick_cloud(self, point: Point, label: str = "") -> Task:
-        """Cluster the object at ``point``; the full Cluster is kept for the grasp request."""
+    def pick_cloud(self, point: Point, label: str = "", add_objects: bool = True) -> Task:
+        """Cluster the object at ``point``; the full Cluster is kept for the grasp request, and with
+        ``add_objects`` its primitives go into the planning scene."""
         def start() -> Any:
             name = label or self.label_near(point) or "object"
-            return _Then(self._b("perception").pick_cloud(name, point), self._keep_cluster)
+            return _Then(self._b("perception").pick_cloud(name, point),
+                         lambda cluster: self._keep_cluster(cluster, add_objects))
         return self.loop.submit("pick_cloud", start)
 
-    def _keep_cluster(self, cluster: Cluster) -> Cluster:
+    def _keep_cluster(self, cluster: Cluster, add_objects: bool) -> Cluster:
+        """Keep the cluster for the grasp request; put its primitives into the planning scene.
+
+        FRIDA's perception_3d adds the table box, the object's spheres and the
+        neighbours' (``other_*``) to MoveIt itself and answers with the object's cloud
+        alone; here the primitives keep the ids the sim's perception gives them
+        (``table``, the label, ``other_<i>``), which a client reads back.
+        """
         self._clusters.keep(cloud_key(cluster.points), cluster)
+        if add_objects and cluster.primitives:
+            self._b("motion").add_objects(cluster.primitives)
         return cluster
 
     def cluster_for(self, points: np.ndarray) -> Cluster:

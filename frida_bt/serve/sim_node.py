@@ -278,7 +278,8 @@ class SimNode:
     def _pick_perception(self, request: Any, response: Any) -> Any:
         from frida_bt.backends.ros2 import convert
 
-        cluster = self._wait(self.servant.pick_cloud(convert.point_from_msg(request.point))).value
+        cluster = self._wait(self.servant.pick_cloud(convert.point_from_msg(request.point),
+                                                     add_objects=bool(request.add_collision_objects))).value
         response.cluster_result = convert.cloud_to_msg(cluster.points)
         return response
 

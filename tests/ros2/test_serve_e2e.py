@@ -27,11 +27,12 @@ GOAL_S = 240.0
 LOST_BOUND_S = 60.0
 """A goal whose serve sim was killed must end this soon after the kill, seconds."""
 TYPED = ("BACKEND_UNAVAILABLE", "TIMEOUT", "SERVER_LOST")
+SHORT_LEASE = HERE / "short_lease.xml"
 
 
-def _servers(ros_processes, tmp_path: Path):
+def _servers(ros_processes, tmp_path: Path, sim_env: dict[str, str] | None = None):
     sim = ros_processes.frida_bt("serve", "sim", "--scene", SCENE, "--seed", str(SEED), name="serve_sim",
-                                 timeout=600.0)
+                                 timeout=600.0, env=sim_env)
     assert sim.wait_for_output("serve sim: ready", START_S), sim.describe()
     manipulation = ros_processes.frida_bt("serve", "manipulation", "--backend", "ros2", name="serve_manipulation",
                                           timeout=600.0)
@@ -76,12 +77,12 @@ def test_a_cancel_mid_motion_stops_the_arm_and_ends_the_goal_canceled(ros_proces
 
 
 def test_killing_serve_sim_mid_goal_ends_it_aborted_with_a_typed_failure(ros_processes, tmp_path: Path) -> None:
-    sim, manipulation = _servers(ros_processes, tmp_path)
+    # a 2 s DDS lease: the client sees serve sim leave the graph seconds after the kill (default 20 s)
+    sim, manipulation = _servers(ros_processes, tmp_path, {"FASTDDS_DEFAULT_PROFILES_FILE": str(SHORT_LEASE)})
     tm = _task_manager(ros_processes, "pick:bottle")
     assert manipulation.wait_for_output("goal: manipulation.yaml task_type=pick", START_S), manipulation.describe()
-    time.sleep(1.0)  # into the pick's first calls
-    sim.proc.kill()
-    sim.killed = True  # its Fast DDS segments are cleaned when the test ends
+    time.sleep(3.0)  # into the pick (perception, grasps or the first moves)
+    sim.kill()
     killed = time.monotonic()
     assert tm.wait(LOST_BOUND_S + 30) == 0, tm.describe()
     ended = time.monotonic() - killed
