@@ -108,6 +108,17 @@ def test_absent_server_fails_the_leaf_with_backend_unavailable(bundle: Any, tmp_
     _no_goal_running(kwargs)
 
 
+def test_an_endpoint_found_absent_is_rechecked_briefly(bundle: Any) -> None:
+    kwargs = bundle(discovery=2.0, recheck=0.3)
+    first = kwargs["motion"].clear_octomap()
+    assert _finish(first)[0] is JobStatus.FAILED and "after 2 s" in first.failure.message
+    again = kwargs["motion"].clear_octomap()
+    assert _finish(again)[0] is JobStatus.FAILED
+    assert again.failure.code == Code.BACKEND_UNAVAILABLE and "after 0.3 s" in again.failure.message
+    other = kwargs["perception"].detect("bottle")  # another endpoint still gets the full wait
+    assert _finish(other)[0] is JobStatus.FAILED and "after 2 s" in other.failure.message
+
+
 def test_silent_service_fails_the_leaf_with_timeout(bundle: Any, ros_processes: Any, tmp_path: Path) -> None:
     stub = _stub(ros_processes, "silent")
     kwargs = bundle(**SHORT)

@@ -9,7 +9,8 @@ not of the (maybe simulated) task.
 Failures are typed, never a hang:
 
 * the server is not discovered within ``deadlines.discovery`` ->
-  ``BACKEND_UNAVAILABLE`` (nothing was sent);
+  ``BACKEND_UNAVAILABLE`` (nothing was sent); later calls to an endpoint found
+  absent wait only ``deadlines.recheck``;
 * no answer (goal acceptance, result, response) within the call's deadline ->
   ``TIMEOUT`` (a goal is cancelled on the server first);
 * a goal rejected -> ``GOAL_REJECTED``; aborted -> the failure its ``success``
@@ -37,6 +38,10 @@ DISCOVERY_S = 10.0
 """A server not discovered within this is absent, seconds.  A fresh Context pays DDS discovery:
 0.1-1 s on loopback on a quiet machine, over 3 s measured at load 15 on 2 cores; each endpoint pays
 it once per bundle (clients are kept)."""
+RECHECK_S = 1.0
+"""An endpoint found absent before is waited for this long on later calls, seconds: a tree's recovery
+branch (remove objects, return to nav_pose, five tries) then fails in seconds instead of paying the
+full discovery wait on every call; a server that came back meanwhile is used at once."""
 QUICK_S = 10.0
 """Scene, gripper and detection calls, seconds: milliseconds of work on the server, so 10 s only
 covers a slow machine (FRIDA waits 5 s for a service and 8 s for a flat grasp)."""
@@ -62,6 +67,7 @@ class Deadlines:
     """The wall-time deadlines of one bundle's calls, seconds; see the module constants for why."""
 
     discovery: float = DISCOVERY_S
+    recheck: float = RECHECK_S
     quick: float = QUICK_S
     perception: float = PERCEPTION_S
     sampling: float = SAMPLING_S
@@ -101,7 +107,31 @@ class _Watch:
         return now - self.gone_since > self.grace
 
 
-class ServiceJob(JobBase[T]):
+class _CallJob(JobBase[T]):
+    """What a service call and a goal share: the endpoint, the deadlines, the absent endpoints."""
+
+    def __init__(self, name: str, endpoint: str, deadlines: Deadlines, absent: set[str] | None,
+                 on_cancel: Callable[[], None]) -> None:
+        super().__init__(name, on_cancel=on_cancel)
+        self.endpoint = endpoint
+        self._deadlines = deadlines
+        self._absent = absent if absent is not None else set()
+        self._watch = _Watch(deadlines.lost_grace)
+        self._t0 = time.monotonic()
+
+    def _discovered(self, ready: bool, waited: float) -> bool:
+        """Return ``ready``; fail BACKEND_UNAVAILABLE (and remember the endpoint) once the server is overdue."""
+        if ready:
+            self._absent.discard(self.endpoint)
+            return True
+        limit = self._deadlines.recheck if self.endpoint in self._absent else self._deadlines.discovery
+        if waited > limit:
+            self._absent.add(self.endpoint)
+            self._fail(_unavailable(self.name, self.endpoint, limit))
+        return False
+
+
+class ServiceJob(_CallJob[T]):
     """A service call: wait for the server, call, wait for the response, turn it into a value.
 
     ``answer(response)`` returns the value or raises BackendError (a failure the server
@@ -109,23 +139,19 @@ class ServiceJob(JobBase[T]):
     """
 
     def __init__(self, name: str, endpoint: str, client: Any, request: Any, answer: Callable[[Any], T], *,
-                 deadline: float, deadlines: Deadlines, on_cancel: Callable[[], None] | None = None) -> None:
-        super().__init__(name, on_cancel=self._cancelled)
-        self.endpoint = endpoint
+                 deadline: float, deadlines: Deadlines, on_cancel: Callable[[], None] | None = None,
+                 absent: set[str] | None = None) -> None:
+        super().__init__(name, endpoint, deadlines, absent, self._cancelled)
         self._client, self._request, self._answer = client, request, answer
-        self._deadline, self._deadlines, self._user_cancel = deadline, deadlines, on_cancel
+        self._deadline, self._user_cancel = deadline, on_cancel
         self._future: Any = None
-        self._t0 = time.monotonic()
-        self._watch = _Watch(deadlines.lost_grace)
         self.poll()
 
     def _advance(self) -> None:
         now = time.monotonic()
         if self._future is None:
-            if self._client.service_is_ready():
+            if self._discovered(self._client.service_is_ready(), now - self._t0):
                 self._future, self._t0 = self._client.call_async(self._request), now
-            elif now - self._t0 > self._deadlines.discovery:
-                self._fail(_unavailable(self.name, self.endpoint, self._deadlines.discovery))
             return
         if self._future.done():
             response = self._future.result()
@@ -147,7 +173,7 @@ class ServiceJob(JobBase[T]):
             self._user_cancel()
 
 
-class GoalJob(JobBase[T]):
+class GoalJob(_CallJob[T]):
     """An action goal: wait for the server, send, wait for acceptance, then for the result.
 
     ``answer(result)`` turns the action's result message into the value or raises
@@ -157,16 +183,13 @@ class GoalJob(JobBase[T]):
     """
 
     def __init__(self, name: str, endpoint: str, client: Any, goal: Any, answer: Callable[[Any], T], *,
-                 deadline: float, deadlines: Deadlines) -> None:
-        super().__init__(name, on_cancel=self._cancel_remote)
-        self.endpoint = endpoint
+                 deadline: float, deadlines: Deadlines, absent: set[str] | None = None) -> None:
+        super().__init__(name, endpoint, deadlines, absent, self._cancel_remote)
         self._client, self._goal, self._answer = client, goal, answer
-        self._deadline, self._deadlines = deadline, deadlines
+        self._deadline = deadline
         self._sent: Any = None
         self._handle: Any = None
         self._result: Any = None
-        self._t0 = time.monotonic()
-        self._watch = _Watch(deadlines.lost_grace)
         self.feedback = ""
         """The last feedback's execution_state (FRIDA's feedback field); may miss the first ones."""
         self.cancel_sent = False
@@ -183,10 +206,8 @@ class GoalJob(JobBase[T]):
     def _advance(self) -> None:
         now = time.monotonic()
         if self._sent is None:
-            if self._client.server_is_ready():
+            if self._discovered(self._client.server_is_ready(), now - self._t0):
                 self._sent, self._t0 = self._client.send_goal_async(self._goal, feedback_callback=self._on_feedback), now
-            elif now - self._t0 > self._deadlines.discovery:
-                self._fail(_unavailable(self.name, self.endpoint, self._deadlines.discovery))
             return
         if self._handle is None:
             self._await_acceptance(now)
@@ -249,6 +270,8 @@ class Caller:
         self.deadlines = deadlines
         self._goals: list[GoalJob[Any]] = []
         self._pool: Any = None
+        self._absent: set[str] = set()
+        """Endpoints whose server was not discovered in time (later calls recheck them briefly)."""
 
     def compute(self, name: str, fn: Callable[[], T]) -> WorkerJob[T]:
         """Run ``fn`` in this bundle's worker thread (one, so results come in call order)."""
@@ -263,13 +286,14 @@ class Caller:
         """Start a service call to ``endpoint``; ``answer`` turns the response into the value."""
         client = self.node.service(srv_type, endpoint)
         return ServiceJob(name, endpoint, client, request, answer, deadline=deadline, deadlines=self.deadlines,
-                          on_cancel=on_cancel)
+                          on_cancel=on_cancel, absent=self._absent)
 
     def goal(self, name: str, action_type: Any, endpoint: str, goal: Any, answer: Callable[[Any], T], *,
              deadline: float) -> GoalJob[T]:
         """Send an action goal to ``endpoint``; ``answer`` turns the result message into the value."""
         client = self.node.action(action_type, endpoint)
-        job = GoalJob(name, endpoint, client, goal, answer, deadline=deadline, deadlines=self.deadlines)
+        job = GoalJob(name, endpoint, client, goal, answer, deadline=deadline, deadlines=self.deadlines,
+                      absent=self._absent)
         self._goals = [g for g in self._goals if g.running] + [job]
         return job
 
