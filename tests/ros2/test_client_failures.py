@@ -248,6 +248,22 @@ def test_clock_is_ros_time_when_clock_is_published(ros_domain: int, ros_processe
         kwargs["ros2_node"].close()
 
 
+def test_clock_goes_on_when_the_server_stops_publishing(ros_domain: int, ros_processes: Any) -> None:
+    from frida_bt.backends.ros2.node import CLOCK_STALE_S
+
+    stub = _stub(ros_processes, "ok")
+    kwargs = make_ros2_backends(extensions=False, deadlines=FAST)
+    try:
+        clock = kwargs["clock"]
+        assert clock.use_sim_time
+        stub.kill()
+        at_kill = clock.now()
+        time.sleep(CLOCK_STALE_S + 1.5)
+        assert clock.now() >= at_kill + 1.0  # a wait on the clock still ends
+    finally:
+        kwargs["ros2_node"].close()
+
+
 def test_clock_is_the_wall_clock_without_a_clock_publisher(ros_domain: int, ros_processes: Any) -> None:
     _stub(ros_processes, "silent")
     kwargs = make_ros2_backends(extensions=False, deadlines=FAST)

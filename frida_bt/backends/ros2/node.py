@@ -112,6 +112,10 @@ class RosNode:
         _OPEN.discard(self)
 
 
+CLOCK_STALE_S = 2.0
+"""After this long without a /clock message, seconds, sim time goes on at the wall clock's rate."""
+
+
 class RosClock:
     """The tree's clock: ROS time from ``/clock`` once a message came, else the wall clock.
 
@@ -119,17 +123,23 @@ class RosClock:
     publishes ``/clock``; timeouts and budgets in the trees then run on the
     server's sim time, as ROS nodes with ``use_sim_time`` do.  Without a ``/clock``
     publisher the clock is monotonic wall time from when it was made.
+
+    When ``/clock`` stops (the server died or hangs) for more than ``CLOCK_STALE_S``,
+    time goes on from the last message at the wall clock's rate, so a tree waiting on
+    the clock (a pour's hold, a timeout decorator) still ends; it never runs backwards.
     """
 
     def __init__(self, node: RosNode, use_sim_time: bool) -> None:
         self._t0 = time.monotonic()
         self._sim: float | None = None
+        self._received = 0.0
+        self._last = 0.0
         self.use_sim_time = use_sim_time
         if use_sim_time:
             node.subscribe(ClockMsg, "/clock", self._on_clock)
 
     def _on_clock(self, msg: ClockMsg) -> None:
-        self._sim = msg.clock.sec + msg.clock.nanosec * 1e-9
+        self._sim, self._received = msg.clock.sec + msg.clock.nanosec * 1e-9, time.monotonic()
 
     def wait_first(self, timeout: float) -> bool:
         """Wait up to ``timeout`` wall seconds for the first ``/clock`` message; return whether it came."""
@@ -140,9 +150,14 @@ class RosClock:
 
     def now(self) -> float:
         """Return ROS sim time when ``/clock`` is in use, else wall seconds since creation."""
-        if self.use_sim_time:
-            return self._sim if self._sim is not None else 0.0
-        return time.monotonic() - self._t0
+        if not self.use_sim_time:
+            return time.monotonic() - self._t0
+        sim, received = self._sim, self._received
+        if sim is None:
+            return self._last
+        silent = time.monotonic() - received
+        self._last = max(self._last, sim + max(0.0, silent - CLOCK_STALE_S))
+        return self._last
 
 
 @atexit.register
