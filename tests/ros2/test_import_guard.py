@@ -21,6 +21,12 @@ def _forget_backend(monkeypatch: pytest.MonkeyPatch) -> None:
         monkeypatch.delitem(sys.modules, name)
 
 
+def _block(monkeypatch: pytest.MonkeyPatch, package: str) -> None:
+    """Make ``package`` and its submodules unimportable, as if not installed, even where tests imported them."""
+    for name in [n for n in sys.modules if n == package or n.startswith(f"{package}.")] + [package]:
+        monkeypatch.setitem(sys.modules, name, None)
+
+
 @pytest.mark.parametrize(("blocked", "what"), [
     (("rclpy",), "ROS 2 (rclpy) is not installed"),
     (("frida_interfaces",), "frida_interfaces package is not built"),
@@ -29,7 +35,7 @@ def _forget_backend(monkeypatch: pytest.MonkeyPatch) -> None:
 def test_import_without_ros_names_what_is_missing_and_the_install_command(monkeypatch, blocked, what):
     _forget_backend(monkeypatch)
     for name in blocked:
-        monkeypatch.setitem(sys.modules, name, None)
+        _block(monkeypatch, name)
     with pytest.raises(BackendUnavailable) as caught:
         importlib.import_module("frida_bt.backends.ros2")
     message = str(caught.value)
@@ -42,7 +48,7 @@ def test_import_without_ros_names_what_is_missing_and_the_install_command(monkey
 
 def test_submodules_fail_the_same_way(monkeypatch):
     _forget_backend(monkeypatch)
-    monkeypatch.setitem(sys.modules, "rclpy", None)
+    _block(monkeypatch, "rclpy")
     with pytest.raises(BackendUnavailable, match="make ros2"):
         importlib.import_module("frida_bt.backends.ros2.isolation")
 
@@ -58,7 +64,7 @@ def test_missing_requirement_is_none_where_ros_is_installed():
 def test_backend_ros2_without_ros_is_a_usage_error(monkeypatch):
     """--backend ros2 reaches the same message through make_backends, once ros-client registers it."""
     _forget_backend(monkeypatch)
-    monkeypatch.setitem(sys.modules, "rclpy", None)
+    _block(monkeypatch, "rclpy")
     from frida_bt.backends import BACKENDS
 
     if "ros2" not in BACKENDS:
