@@ -2,7 +2,9 @@
 
 A thin layer over :mod:`frida_bt.runtime` and :mod:`frida_bt.trees`.  Exit
 codes: 0 success, 1 the task failed, 2 bad input (a tree file, params, flags,
-an unknown backend or scene).  Every :class:`FridaError` is printed as its
+an unknown backend or scene), 128 + the signal for a run stopped by one (130 on
+Ctrl-C/SIGINT, 143 on SIGTERM): the arm is stopped and the partial result,
+status CANCELED, is still written to ``--json`` and ``--trace``.  Every :class:`FridaError` is printed as its
 message (tree problems with ``file:line:col``) and exits 2, never as a
 traceback; typer's own usage errors also exit 2.
 
@@ -16,7 +18,9 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import signal
 import sys
+import threading
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -25,6 +29,7 @@ import typer
 from rich.console import Console
 
 from frida_bt.errors import FridaError, UsageError
+from frida_bt.result import CANCELED
 
 app = typer.Typer(
     name="frida-bt", no_args_is_help=True, add_completion=False, pretty_exceptions_enable=False,
@@ -42,7 +47,7 @@ EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 def main(argv: list[str] | None = None) -> int:
     """Run the CLI; return (and, as a console script, exit with) the exit code."""
     try:
-        app(args=argv, prog_name="frida-bt", standalone_mode=False)
+        code = app(args=argv, prog_name="frida-bt", standalone_mode=False)
     except FridaError as e:
         err.print(f"error: {e}", markup=False)
         return _finish(EXIT_BAD_INPUT, argv)
@@ -58,7 +63,11 @@ def main(argv: list[str] | None = None) -> int:
         else:
             err.print(f"error: {e}", markup=False)
         return _finish(int(getattr(e, "exit_code", EXIT_BAD_INPUT) or EXIT_BAD_INPUT), argv)
-    return _finish(EXIT_OK, argv)
+    except KeyboardInterrupt:  # a second Ctrl-C while a canceled run was still stopping
+        err.print("interrupted")
+        return _finish(128 + signal.SIGINT, argv)
+    # click returns the code of an Exit it caught (typer's Abort on Ctrl-C is Exit(130)) instead of raising it
+    return _finish(code if isinstance(code, int) else EXIT_OK, argv)
 
 
 def _finish(code: int, argv: list[str] | None) -> int:
@@ -98,10 +107,10 @@ def run(
     name = _backend_name(backend)
     screen = err if json_out == "-" else out
     live = LiveTree(screen, enabled=not quiet)
-    with _stdout_is_stderr(json_out == "-"), live:
+    with _stdout_is_stderr(json_out == "-"), live, _cancel_on_signals() as stop:
         result = runtime.run(tree, typed, backends=name, seed=seed, scene=scene, trace=trace, record=record,
                              gui=gui, realtime=realtime, inject=inject, max_sim_time=max_sim_time,
-                             on_tick=live.update)
+                             on_tick=live.update, cancel=stop.event)
     data = result.to_json()
     if json_out == "-":
         sys.stdout.write(json.dumps(data, indent=2) + "\n")
@@ -109,7 +118,36 @@ def run(
         if json_out:
             Path(json_out).write_text(json.dumps(data, indent=2) + "\n")
         print_result(screen, result)
-    _exit(result.exit_code)
+    _exit(128 + stop.signum if stop.signum and result.status == CANCELED else result.exit_code)
+
+
+class _Stop:
+    """Set by the first SIGINT or SIGTERM of a run: the tick loop sees ``event`` and stops the run safely."""
+
+    def __init__(self) -> None:
+        self.event = threading.Event()
+        self.signum = 0
+
+    def handle(self, signum: int, _frame: Any) -> None:
+        if self.event.is_set():  # asked twice: stop waiting for the safe stop
+            raise KeyboardInterrupt
+        self.signum = signum
+        self.event.set()
+
+
+@contextlib.contextmanager
+def _cancel_on_signals() -> Iterator[_Stop]:
+    """Turn SIGINT and SIGTERM into a cancel of the run (in the main thread; elsewhere they stay as they are)."""
+    stop = _Stop()
+    if threading.current_thread() is not threading.main_thread():
+        yield stop
+        return
+    saved = {s: signal.signal(s, stop.handle) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield stop
+    finally:
+        for s, handler in saved.items():
+            signal.signal(s, handler)
 
 
 @contextlib.contextmanager

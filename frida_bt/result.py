@@ -10,13 +10,19 @@ from typing import Any
 
 from frida_bt.types import Failure
 
+CANCELED = "CANCELED"
+"""The status of a run stopped from outside before the tree ended."""
+
+EXIT_CANCELED = 130
+"""Exit code of a canceled run: 128 + SIGINT, what a shell reports for a process ended by Ctrl-C."""
+
 
 @dataclass(frozen=True)
 class RunResult:
     """What a run ended with.
 
     Attributes:
-        status: 'SUCCESS' or 'FAILURE'.
+        status: 'SUCCESS', 'FAILURE', or 'CANCELED' (the run was stopped from outside: Ctrl-C, SIGTERM, ``cancel``).
         failure: why it failed (kind, code, message, node), None on success.
         outputs: the tree's declared outputs by key, as values (e.g. ``pick_result``).
         ticks: how many times the tree was ticked.
@@ -44,7 +50,9 @@ class RunResult:
 
     @property
     def exit_code(self) -> int:
-        """The CLI's exit code: 0 success, 1 the task failed."""
+        """The CLI's exit code: 0 success, 1 the task failed, 130 canceled (128 + SIGINT, the shell's convention)."""
+        if self.status == CANCELED:
+            return EXIT_CANCELED
         return 0 if self.ok else 1
 
     def to_json(self, *, timings: bool = True) -> dict[str, Any]:

@@ -35,7 +35,7 @@ from py_trees.common import Status
 
 from frida_bt.clock import Clock, SimClock
 from frida_bt.errors import UsageError
-from frida_bt.result import RunResult
+from frida_bt.result import CANCELED, RunResult
 from frida_bt.types import Failure, FailureKind
 
 __all__ = ["RunResult", "TickView", "load_tree", "run"]
@@ -248,6 +248,7 @@ class _Loop:
         """Build the RunResult; write the trace's end record and the recording's last line."""
         root = self.root
         status = root.status if failure is None else Status.FAILURE
+        name = _status_name(status, failure)
         if status is Status.FAILURE and failure is None:
             failure = root.last_failure() or Failure(FailureKind.EXECUTION, "UNKNOWN",
                                                      "the tree failed without a reason", root.name)
@@ -255,7 +256,7 @@ class _Loop:
         if self.world is not None:
             ms["world.step"] = self.world_ms
         result = RunResult(
-            status="SUCCESS" if status is Status.SUCCESS else "FAILURE", failure=failure,
+            status=name, failure=failure,
             outputs=dict(root.outputs()), ticks=self.view.tick, sim_time_s=self.clock.now() - self.t0,
             wall_time_s=time.perf_counter() - self.wall0, phases=ms, seed=seed, oracle=_oracle(self.world),
         )
@@ -265,6 +266,13 @@ class _Loop:
         self.recorder.log_text("run", result.status + (f" {failure.code} at {failure.node}: {failure.message}"
                                                        if failure else ""))
         return result
+
+
+def _status_name(status: Status, own_failure: Failure | None) -> str:
+    """SUCCESS, FAILURE, or CANCELED when the runtime itself stopped the run on a cancel."""
+    if status is Status.SUCCESS:
+        return "SUCCESS"
+    return CANCELED if own_failure is not None and own_failure.kind is FailureKind.CANCELED else "FAILURE"
 
 
 def _advance(clock: Clock, world: Any, period: float, realtime: bool, wall0: float, t0: float) -> float:

@@ -43,7 +43,7 @@ def test_cancel_event_stops_running_job_and_arm(make_tree: Any, backends: dict[s
             cancel.set()
 
     result = run(make_tree({"ticks": 100}), backends=backends, cancel=cancel, on_tick=on_tick)
-    assert result.status == "FAILURE"
+    assert result.status == "CANCELED"  # stopped from outside, not a task failure
     assert result.failure is not None and result.failure.kind is FailureKind.CANCELED
     assert result.ticks == 3
     assert motion.log == ["move 100", "cancel 100", "stop"]
