@@ -88,7 +88,7 @@ def run(
     tree: Path = typer.Argument(..., help="Tree file, e.g. trees/pick.yaml."),
     params: list[str] = typer.Argument(None, help="Tree params as k=v (object=bottle attempts=3)."),
     backend: str = typer.Option(None, "--backend", "-b", help="sim | fake (default: sim once it exists)."),
-    seed: int = typer.Option(0, "--seed", help="Seeds the scene and every random choice."),
+    seed: int = typer.Option(0, "--seed", help="Seeds the scene and every random choice (0..2**32-1)."),
     scene: str = typer.Option(None, "--scene", help="Sim scene name or YAML file."),
     json_out: str = typer.Option(None, "--json", help="Write the result as JSON to PATH, or '-' for stdout only."),
     trace: Path = typer.Option(None, "--trace", help="Write a JSONL trace, one record per tick."),
@@ -101,8 +101,13 @@ def run(
 ) -> None:
     """Run a tree once and print the live tree, then the result."""
     from frida_bt import runtime
+    from frida_bt.cli_checks import check_max_sim_time, check_output, check_seed
     from frida_bt.cli_view import LiveTree, print_result
 
+    check_seed(seed)
+    check_max_sim_time(max_sim_time)
+    for path, flag in ((json_out, "--json"), (trace, "--trace"), (record, "--record")):
+        check_output(path, flag)
     typed = _tree_params(tree, params or [])
     name = _backend_name(backend)
     screen = err if json_out == "-" else out
@@ -116,9 +121,18 @@ def run(
         sys.stdout.write(json.dumps(data, indent=2) + "\n")
     else:
         if json_out:
-            Path(json_out).write_text(json.dumps(data, indent=2) + "\n")
+            _write_result(Path(json_out), json.dumps(data, indent=2) + "\n")
         print_result(screen, result)
     _exit(128 + stop.signum if stop.signum and result.status == CANCELED else result.exit_code)
+
+
+def _write_result(path: Path, text: str) -> None:
+    """Write the result; if the file cannot take it after all, print it rather than lose it."""
+    try:
+        path.write_text(text)
+    except OSError as e:
+        sys.stdout.write(text)
+        raise UsageError(f"--json {path}: could not write the result ({e.strerror}); it was printed instead") from None
 
 
 class _Stop:
@@ -170,9 +184,11 @@ def _stdout_is_stderr(active: bool) -> Iterator[None]:
 def _tree_params(tree: Path, args: list[str]) -> dict[str, Any]:
     """Parse k=v args against the tree's header (TreeConfigError on any problem)."""
     from frida_bt import trees
+    from frida_bt.cli_checks import check_param_args
 
     if not tree.exists():
         raise UsageError(f"{tree}: no such tree file")
+    check_param_args(args)
     return trees.parse_cli_params(trees.load_spec(tree), args)
 
 
@@ -269,7 +285,7 @@ def bench(ctx: typer.Context, target: str = typer.Argument(..., metavar="NAME|TR
 @app.command()
 def scene(
     name: str = typer.Argument(..., help="Scene name or YAML file."),
-    seed: int = typer.Option(0, "--seed"),
+    seed: int = typer.Option(0, "--seed", help="Seeds the layout (0..2**32-1)."),
     snapshot: Path = typer.Option(None, "--snapshot", help="Write a camera image (PNG)."),
     json_out: str = typer.Option(None, "--json", help="Write the scene description as JSON to PATH or '-'."),
 ) -> None:
@@ -277,7 +293,14 @@ def scene(
     import importlib
     import importlib.util
 
+    from frida_bt.cli_checks import check_output, check_seed
+
+    check_seed(seed)
+    check_output(snapshot, "--snapshot")
+    check_output(json_out, "--json")
     module = "frida_bt.backends.sim.snapshot"
+    if importlib.util.find_spec("frida_bt.backends.sim.scenes") is not None:
+        importlib.import_module("frida_bt.backends.sim.scenes").load_spec(name)  # located problems, before pybullet
     if importlib.util.find_spec(module) is None:
         raise UsageError(f"scenes need the sim backend, which is not available yet (no module {module})")
     with _stdout_is_stderr(json_out == "-"):
@@ -287,7 +310,7 @@ def scene(
         sys.stdout.write(text)
     else:
         if json_out:
-            Path(json_out).write_text(text)
+            _write_result(Path(json_out), text)
         out.print(text, markup=False)
 
 
@@ -306,6 +329,8 @@ def trace_show(
         records = read_trace(path)
     except (json.JSONDecodeError, UnicodeDecodeError) as e:
         raise UsageError(f"{path}: not a JSONL trace ({e})") from None
+    if not records:
+        raise UsageError(f"{path}: the trace is empty (no records); hint: write one with `frida-bt run ... --trace FILE`")
     sys.stdout.write(render_timeline(records, ticks=ticks, every_node=every_node))
 
 

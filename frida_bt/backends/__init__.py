@@ -64,6 +64,10 @@ def _sim(*, seed: int, scene: str | None = None, gui: bool = False, inject: str 
     from frida_bt.backends import inject as injection
 
     script = injection.script_for_real_backends(inject) if inject else None  # bad specs fail before pybullet starts
+    if scene is not None:
+        from frida_bt.backends.sim.scenes import load_spec
+
+        load_spec(scene)  # so does a bad scene, with every problem located
     bundle = _import(SIM_BUNDLE, "sim")
     kwargs = dict(bundle.make_sim_backends(seed=seed, scene=scene, gui=gui, **options))
     return injection.inject(kwargs, script) if script is not None else kwargs

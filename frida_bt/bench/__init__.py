@@ -58,6 +58,10 @@ def main(argv: list[str]) -> int:
         rest = [argv[0], *rest]
     module.add_arguments(parser)
     args = parser.parse_args(rest)
+    if isinstance(getattr(args, "seed", None), int):
+        from frida_bt.cli_checks import check_seed
+
+        check_seed(args.seed)
     data = module.run(args)
     line = json.dumps(data, sort_keys=False)
     if args.json_out == "-":

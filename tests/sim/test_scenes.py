@@ -46,7 +46,7 @@ def test_the_same_seed_gives_the_same_world_after_settling() -> None:
 def test_unknown_scene_and_kind_are_usage_errors_that_list_the_known_ones(tmp_path) -> None:
     with pytest.raises(UsageError, match="unknown scene 'kitchen'.*default"):
         load_spec("kitchen")
-    with pytest.raises(UsageError, match="unknown object kind 'vase'.*bottle"):
+    with pytest.raises(UsageError, match="(?s)unknown object kind 'vase'.*hint: known: bottle"):
         generate({"name": "x", "objects": [{"kind": "vase"}]}, 0)
     path = tmp_path / "mine.yaml"
     path.write_text("name: mine\nobjects:\n  - {kind: can, x: 0.1, y: -0.4}\n")

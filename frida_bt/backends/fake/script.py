@@ -12,6 +12,7 @@ from typing import Any
 
 from frida_bt.errors import UsageError
 from frida_bt.registry import suggest
+from frida_bt.types import Code
 
 CALLS = (
     "detect", "pick_cloud", "place_cloud", "flat_grasp", "rim_grasp",
@@ -33,6 +34,12 @@ ALIASES = {
 """Leaf names accepted for the call they make."""
 
 KINDS = ("ok", "miss", "slip", "far", "raise", "hang", "fail")
+
+MAX_REPEAT = 10_000
+"""Largest ``*N``: the last outcome repeats forever anyway, and a list this long is already
+far more calls than any run makes (a huge N would only exhaust memory)."""
+
+KNOWN_CODES = tuple(sorted(v for k, v in vars(Code).items() if k.isupper() and isinstance(v, str)))
 
 _OUTCOME = re.compile(r"^(?P<kind>[a-z]+)(?::(?P<code>[A-Z_][A-Z0-9_]*))?"
                       r"(?:(?:\*(?P<n>\d+))|(?:~(?P<lat>\d+(?:\.\d*)?|\.\d+)))*$")
@@ -58,7 +65,14 @@ def _parse_outcome(text: str, where: str) -> list[Outcome]:
     if (kind == "fail") != bool(code):
         raise UsageError(f"fake script: '{token}' for {where}: 'fail' needs a code (fail:PLAN_FAILED), "
                          "other kinds take none")
+    if code and code not in KNOWN_CODES:
+        hint = suggest(code, list(KNOWN_CODES))
+        raise UsageError(f"fake script: unknown failure code '{code}' in '{token}' for {where}"
+                         + (f"; {hint}" if hint else "") + f" known: {', '.join(KNOWN_CODES)}")
     count = int(re.findall(r"\*(\d+)", token)[-1]) if "*" in token else 1
+    if not 1 <= count <= MAX_REPEAT:
+        raise UsageError(f"fake script: '{token}' for {where}: *N repeats an outcome 1 to {MAX_REPEAT} times; "
+                         f"hint: the last outcome repeats by itself ('{kind}' alone means every call)")
     lats = re.findall(r"~(\d+(?:\.\d*)?|\.\d+)", token)
     latency = float(lats[-1]) if lats else None
     return [Outcome(kind, code, latency)] * count
@@ -80,11 +94,16 @@ def parse(script: str | Mapping[str, Any] | None) -> tuple[dict[str, list[Outcom
         return {}, {}
     if isinstance(script, str):
         entries: dict[str, Any] = {}
-        for part in filter(None, (p.strip() for p in script.split(";"))):
+        for part in (p.strip() for p in script.split(";")):
+            if not part:
+                raise UsageError(f"fake script '{script}': an empty entry between ';'; hint: CALL=OUTCOMES;CALL=OUTCOMES")
             if "=" not in part:
                 raise UsageError(f"fake script: '{part}' is not CALL=OUTCOMES")
             call, outcomes = part.split("=", 1)
-            entries[call] = outcomes
+            if call.strip() in entries:
+                raise UsageError(f"fake script: '{call.strip()}' is scripted twice; hint: one entry per call, "
+                                 "its outcomes separated by ','")
+            entries[call.strip()] = outcomes
         options: dict[str, Any] = {}
     else:
         options = {k: v for k, v in script.items() if k != "calls"}

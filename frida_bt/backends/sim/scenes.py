@@ -92,25 +92,24 @@ def scene_names() -> list[str]:
 
 
 def load_spec(scene: str | dict[str, Any] | Path) -> dict[str, Any]:
-    """Return a parsed scene spec from a packaged name, a YAML path, or a mapping.
+    """Return a checked scene spec from a packaged name, a YAML path, or a mapping.
 
     Raises:
-        UsageError: the name is unknown or the file is not a YAML mapping.
+        UsageError: the name is unknown; SceneError (a UsageError): every problem of the spec,
+            located (``file:line:col`` for a file).
     """
-    import yaml
+    from .scene_check import check_spec, read_spec
 
     if isinstance(scene, dict):
-        return dict(scene)
+        spec = dict(scene)
+        check_spec(spec)
+        return spec
     path = Path(scene)
-    if path.suffix not in (".yaml", ".yml") or not path.exists():
+    if path.suffix not in (".yaml", ".yml") or not path.is_file():
         path = SCENE_DIR / f"{scene}.yaml"
-        if not path.exists():
+        if not path.is_file():
             raise UsageError(f"unknown scene '{scene}'; known: {', '.join(scene_names())} (or a .yaml file path)")
-    spec = yaml.safe_load(path.read_text())
-    if not isinstance(spec, dict):
-        raise UsageError(f"scene file '{path}' must hold a YAML mapping")
-    spec.setdefault("name", path.stem)
-    return spec
+    return read_spec(path)
 
 
 def generate(scene: str | dict[str, Any] | Path, seed: int) -> Layout:

@@ -1,0 +1,330 @@
+"""Check a scene spec before anything is built: every problem with ``file:line:col`` and a hint.
+
+A scene file is read as plain YAML (no tags beyond the core ones) with a source
+mark on every value, then checked for what the layout generator and the world
+would otherwise turn into a traceback or a silently wrong scene: wrong types,
+numbers that are not finite, unknown kinds and shelf levels, objects off their
+support or inside FRIDA's base, two objects with one name.  Only PyYAML and the
+object library are needed, so scenes are checked without pybullet.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from frida_bt.constants import NAMED_POSES
+from frida_bt.errors import Problem, SourceMark, UsageError
+from frida_bt.registry import suggest
+
+from .objects import LIBRARY
+
+TOP_KEYS = ("name", "description", "table", "shelf", "area", "objects", "distractors", "clutter", "particles",
+            "target", "robot")
+OBJECT_KEYS = ("kind", "name", "x", "y", "yaw", "support", "level", "distractor")
+CLUTTER_LEVELS = ("low", "medium", "high")
+ROBOT_KEEP_OUT = (-0.17, 0.17, -0.12, 0.30)
+"""x0, x1, y0, y1 in link_base, metres: FRIDA's base column (0.30 x 0.36 m, centred 0.10 m behind
+the arm, furniture.py) and the arm's own link_base, with 2 cm to spare.  No object can stand there."""
+_CORE_TAGS = frozenset(f"tag:yaml.org,2002:{t}" for t in ("str", "int", "float", "bool", "null", "seq", "map"))
+
+Path_ = tuple[Any, ...]
+
+
+class SceneError(UsageError):
+    """A scene spec with one or more problems, all listed with their place."""
+
+    def __init__(self, problems: list[Problem]) -> None:
+        self.problems = problems
+        super().__init__("\n".join(str(p) for p in problems))
+
+
+def read_spec(path: Path) -> dict[str, Any]:
+    """Read and check the scene file at ``path``; SceneError with every problem found."""
+    file = str(path)
+    raw = path.read_bytes()
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise SceneError([Problem(_mark_at(file, raw, e.start), "not UTF-8 text", "a scene file is YAML text")]) from None
+    try:
+        node = yaml.compose(text, Loader=yaml.SafeLoader)
+    except yaml.YAMLError as e:
+        mark = getattr(e, "problem_mark", None) or getattr(e, "context_mark", None)
+        problem = getattr(e, "problem", None) or str(e)
+        context = getattr(e, "context_mark", None)
+        hint = (f"{getattr(e, 'context', '')} that starts at {_yaml_mark(file, context)}".strip() if context
+                else "check the brackets, quotes and indentation here")
+        raise SceneError([Problem(_yaml_mark(file, mark), f"not valid YAML: {problem}", hint)]) from None
+    if node is None or not isinstance(node, yaml.MappingNode):
+        raise SceneError([Problem(_yaml_mark(file, node.start_mark if node else None),
+                                  "a scene file must hold a YAML mapping", "start with 'name: ...' and 'objects:'")])
+    marks: dict[Path_, SourceMark] = {}
+    tags = _collect(file, node, (), marks, set())
+    if tags:
+        raise SceneError(tags)
+    spec = yaml.safe_load(text)
+    spec.setdefault("name", path.stem)
+    check_spec(spec, lambda at: _nearest(marks, at, file))
+    return spec
+
+
+def check_spec(spec: dict[str, Any], where: Callable[[Path_], SourceMark] | None = None) -> None:
+    """Check a parsed scene ``spec``; ``where`` maps a key path to its place (default: the scene's name)."""
+    locate = where or (lambda _at: SourceMark(f"scene '{spec.get('name', '?')}'"))
+    problems: list[Problem] = []
+
+    def bad(at: Path_, message: str, hint: str = "") -> None:
+        problems.append(Problem(locate(at), message, hint))
+
+    _check_keys(spec, (), TOP_KEYS, bad)
+    table = _check_table(spec, bad)
+    shelf = _check_shelf(spec.get("shelf"), bad)
+    area = spec.get("area")
+    if area is not None:
+        if isinstance(area, dict):
+            for axis in ("x", "y"):
+                if axis in area:
+                    _range_of(area[axis], ("area", axis), bad)
+        else:
+            bad(("area",), "area must be a mapping", "area: {x: [-0.22, 0.22], y: [-0.58, -0.32]}")
+    _check_objects(spec.get("objects"), table, shelf, bad)
+    _check_distractors(spec.get("distractors"), bad)
+    clutter = spec.get("clutter", "low")
+    if clutter not in CLUTTER_LEVELS:
+        bad(("clutter",), f"unknown clutter level {clutter!r}", f"one of {', '.join(CLUTTER_LEVELS)}")
+    _check_robot(spec.get("robot"), bad)
+    if problems:
+        raise SceneError(sorted(problems, key=lambda p: (p.mark.line, p.mark.column)))
+
+
+Bad = Callable[..., None]
+
+
+def _check_keys(mapping: dict[str, Any], at: Path_, known: tuple[str, ...], bad: Bad) -> None:
+    for key in mapping:
+        if key not in known:
+            hint = suggest(str(key), list(known))
+            bad((*at, key), f"unknown key {key!r}", hint or f"known: {', '.join(known)}")
+
+
+def _number(value: Any, at: Path_, bad: Bad, what: str = "a number") -> float | None:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        bad(at, f"expected {what}, got {value!r}", "write a plain number such as 0.1")
+        return None
+    if not math.isfinite(value):
+        bad(at, f"expected a finite number, got {value!r}", "nan and inf are not positions")
+        return None
+    return float(value)
+
+
+def _pair(value: Any, at: Path_, bad: Bad, what: str) -> tuple[float, float] | None:
+    if not isinstance(value, list) or len(value) != 2:
+        bad(at, f"expected {what} as two numbers [a, b], got {value!r}")
+        return None
+    a, b = (_number(v, (*at, i), bad) for i, v in enumerate(value))
+    return None if a is None or b is None else (a, b)
+
+
+def _range_of(value: Any, at: Path_, bad: Bad) -> tuple[float, float] | None:
+    """A number (exactly that value) or [lo, hi]."""
+    if isinstance(value, list):
+        pair = _pair(value, at, bad, "a range")
+        if pair is not None and pair[0] > pair[1]:
+            bad(at, f"range {value!r} is empty (low > high)", "write [low, high]")
+            return None
+        return pair
+    v = _number(value, at, bad, "a number or a range [low, high]")
+    return None if v is None else (v, v)
+
+
+def _check_table(spec: dict[str, Any], bad: Bad) -> dict[str, Any] | None:
+    table = spec.get("table")
+    if table is None:
+        return {"centre": (0.0, -0.535), "size": (1.2, 0.83)}
+    if not isinstance(table, dict):
+        bad(("table",), "table must be a mapping", "table: {centre: [0.0, -0.535], size: [1.2, 0.83], top_z: 0.0}")
+        return None
+    _check_keys(table, ("table",), ("centre", "size", "top_z"), bad)
+    centre = _pair(table.get("centre", [0.0, -0.535]), ("table", "centre"), bad, "the centre")
+    size = _pair(table.get("size", [1.2, 0.83]), ("table", "size"), bad, "the size")
+    if "top_z" in table:
+        _number(table["top_z"], ("table", "top_z"), bad)
+    if size is not None and min(size) <= 0:
+        bad(("table", "size"), "table sizes must be positive")
+        return None
+    return None if centre is None or size is None else {"centre": centre, "size": size}
+
+
+def _check_shelf(shelf: Any, bad: Bad) -> dict[str, Any] | None:
+    if shelf is None:
+        return None
+    if not isinstance(shelf, dict):
+        bad(("shelf",), "shelf must be a mapping or null", "shelf: {centre, size, levels, height}")
+        return None
+    _check_keys(shelf, ("shelf",), ("centre", "size", "levels", "height"), bad)
+    centre = _pair(shelf.get("centre"), ("shelf", "centre"), bad, "the centre")
+    size = _pair(shelf.get("size"), ("shelf", "size"), bad, "the size")
+    levels = shelf.get("levels")
+    if not isinstance(levels, list) or not levels:
+        bad(("shelf", "levels"), "shelf levels must be a list of board heights", "levels: [0.02, 0.42, 0.80]")
+        levels = None
+    elif any(_number(v, ("shelf", "levels", i), bad) is None for i, v in enumerate(levels)):
+        levels = None
+    if centre is None or size is None or levels is None:
+        return None
+    return {"centre": centre, "size": size, "levels": levels}
+
+
+def _check_objects(objects: Any, table: dict[str, Any] | None, shelf: dict[str, Any] | None, bad: Bad) -> None:
+    if objects is None:
+        return
+    if not isinstance(objects, list):
+        bad(("objects",), f"objects must be a list, got {objects!r}", "objects:\n      - {kind: bottle}")
+        return
+    names: dict[str, Path_] = {}
+    counts: dict[str, int] = {}
+    for i, entry in enumerate(objects):
+        at = ("objects", i)
+        if not isinstance(entry, dict):
+            bad(at, f"an object must be a mapping, got {entry!r}", "- {kind: bottle, x: 0.1, y: -0.45}")
+            continue
+        _check_keys(entry, at, OBJECT_KEYS, bad)
+        kind = entry.get("kind")
+        if kind not in LIBRARY:
+            hint = suggest(str(kind), list(LIBRARY))
+            bad((*at, "kind"), f"unknown object kind {kind!r}", hint or f"known: {', '.join(LIBRARY)}")
+            continue
+        name = entry.get("name") or _auto_name(str(kind), counts)
+        if str(name) in names:
+            bad((*at, "name") if "name" in entry else at, f"two objects are named '{name}'",
+                "give each object its own name: one of them would replace the other")
+        names[str(name)] = at
+        _check_place(entry, at, str(name), table, shelf, bad)
+
+
+def _auto_name(kind: str, counts: dict[str, int]) -> str:
+    # The layout generator's own naming: bottle, bottle_2, ...
+    counts[kind] = counts.get(kind, 0) + 1
+    return kind if counts[kind] == 1 else f"{kind}_{counts[kind]}"
+
+
+def _check_place(entry: dict[str, Any], at: Path_, name: str, table: dict[str, Any] | None,
+                 shelf: dict[str, Any] | None, bad: Bad) -> None:
+    support = entry.get("support", "table")
+    ranges = {axis: _range_of(entry[axis], (*at, axis), bad) for axis in ("x", "y", "yaw") if axis in entry}
+    if support == "table":
+        bounds = table
+    elif support == "shelf":
+        bounds = shelf
+        if shelf is None:
+            bad((*at, "support"), f"'{name}' stands on a shelf, but the scene has none", "add a shelf: mapping")
+            return
+        level = entry.get("level", 0)
+        if isinstance(level, bool) or not isinstance(level, int) or not 0 <= level < len(shelf["levels"]):
+            bad((*at, "level"), f"shelf level {level!r} does not exist",
+                f"the shelf has levels 0..{len(shelf['levels']) - 1}")
+    else:
+        bad((*at, "support"), f"unknown support {support!r}", "table or shelf")
+        return
+    x, y = ranges.get("x"), ranges.get("y")
+    if bounds is None or x is None or y is None:
+        return
+    (cx, cy), (sx, sy) = bounds["centre"], bounds["size"]
+    radius = _footprint(entry["kind"])
+    for px in x:
+        for py in y:
+            if ROBOT_KEEP_OUT[0] <= px <= ROBOT_KEEP_OUT[1] and ROBOT_KEEP_OUT[2] <= py <= ROBOT_KEEP_OUT[3]:
+                bad(at, f"'{name}' at ({px:g}, {py:g}) is inside FRIDA's base",
+                    "objects stand on the table in front of the arm, at negative y")
+                return
+            if abs(px - cx) > sx / 2 - radius or abs(py - cy) > sy / 2 - radius:
+                bad(at, f"'{name}' at ({px:g}, {py:g}) is off the {support}",
+                    f"the {support} spans x {cx - sx / 2:g}..{cx + sx / 2:g}, y {cy - sy / 2:g}..{cy + sy / 2:g}"
+                    f" and the object needs {radius:.3g} m around its centre")
+                return
+
+
+def _footprint(kind: str) -> float:
+    from .scenes import footprint_radius
+
+    return footprint_radius(LIBRARY[kind])
+
+
+def _check_distractors(value: Any, bad: Bad) -> None:
+    if value is None:
+        return
+    if not isinstance(value, dict):
+        bad(("distractors",), "distractors must be a mapping", "distractors: {count: [0, 2], kinds: [apple]}")
+        return
+    _check_keys(value, ("distractors",), ("count", "kinds"), bad)
+    count = _range_of(value.get("count", 0), ("distractors", "count"), bad)
+    if count is not None and (count[0] < 0 or count[1] > 50 or any(c != int(c) for c in count)):
+        bad(("distractors", "count"), f"distractor count {value.get('count')!r} is not a whole number in 0..50")
+    kinds = value.get("kinds", [])
+    if not isinstance(kinds, list):
+        bad(("distractors", "kinds"), "distractor kinds must be a list")
+        return
+    for i, kind in enumerate(kinds):
+        if kind not in LIBRARY:
+            hint = suggest(str(kind), list(LIBRARY))
+            bad(("distractors", "kinds", i), f"unknown object kind {kind!r}", hint or f"known: {', '.join(LIBRARY)}")
+
+
+def _check_robot(value: Any, bad: Bad) -> None:
+    if value is None:
+        return
+    if isinstance(value, str):
+        if value not in NAMED_POSES:
+            hint = suggest(value, list(NAMED_POSES))
+            bad(("robot",), f"unknown named pose '{value}'", hint or f"known: {', '.join(NAMED_POSES)}")
+        return
+    if not isinstance(value, list) or len(value) != 6:
+        bad(("robot",), f"robot must be a named pose or six joint values, got {value!r}",
+            f"a name ({', '.join(NAMED_POSES)}) or [j1, j2, j3, j4, j5, j6] in radians")
+        return
+    for i, v in enumerate(value):
+        _number(v, ("robot", i), bad)
+
+
+# --------------------------------------------------------------------------- marks
+
+
+def _collect(file: str, node: Any, at: Path_, marks: dict[Path_, SourceMark], seen: set[int]) -> list[Problem]:
+    """Record the mark of every value by its key path; return a problem for every non-core tag or alias."""
+    marks[at] = _yaml_mark(file, node.start_mark)
+    if id(node) in seen:  # an alias: it can build a cyclic or exponentially large document
+        return [Problem(marks[at], "YAML aliases are not allowed", "write the value out; a scene file is plain data")]
+    seen.add(id(node))
+    if node.tag not in _CORE_TAGS:
+        tag = node.tag.replace("tag:yaml.org,2002:", "!!")
+        return [Problem(marks[at], f"YAML tag '{tag}' is not allowed", "a scene file is plain data")]
+    problems: list[Problem] = []
+    if isinstance(node, yaml.MappingNode):
+        for key, value in node.value:
+            problems += _collect(file, key, (*at, "<key>"), marks, seen)
+            problems += _collect(file, value, (*at, key.value), marks, seen)
+    elif isinstance(node, yaml.SequenceNode):
+        for i, item in enumerate(node.value):
+            problems += _collect(file, item, (*at, i), marks, seen)
+    return problems
+
+
+def _nearest(marks: dict[Path_, SourceMark], at: Path_, file: str) -> SourceMark:
+    while at and at not in marks:
+        at = at[:-1]
+    return marks.get(at, SourceMark(file))
+
+
+def _yaml_mark(file: str, mark: Any) -> SourceMark:
+    return SourceMark(file) if mark is None else SourceMark(file, mark.line + 1, mark.column + 1)
+
+
+def _mark_at(file: str, raw: bytes, offset: int) -> SourceMark:
+    before = raw[:offset]
+    line = before.count(b"\n") + 1
+    return SourceMark(file, line, offset - (before.rfind(b"\n") + 1) + 1)
