@@ -24,8 +24,10 @@ holds the physics time between ticks.
 
 from __future__ import annotations
 
+import os
 import threading
 import time
+import traceback
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -36,7 +38,7 @@ from py_trees.common import Status
 from frida_bt.clock import Clock, SimClock
 from frida_bt.errors import UsageError
 from frida_bt.result import CANCELED, RunResult
-from frida_bt.types import Failure, FailureKind
+from frida_bt.types import Code, Failure, FailureKind
 
 __all__ = ["RunResult", "TickView", "load_tree", "run"]
 
@@ -45,6 +47,10 @@ CONTROL_PERIOD = 0.02
 
 TREE_PHASE = "tree"
 """The phase of composites, decorators and the TreeRoot: the tree's own overhead."""
+
+RAISE_BUGS_ENV = "FRIDA_BT_RAISE_BUGS"
+"""Set to 1 (the test suite does) and a bug in our own code raises out of :func:`run`, after the
+safe stop, instead of ending the run as ``INTERNAL_ERROR``."""
 
 MAX_SIM_TIME = 600.0
 """Default limit on a run's clock time, seconds; the run fails with TIMEOUT past it."""
@@ -226,7 +232,12 @@ class _Loop:
             if _canceled(cancel):
                 return Failure(FailureKind.CANCELED, "CANCELED", "the run was canceled", name)
             now = self.clock.now() - self.t0
-            self._tick(now)
+            try:
+                self._tick(now)
+            except Exception as e:  # noqa: BLE001 - a bug, not a fault (leaves catch those): end the run unretried
+                if os.environ.get(RAISE_BUGS_ENV, "") not in ("", "0"):
+                    raise
+                return _internal_error(e, name)
             if on_tick is not None:
                 on_tick(self.view)
             if self.root.status in (Status.SUCCESS, Status.FAILURE):
@@ -266,6 +277,20 @@ class _Loop:
         self.recorder.log_text("run", result.status + (f" {failure.code} at {failure.node}: {failure.message}"
                                                        if failure else ""))
         return result
+
+
+def _internal_error(exc: Exception, root_name: str) -> Failure:
+    """The run's failure for a bug: its exception, at the innermost behaviour it was raised under."""
+    from frida_bt.behaviours.base import node_path
+
+    node = None
+    for frame, _ in traceback.walk_tb(exc.__traceback__):
+        candidate = frame.f_locals.get("self")
+        if isinstance(candidate, py_trees.behaviour.Behaviour):
+            node = candidate
+    where = traceback.extract_tb(exc.__traceback__)[-1]
+    message = f"{type(exc).__name__}: {exc} ({Path(where.filename).name}:{where.lineno})"
+    return Failure(FailureKind.EXECUTION, Code.INTERNAL_ERROR, message, node_path(node) if node else root_name)
 
 
 def _status_name(status: Status, own_failure: Failure | None) -> str:

@@ -63,6 +63,8 @@ class Code:
     INJECTED = "INJECTED"
     GUARD_FAILED = "GUARD_FAILED"
     """A guard's condition failed without recording a failure of its own."""
+    INTERNAL_ERROR = "INTERNAL_ERROR"
+    """A bug in frida_bt's own code (an exception that is not a backend's typed fault): the run ends, unretried."""
 
 
 @dataclass(frozen=True)

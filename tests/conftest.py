@@ -1,5 +1,8 @@
 """Fixtures shared by every test area.
 
+* ``FRIDA_BT_RAISE_BUGS=1``: a bug in our own code raises out of ``run()`` (and out of a
+  ``frida-bt`` subprocess, which inherits it) instead of ending the run as INTERNAL_ERROR, so
+  no test passes on a bug that a recovery branch or a failure check would hide.
 * ``_clean_blackboard`` (autouse): py_trees keeps one process-global
   blackboard; clearing it around each test keeps tests independent.
 * ``repo_root``, ``trees_dir``: where the project's files are.
@@ -8,6 +11,7 @@
 
 from __future__ import annotations
 
+import os
 import textwrap
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -16,6 +20,8 @@ import py_trees
 import pytest
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
+
+os.environ["FRIDA_BT_RAISE_BUGS"] = "1"
 
 
 @pytest.fixture(autouse=True)

@@ -17,7 +17,7 @@ from frida_bt.backends.fake.script import Outcome, Script, parse
 from frida_bt.backends.fake.world import KIND_OF_CODE, MISS_CODE
 from frida_bt.backends.jobs import ChainJob, StepJob, WaitJob, failed
 from frida_bt.clock import Clock
-from frida_bt.errors import UsageError
+from frida_bt.errors import BackendError, UsageError
 from frida_bt.types import Code, FailureKind
 
 WRAPPED = ("perception", "grasping", "placing", "motion", "gripper")
@@ -71,7 +71,7 @@ class Injected:
 
     def _call(self, name: str, outcome: Outcome, start: Callable[[], Any]) -> Any:
         if outcome.kind == "raise":
-            raise RuntimeError(f"injected {name}: scripted exception")
+            raise BackendError(FailureKind.EXECUTION, Code.BACKEND_ERROR, f"injected {name}: scripted exception")
         if outcome.kind == "hang":
             return StepJob(f"{name} (injected hang)", lambda: StepJob.PENDING)
         if outcome.kind in ("miss", "fail"):

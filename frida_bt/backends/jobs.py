@@ -9,9 +9,9 @@
   leaf (pour: tilt, hold, upright) or a wrapper still hands out one Job.
 * :func:`done` and :func:`failed` wrap a known outcome.
 
-Exceptions never leave ``poll()``: a :class:`BackendError` becomes its
-failure, anything else becomes ``BACKEND_ERROR`` with the exception text, so
-a bug in a backend fails the node instead of crashing the tree.
+A :class:`BackendError` raised in ``poll()`` becomes the Job's failure (a
+typed fault the tree may recover from); any other exception is a bug and
+leaves ``poll()``, so no recovery branch retries it.
 """
 
 from __future__ import annotations
@@ -44,10 +44,8 @@ class JobBase(Generic[T]):
         if self._status is JobStatus.RUNNING:
             try:
                 self._advance()
-            except BackendError as e:
+            except BackendError as e:  # a typed fault; anything else is a bug and raises
                 self._fail(e.failure)
-            except Exception as e:  # noqa: BLE001 - a backend bug must fail the node, not the tree
-                self._fail(Failure(FailureKind.EXECUTION, Code.BACKEND_ERROR, f"{type(e).__name__}: {e}"))
         return self._status
 
     def result(self) -> T:

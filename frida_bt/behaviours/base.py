@@ -9,7 +9,10 @@ and offline so every tree builds and renders without a simulator;
 ``update()`` polls it and never blocks, ``terminate()`` cancels it.
 
 Failures are data: a failing leaf records a :class:`Failure` on itself and
-under the run's ``last_failure`` key, and no exception leaves ``tick()``.
+under the run's ``last_failure`` key.  Only the faults of the world and of the
+wiring are data (:data:`FAULTS`: a :class:`BackendError`, a missing input); any
+other exception is a bug in our own code and leaves ``tick()``, so no recovery
+branch retries it (the runtime ends the run with ``INTERNAL_ERROR``, or raises).
 """
 
 from __future__ import annotations
@@ -122,13 +125,15 @@ def node_path(node: py_trees.behaviour.Behaviour) -> str:
     return "/".join(reversed(names))
 
 
-def failure_from(exc: BaseException) -> Failure:
-    """Turn an exception raised while starting or finishing work into a Failure."""
+FAULTS = (BackendError, MissingInput)
+"""The exceptions a leaf turns into its Failure: a backend's typed fault, an input not yet written."""
+
+
+def failure_from(exc: BackendError | MissingInput) -> Failure:
+    """Turn a fault (one of :data:`FAULTS`) raised while starting or finishing work into a Failure."""
     if isinstance(exc, BackendError):
         return exc.failure
-    if isinstance(exc, MissingInput):
-        return Failure(FailureKind.PRECONDITION, Code.MISSING_INPUT, str(exc))
-    return Failure(FailureKind.EXECUTION, Code.BACKEND_ERROR, f"{type(exc).__name__}: {exc}")
+    return Failure(FailureKind.PRECONDITION, Code.MISSING_INPUT, str(exc))
 
 
 class Action(Leaf):
@@ -156,23 +161,26 @@ class Action(Leaf):
         self.failure, self._early, self._job = None, None, None
         try:
             self._job = self.start()
-        except Exception as e:  # noqa: BLE001 - recorded as a Failure, never raised from tick()
+        except FAULTS as e:
             self._early = failure_from(e)
 
     def update(self) -> Status:
         """Poll the Job; never blocks."""
-        if self._early is not None or self._job is None:
-            return self.fail(self._early or failure_from(RuntimeError("no job")))
+        if self._early is not None:
+            return self.fail(self._early)
+        if self._job is None:
+            raise RuntimeError(f"{self.path()}: updated without a Job (start() returned none)")
         status = self._job.poll()
         if status is JobStatus.RUNNING:
             self.feedback_message = f"{self._job.name}: running"
             return Status.RUNNING
         job, self._job = self._job, None
         if status is not JobStatus.SUCCEEDED:
-            return self.fail(job.failure or failure_from(RuntimeError(f"{job.name} {status.value}")))
+            return self.fail(job.failure or Failure(FailureKind.EXECUTION, Code.BACKEND_ERROR,
+                                                    f"{job.name} {status.value} without a reason"))
         try:
             problem = self.finish(job.result())
-        except Exception as e:  # noqa: BLE001
+        except FAULTS as e:
             problem = failure_from(e)
         if problem is not None:
             return self.fail(problem)
@@ -198,6 +206,6 @@ class Condition(Leaf):
         self.failure = None
         try:
             problem = self.check()
-        except Exception as e:  # noqa: BLE001
+        except FAULTS as e:
             problem = failure_from(e)
         return Status.SUCCESS if problem is None else self.fail(problem)

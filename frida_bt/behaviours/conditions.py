@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from py_trees.common import Status
 
 from frida_bt.backends.base import Job
-from frida_bt.behaviours.base import BEHAVIOURS, Action, Condition, Port, failure_from, param
+from frida_bt.behaviours.base import BEHAVIOURS, FAULTS, Action, Condition, Port, failure_from, param
 from frida_bt.blackboard import keys
 from frida_bt.constants import GRIPPER_MAX_OPENING
 from frida_bt.types import Cluster, Code, Detection, Failure, FailureKind, GripperState, PickResult, PlaneCloud, Point
@@ -34,7 +34,7 @@ class Choice(Condition):
         self.failure = None
         try:
             problem = self.check()
-        except Exception as e:  # noqa: BLE001 - a broken check is a real fault: record it
+        except FAULTS as e:  # a backend's fault while checking is recorded; a bug raises
             return self.fail(failure_from(e))
         if problem is None:
             self.feedback_message = "yes"

@@ -8,7 +8,7 @@ from frida_bt.backends.base import JobStatus
 from frida_bt.backends.fake import make_fake_backends
 from frida_bt.backends.fake.script import Outcome, parse
 from frida_bt.clock import SimClock
-from frida_bt.errors import UsageError
+from frida_bt.errors import BackendError, UsageError
 from frida_bt.types import Code, FailureKind, MotionOptions, PlaceRequest, Point, Pose
 
 DOWN = (0.0, 1.0, 0.0, 0.0)  # grasp frame pointing down
@@ -86,7 +86,7 @@ def test_hang_runs_until_canceled_and_raise_raises() -> None:
     job.cancel()
     job.cancel()
     assert job.poll() is JobStatus.CANCELED and job.failure.code == Code.CANCELED
-    with pytest.raises(RuntimeError, match="scripted exception"):
+    with pytest.raises(BackendError, match="scripted exception"):
         kw["gripper"].open()
 
 

@@ -8,7 +8,7 @@ from frida_bt.backends.base import JobStatus
 from frida_bt.backends.inject import inject, script_for_real_backends
 from frida_bt.backends.jobs import done
 from frida_bt.clock import SimClock
-from frida_bt.errors import UsageError
+from frida_bt.errors import BackendError, UsageError
 from frida_bt.types import Code, FailureKind
 
 
@@ -46,7 +46,7 @@ def test_fail_code_keeps_its_kind_and_raise_raises() -> None:
     perception, _ = _wrapped("detect=fail:PLAN_FAILED,raise")
     job = perception.detect("bottle")
     assert job.poll() is JobStatus.FAILED and job.failure.kind is FailureKind.PLANNING
-    with pytest.raises(RuntimeError, match="scripted exception"):
+    with pytest.raises(BackendError, match="scripted exception"):
         perception.detect("bottle")
 
 

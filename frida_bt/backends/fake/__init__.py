@@ -33,7 +33,8 @@ Outcomes apply in call order; the last one repeats; unscripted calls are ok.
   * ``slip`` - close: the fingers shut on nothing (no contact); state: a held
     object slips out (contact lost);
   * ``far`` - detect: a detection 1.5 m away (beyond PICK_MAX_DISTANCE);
-  * ``raise`` - the call itself raises RuntimeError (a backend bug);
+  * ``raise`` - the call itself raises a BackendError (BACKEND_ERROR: a driver's fault reported
+    as an exception); a bug in our own code is not scripted: it raises and ends the run;
   * ``hang`` - the Job never finishes (for timeouts and preemption).
 
 ``*N`` repeats an outcome N times; ``~S`` is its latency in sim seconds: the

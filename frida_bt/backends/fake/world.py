@@ -121,7 +121,7 @@ class FakeWorld:
         self.calls.append(call)
         outcome = self.script.next(call)
         if outcome.kind == "raise":
-            raise RuntimeError(f"fake {call}: scripted exception")
+            raise BackendError(FailureKind.EXECUTION, Code.BACKEND_ERROR, f"fake {call}: scripted exception")
         latency = float("inf") if outcome.kind == "hang" else float(outcome.latency or 0.0)
 
         def run() -> Any:

@@ -173,7 +173,10 @@ class PlannedMotion:
             BackendError: PLANNING failures (IK_FAILED, PLAN_FAILED, CARTESIAN_INCOMPLETE, COLLISION).
         """
         link = options.target_link or "gripper_grasp_frame"
-        self.model.frame_id(link)  # unknown link -> ValueError -> BACKEND_ERROR with the known names
+        try:
+            self.model.frame_id(link)
+        except ValueError as e:  # a leaf's target_link param: a typed fault that names the known links
+            raise BackendError(FailureKind.PRECONDITION, Code.BACKEND_ERROR, str(e)) from None
         if pose.frame != "link_base":
             raise BackendError(FailureKind.PLANNING, Code.PLAN_FAILED,
                                f"pose is in frame '{pose.frame}'; this backend takes link_base poses")
