@@ -31,6 +31,8 @@ class RunResult:
         phases: wall milliseconds per top-level phase (see :mod:`frida_bt.runtime`).
         seed: the seed the backends were built with.
         oracle: ground-truth evaluation from the world, None without one.
+        robot_state: where the run left the robot (``joints``, ``at_pose``: the named pose it is at or None,
+            ``nearest_pose`` and its error, ``gripper``: width, contact, closed), None without a motion backend.
     """
 
     status: str
@@ -42,6 +44,7 @@ class RunResult:
     phases: dict[str, float] = field(default_factory=dict)
     seed: int = 0
     oracle: dict[str, Any] | None = None
+    robot_state: dict[str, Any] | None = None
 
     @property
     def ok(self) -> bool:
@@ -69,6 +72,7 @@ class RunResult:
             out["phases"] = {k: round(v, 3) for k, v in self.phases.items()}
         out["seed"] = self.seed
         out["oracle"] = jsonable(self.oracle) if self.oracle is not None else None
+        out["robot_state"] = jsonable(self.robot_state)
         return out
 
 

@@ -55,6 +55,13 @@ safe stop, instead of ending the run as ``INTERNAL_ERROR``."""
 MAX_SIM_TIME = 600.0
 """Default limit on a run's clock time, seconds; the run fails with TIMEOUT past it."""
 
+SAFE_STOP_S = 60.0
+"""Clock seconds the tree's own failure handling (its safe pose) gets after the run's time limit: the
+leaves running at the limit fail with TIMEOUT and the tree goes on; a move to nav_pose takes under 10 s."""
+
+AT_POSE_RAD = 0.02
+"""An arm within this of a named pose in every joint is at that pose (the sim tracks to ~1 mrad)."""
+
 Cancel = threading.Event | Callable[[], bool] | None
 
 
@@ -191,7 +198,7 @@ def run(tree: str | Path | Any, params: Mapping[str, Any] | None = None, *,
 def _run_loop(root: Any, kwargs: dict[str, Any], tracer: Any, *, cancel: Cancel, inputs: Mapping[str, Any] | None,
               max_sim_time: float, realtime: bool, seed: int, on_tick: Callable[[TickView], None] | None,
               header: dict[str, Any]) -> RunResult:
-    loop = _Loop(root, tracer.wrap_backends(kwargs) if tracer is not None else kwargs, tracer)
+    loop = _Loop(root, tracer.wrap_backends(kwargs) if tracer is not None else kwargs, tracer, raw=kwargs)
     loop.start(inputs, header={"tree": root.name, "seed": seed, **header})
     try:
         failure = loop.spin(cancel, max_sim_time, realtime, on_tick)
@@ -203,8 +210,10 @@ def _run_loop(root: Any, kwargs: dict[str, Any], tracer: Any, *, cancel: Cancel,
 class _Loop:
     """One run's tick loop: the tree, its backends, clock, trace and timings."""
 
-    def __init__(self, root: Any, kwargs: dict[str, Any], tracer: Any) -> None:
+    def __init__(self, root: Any, kwargs: dict[str, Any], tracer: Any, raw: dict[str, Any]) -> None:
         self.root, self.kwargs, self.tracer = root, kwargs, tracer
+        self.raw = raw
+        """The backends without the trace's taps: reading the robot's state is not a call of the run."""
         self.clock, self.world, self.recorder = kwargs["clock"], kwargs.get("world"), kwargs["recorder"]
         self.period = float(getattr(self.world, "control_period", CONTROL_PERIOD))
         self.bt = py_trees.trees.BehaviourTree(root)
@@ -226,8 +235,14 @@ class _Loop:
 
     def spin(self, cancel: Cancel, max_sim_time: float, realtime: bool,
              on_tick: Callable[[TickView], None] | None) -> Failure | None:
-        """Tick until the tree ends; return the runtime's own failure (canceled, timed out) or None."""
+        """Tick until the tree ends; return the runtime's own failure (canceled, timed out) or None.
+
+        At ``max_sim_time`` the running leaves fail with TIMEOUT and the tree gets :data:`SAFE_STOP_S`
+        more to run its own failure handling (its safe pose); then the run stops where it is.
+        """
         name = self.root.name
+        limit: Failure | None = None
+        end = max_sim_time
         while True:
             if _canceled(cancel):
                 return Failure(FailureKind.CANCELED, "CANCELED", "the run was canceled", name)
@@ -241,10 +256,20 @@ class _Loop:
             if on_tick is not None:
                 on_tick(self.view)
             if self.root.status in (Status.SUCCESS, Status.FAILURE):
-                return None
-            if now + self.period > max_sim_time + 1e-9:  # the next tick would start past the limit
-                return Failure(FailureKind.TIMEOUT, "TIMEOUT", f"no result within {max_sim_time:g} s", name)
+                return limit
+            if now + self.period > end + 1e-9:  # the next tick would start past the limit
+                if limit is not None:
+                    return limit  # the tree's failure handling did not end in time either: stop here
+                limit = Failure(FailureKind.TIMEOUT, "TIMEOUT", f"no result within {max_sim_time:g} s", name)
+                self._expire_running(limit)
+                end = now + SAFE_STOP_S
             self.world_ms += _advance(self.clock, self.world, self.period, realtime, self.wall0, self.t0)
+
+    def _expire_running(self, limit: Failure) -> None:
+        """Put every leaf in the safe stop (see :class:`frida_bt.behaviours.base.Action`)."""
+        reason = Failure(FailureKind.TIMEOUT, Code.TIMEOUT, f"{limit.message}: the run's safe stop")
+        for node in _actions(self.root):
+            node.safe_stop(reason)
 
     def _tick(self, now: float) -> None:
         self.recorder.set_time(now)
@@ -270,6 +295,7 @@ class _Loop:
             status=name, failure=failure,
             outputs=dict(root.outputs()), ticks=self.view.tick, sim_time_s=self.clock.now() - self.t0,
             wall_time_s=time.perf_counter() - self.wall0, phases=ms, seed=seed, oracle=_oracle(self.world),
+            robot_state=robot_state(self.raw),
         )
         if self.tracer is not None:
             self.tracer.end(**result.to_json(timings=self.tracer.timings))
@@ -277,6 +303,29 @@ class _Loop:
         self.recorder.log_text("run", result.status + (f" {failure.code} at {failure.node}: {failure.message}"
                                                        if failure else ""))
         return result
+
+
+def robot_state(backends: Mapping[str, Any]) -> dict[str, Any] | None:
+    """Where the arm is and what the gripper reports: joints, the named pose it is at (or None) and the
+    nearest one with its largest joint error, the gripper's opening and contact.  None without a motion backend."""
+    from frida_bt.constants import NAMED_POSES
+
+    motion, gripper = backends.get("motion"), backends.get("gripper")
+    if motion is None or not hasattr(motion, "joints"):
+        return None
+    joints = tuple(float(q) for q in motion.joints())
+    errors = {name: max(abs(a - b) for a, b in zip(joints, pose, strict=False)) for name, pose in NAMED_POSES.items()
+              if len(pose) == len(joints)}
+    nearest = min(errors, key=errors.__getitem__) if errors else None
+    state: dict[str, Any] = {
+        "joints": [round(q, 4) for q in joints],
+        "at_pose": nearest if nearest is not None and errors[nearest] <= AT_POSE_RAD else None,
+        "nearest_pose": nearest, "nearest_pose_error_rad": round(errors[nearest], 4) if nearest else None,
+    }
+    if gripper is not None and hasattr(gripper, "state"):
+        g = gripper.state()
+        state["gripper"] = {"width_m": round(float(g.width), 4), "contact": bool(g.contact), "closed": bool(g.closed)}
+    return state
 
 
 def _internal_error(exc: Exception, root_name: str) -> Failure:
@@ -322,10 +371,18 @@ def _advance(clock: Clock, world: Any, period: float, realtime: bool, wall0: flo
     return ms
 
 
+def _actions(root: Any) -> list[Any]:
+    from frida_bt.behaviours.base import Action
+
+    return [n for n in root.iterate() if isinstance(n, Action)]
+
+
 def _make_safe(bt: py_trees.trees.BehaviourTree, root: Any, kwargs: Mapping[str, Any]) -> None:
-    """Stop the tree (cancelling running Jobs) and the arm."""
+    """Stop the tree (cancelling running Jobs) and the arm; a safe stop ends with the run."""
     if root.status is Status.RUNNING:
         root.stop(Status.INVALID)
+    for node in _actions(root):
+        node.safe_stop(None)
     motion = kwargs.get("motion")
     if motion is not None:
         motion.stop()

@@ -38,6 +38,20 @@ BEHAVIOURS: Registry[type[Leaf]] = Registry("behaviour", entry_point_group="frid
 RESOURCES = frozenset({"arm", "gripper", "camera"})
 BACKEND_NAMES = ("perception", "grasping", "placing", "motion", "gripper", "world")
 
+DEADLINE_S = {
+    # Seconds on the run's clock (sim time on the sim and the fakes) that one backend call of a leaf
+    # may take before the leaf cancels it and fails with TIMEOUT.  Each is many times what the call
+    # takes when it works, so only a hung call reaches it; a tree's own `timeout` decorators stay the
+    # tight limits where the task knows better.
+    "perception": 30.0,  # FRIDA's detector and cloud services answer in 1-3 s
+    "grasping": 120.0,   # GPD on the robot takes up to ~20 s per cluster
+    "placing": 60.0,     # the heatmap search over a table's cells, a few seconds
+    "motion": 120.0,     # planning (a few s of budget) plus the longest move or sweep at half speed
+    "gripper": 15.0,     # the xArm gripper opens or closes in under 2 s
+}
+"""The default deadline of a leaf's call by the backend it needs (the longest when it needs several).
+A leaf overrides it with its ``deadline`` param."""
+
 
 @dataclasses.dataclass(frozen=True)
 class NoParams:
@@ -136,17 +150,58 @@ def failure_from(exc: BackendError | MissingInput) -> Failure:
     return Failure(FailureKind.PRECONDITION, Code.MISSING_INPUT, str(exc))
 
 
+def _with_deadline(params_cls: type) -> type:
+    """Return ``params_cls`` extended by a ``deadline`` param (or as it is when it has one)."""
+    if "deadline" in {f.name for f in dataclasses.fields(params_cls)}:
+        return params_cls
+    field = param(0.0, doc="seconds on the run's clock before the call fails TIMEOUT; 0: the default for its "
+                           "backend (perception 30, grasping 120, placing 60, motion 120, gripper 15)", min=0.0)
+    return dataclasses.make_dataclass(params_cls.__name__, [("deadline", float, field)], bases=(params_cls,),
+                                      frozen=True, namespace={"__module__": params_cls.__module__,
+                                                              "__doc__": params_cls.__doc__})
+
+
 class Action(Leaf):
-    """A leaf that starts a backend Job and polls it.
+    """A leaf that starts a backend Job and polls it, within a deadline.
 
     Subclasses implement ``start()`` (return a Job) and optionally
     ``finish(value)`` (write outputs; return a Failure to fail a postcondition).
+    A leaf that needs a backend gets a ``deadline`` param (default from
+    :data:`DEADLINE_S`): a Job still running after it is canceled and the leaf
+    fails with TIMEOUT.
+
+    Past the run's own time limit the runtime puts the tree in its safe stop
+    (:meth:`safe_stop`): the running call fails with TIMEOUT, and from then on
+    only leaves that make the robot safe (``safe_stop_step``: a move to a
+    named pose, clearing the planning scene) start; any other fails at once, so
+    the tree falls through to its own failure handling.
     """
+
+    safe_stop_step: ClassVar[bool] = False
+    """Whether this leaf still runs in a safe stop (it moves the robot toward a safe, known state)."""
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        if any(n in DEADLINE_S for n in cls.needs):
+            cls.Params = _with_deadline(cls.Params)
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
         self._job: Job[Any] | None = None
         self._early: Failure | None = None
+        self._deadline = float("inf")
+        self._stopping: Failure | None = None
+
+    def deadline_s(self) -> float:
+        """Seconds this leaf's call may run: its ``deadline`` param, else the default of its backend."""
+        own = float(getattr(self.params, "deadline", 0.0) or 0.0)
+        if own > 0:
+            return own
+        return max((DEADLINE_S[n] for n in self.needs if n in DEADLINE_S), default=float("inf"))
+
+    def safe_stop(self, failure: Failure | None) -> None:
+        """Enter (a Failure: the reason) or leave (None) the run's safe stop; see the class doc."""
+        self._stopping = failure
 
     def start(self) -> Job[Any]:
         """Start the work and return its Job."""
@@ -159,6 +214,10 @@ class Action(Leaf):
     def initialise(self) -> None:
         """Start a fresh Job; a fault starting it fails the node on the first update."""
         self.failure, self._early, self._job = None, None, None
+        self._deadline = self.clock.now() + self.deadline_s()
+        if self._stopping is not None and not self.safe_stop_step:
+            self._early = self._stopping
+            return
         try:
             self._job = self.start()
         except FAULTS as e:
@@ -172,6 +231,11 @@ class Action(Leaf):
             raise RuntimeError(f"{self.path()}: updated without a Job (start() returned none)")
         status = self._job.poll()
         if status is JobStatus.RUNNING:
+            late = self._late()
+            if late is not None:
+                job, self._job = self._job, None
+                job.cancel()
+                return self.fail(late)
             self.feedback_message = f"{self._job.name}: running"
             return Status.RUNNING
         job, self._job = self._job, None
@@ -186,6 +250,15 @@ class Action(Leaf):
             return self.fail(problem)
         self.feedback_message = f"{job.name}: done"
         return Status.SUCCESS
+
+    def _late(self) -> Failure | None:
+        if self._stopping is not None and not self.safe_stop_step:
+            return self._stopping
+        if self.clock.now() < self._deadline - 1e-9:
+            return None
+        return Failure(FailureKind.TIMEOUT, Code.TIMEOUT,
+                       f"{self._job.name if self._job else 'the call'} still running after its "
+                       f"{self.deadline_s():g} s deadline; canceled")
 
     def terminate(self, new_status: Status) -> None:
         """Cancel a Job still running (preempted); idempotent."""

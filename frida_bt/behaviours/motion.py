@@ -37,6 +37,7 @@ class MoveJoints(Action):
 
     resources = ARM
     needs = ("motion",)
+    safe_stop_step = True  # the way back to a named pose, e.g. nav_pose after a failure
 
     def start(self) -> Job[object]:
         """Resolve the target and start the move."""

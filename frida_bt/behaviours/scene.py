@@ -48,6 +48,7 @@ class RemoveCollisionObjects(Action):
         include_attached: bool = param(False, doc="also remove objects attached to the gripper")
 
     needs = ("motion",)
+    safe_stop_step = True  # a safe stop clears what the tree added to the planning scene
 
     def start(self) -> Job[None]:
         """Remove them."""

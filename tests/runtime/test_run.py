@@ -60,7 +60,7 @@ def test_max_sim_time_fails_with_timeout(make_tree: Any, backends: dict[str, Any
     result = run(make_tree({"ticks": 10_000}), backends=backends, max_sim_time=1.0)
     assert result.failure is not None
     assert (result.failure.kind, result.failure.code, result.failure.node) == (FailureKind.TIMEOUT, "TIMEOUT", "task")
-    assert result.ticks == 51  # the run ticks while its clock <= max_sim_time: t = 0.00 .. 1.00
+    assert result.ticks == 52  # t = 0.00 .. 1.00 (51 ticks), then one in which the safe stop fails the move
     assert motion.log[-2:] == ["cancel 10000", "stop"]
 
 
@@ -96,7 +96,7 @@ def test_world_is_stepped_each_period_and_reports_an_oracle(make_tree: Any, moti
 def test_to_json_has_design_fields(make_tree: Any, backends: dict[str, Any]) -> None:
     data = run(make_tree({"ticks": 1}), backends=backends).to_json()
     assert list(data) == ["status", "failure", "outputs", "ticks", "sim_time_s", "wall_time_s", "phases", "seed",
-                          "oracle"]
+                          "oracle", "robot_state"]
     assert data["outputs"] == {"count": 1} and data["oracle"] is None
 
 
