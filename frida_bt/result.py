@@ -31,6 +31,8 @@ class RunResult:
         phases: wall milliseconds per top-level phase (see :mod:`frida_bt.runtime`).
         seed: the seed the backends were built with.
         oracle: ground-truth evaluation from the world, None without one.
+        failures: every failure recorded in the run, in order, each with ``recovered`` (a node above it
+            later succeeded); ``failure`` is the first one not recovered (see :mod:`frida_bt.failures`).
         robot_state: where the run left the robot (``joints``, ``at_pose``: the named pose it is at or None,
             ``nearest_pose`` and its error, ``gripper``: width, contact, closed), None without a motion backend.
     """
@@ -45,6 +47,7 @@ class RunResult:
     seed: int = 0
     oracle: dict[str, Any] | None = None
     robot_state: dict[str, Any] | None = None
+    failures: tuple[Any, ...] = ()
 
     @property
     def ok(self) -> bool:
@@ -73,6 +76,7 @@ class RunResult:
         out["seed"] = self.seed
         out["oracle"] = jsonable(self.oracle) if self.oracle is not None else None
         out["robot_state"] = jsonable(self.robot_state)
+        out["failures"] = [{**r.failure.as_dict(), "recovered": r.recovered} for r in self.failures]
         return out
 
 

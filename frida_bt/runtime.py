@@ -37,6 +37,7 @@ from py_trees.common import Status
 
 from frida_bt.clock import Clock, SimClock
 from frida_bt.errors import UsageError
+from frida_bt.failures import FailureChain
 from frida_bt.result import CANCELED, RunResult
 from frida_bt.types import Code, Failure, FailureKind
 
@@ -219,6 +220,8 @@ class _Loop:
         self.bt = py_trees.trees.BehaviourTree(root)
         self.phases = _Phases(root)
         self.bt.add_visitor(self.phases)
+        self.failures = FailureChain()
+        self.bt.add_visitor(self.failures)
         self.view = TickView(self.bt, root)
         self.wall0 = self.t0 = self.world_ms = 0.0
 
@@ -286,8 +289,8 @@ class _Loop:
         status = root.status if failure is None else Status.FAILURE
         name = _status_name(status, failure)
         if status is Status.FAILURE and failure is None:
-            failure = root.last_failure() or Failure(FailureKind.EXECUTION, "UNKNOWN",
-                                                     "the tree failed without a reason", root.name)
+            failure = self.failures.cause() or root.last_failure() or Failure(
+                FailureKind.EXECUTION, "UNKNOWN", "the tree failed without a reason", root.name)
         ms = dict(self.phases.ms)
         if self.world is not None:
             ms["world.step"] = self.world_ms
@@ -295,7 +298,7 @@ class _Loop:
             status=name, failure=failure,
             outputs=dict(root.outputs()), ticks=self.view.tick, sim_time_s=self.clock.now() - self.t0,
             wall_time_s=time.perf_counter() - self.wall0, phases=ms, seed=seed, oracle=_oracle(self.world),
-            robot_state=robot_state(self.raw),
+            robot_state=robot_state(self.raw), failures=tuple(self.failures.chain()),
         )
         if self.tracer is not None:
             self.tracer.end(**result.to_json(timings=self.tracer.timings))

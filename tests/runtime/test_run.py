@@ -96,7 +96,7 @@ def test_world_is_stepped_each_period_and_reports_an_oracle(make_tree: Any, moti
 def test_to_json_has_design_fields(make_tree: Any, backends: dict[str, Any]) -> None:
     data = run(make_tree({"ticks": 1}), backends=backends).to_json()
     assert list(data) == ["status", "failure", "outputs", "ticks", "sim_time_s", "wall_time_s", "phases", "seed",
-                          "oracle", "robot_state"]
+                          "oracle", "robot_state", "failures"]
     assert data["outputs"] == {"count": 1} and data["oracle"] is None
 
 
