@@ -176,6 +176,7 @@ def run(tree: str | Path | Any, params: Mapping[str, Any] | None = None, *,
     owned = isinstance(backends, str)
     kwargs = (make_backends(backends, seed=seed, scene=scene, gui=gui, inject=inject) if owned
               else complete(dict(backends), seed=seed))
+    _check_script(kwargs.get("script"), root)
     recorder = _use_recorder(kwargs, record)
     if clock is not None:
         kwargs["clock"] = clock
@@ -308,14 +309,31 @@ class _Loop:
         return result
 
 
+def _check_script(script: Any, root: Any) -> None:
+    """A failure script's node entries must name nodes of this tree (UsageError with did-you-mean)."""
+    from frida_bt.behaviours.base import Leaf
+
+    if script is not None:
+        leaves = [n.caller() for n in root.iterate() if isinstance(n, Leaf)]
+        script.check_nodes([(c.path, c.leaf) for c in leaves])
+
+
 def robot_state(backends: Mapping[str, Any]) -> dict[str, Any] | None:
     """Where the arm is and what the gripper reports: joints, the named pose it is at (or None) and the
     nearest one with its largest joint error, the gripper's opening and contact.  None without a motion backend."""
-    from frida_bt.constants import NAMED_POSES
-
     motion, gripper = backends.get("motion"), backends.get("gripper")
     if motion is None or not hasattr(motion, "joints"):
         return None
+    script = backends.get("script")
+    if script is not None:  # a look at the robot, not a call of the run: it uses up no scripted outcome
+        with script.unscripted():
+            return _read_robot_state(motion, gripper)
+    return _read_robot_state(motion, gripper)
+
+
+def _read_robot_state(motion: Any, gripper: Any) -> dict[str, Any]:
+    from frida_bt.constants import NAMED_POSES
+
     joints = tuple(float(q) for q in motion.joints())
     errors = {name: max(abs(a - b) for a, b in zip(joints, pose, strict=False)) for name, pose in NAMED_POSES.items()
               if len(pose) == len(joints)}

@@ -70,7 +70,7 @@ def _sim(*, seed: int, scene: str | None = None, gui: bool = False, inject: str 
         load_spec(scene)  # so does a bad scene, with every problem located
     bundle = _import(SIM_BUNDLE, "sim")
     kwargs = dict(bundle.make_sim_backends(seed=seed, scene=scene, gui=gui, **options))
-    return injection.inject(kwargs, script) if script is not None else kwargs
+    return {**injection.inject(kwargs, script), "script": script} if script is not None else kwargs
 
 
 def sim_available() -> bool:

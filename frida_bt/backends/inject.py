@@ -11,20 +11,24 @@ world, e.g. ``detect=miss*2,ok`` makes the sim's first two detections miss.
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 from typing import Any
 
-from frida_bt.backends.fake.script import Outcome, Script, parse
+from frida_bt.backends.fake.script import CALLS, Outcome, Script, parse
 from frida_bt.backends.fake.world import KIND_OF_CODE, MISS_CODE
 from frida_bt.backends.jobs import ChainJob, StepJob, WaitJob, failed
 from frida_bt.clock import Clock
 from frida_bt.errors import BackendError, UsageError
-from frida_bt.types import Code, FailureKind
+from frida_bt.types import Code, FailureKind, GripperState
 
 WRAPPED = ("perception", "grasping", "placing", "motion", "gripper")
 """The setup kwargs whose backends calls can be scripted."""
 
 REAL_KINDS = ("ok", "miss", "fail", "raise", "hang")
-"""Outcomes a real backend can be given; 'slip' and 'far' need the fakes' bookkeeping world."""
+"""Outcomes a real backend can be given on its Job calls; 'far' needs the fakes' bookkeeping world."""
+
+STATE_KINDS = ("ok", "slip", "miss", "fail", "raise")
+"""Outcomes of the gripper's state() (what object_in_gripper reads): 'slip' and 'miss' report no contact."""
 
 
 def script_for_real_backends(spec: str) -> Script:
@@ -33,10 +37,11 @@ def script_for_real_backends(spec: str) -> Script:
     if options:
         raise UsageError("--inject on a real backend takes a script string, not objects")
     for call, outcomes in calls.items():
+        allowed = STATE_KINDS if call == "state" else REAL_KINDS if call in CALLS else (*REAL_KINDS, "slip")
         for o in outcomes:
-            if o.kind not in REAL_KINDS or (call == "state" and o.kind != "ok"):
+            if o.kind not in allowed:
                 raise UsageError(f"--inject: '{o.kind}' for {call} works with the fake backend only; "
-                                 f"real backends take {', '.join(REAL_KINDS)} on Job calls")
+                                 f"real backends take {', '.join(allowed)} there")
     return Script(calls)
 
 
@@ -57,6 +62,8 @@ class Injected:
 
     def __getattr__(self, name: str) -> Any:
         attr = getattr(self._inner, name)
+        if name == "state" and callable(attr):
+            return lambda: self._state(self._script.next("state"), attr)
         scripted = name in MISS_CODE or name in _OTHER_CALLS
         if not scripted or not callable(attr):
             return attr
@@ -69,12 +76,21 @@ class Injected:
         else:
             setattr(self._inner, name, value)
 
+    @staticmethod
+    def _state(outcome: Outcome, read: Callable[[], GripperState]) -> GripperState:
+        """The gripper's report under ``outcome``: a slip (or miss) loses the contact."""
+        if outcome.kind in ("raise", "fail", "hang"):
+            code = outcome.code or (Code.TIMEOUT if outcome.kind == "hang" else Code.BACKEND_ERROR)
+            raise BackendError(KIND_OF_CODE.get(code, FailureKind.EXECUTION), code, f"injected state: scripted {outcome.kind}")
+        state = read()
+        return replace(state, contact=False) if outcome.kind in ("slip", "miss") else state
+
     def _call(self, name: str, outcome: Outcome, start: Callable[[], Any]) -> Any:
         if outcome.kind == "raise":
             raise BackendError(FailureKind.EXECUTION, Code.BACKEND_ERROR, f"injected {name}: scripted exception")
         if outcome.kind == "hang":
             return StepJob(f"{name} (injected hang)", lambda: StepJob.PENDING)
-        if outcome.kind in ("miss", "fail"):
+        if outcome.kind in ("miss", "fail", "slip"):  # a node entry's slip on a Job call: its miss
             code = outcome.code if outcome.kind == "fail" else MISS_CODE.get(name, Code.BACKEND_ERROR)
             kind = KIND_OF_CODE.get(code, FailureKind.EXECUTION)
             return failed(name, kind, code, f"injected {name}: scripted {outcome.kind} ({code})")

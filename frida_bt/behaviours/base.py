@@ -25,6 +25,7 @@ import py_trees
 from py_trees.common import Status
 
 from frida_bt.backends.base import Job, JobStatus
+from frida_bt.backends.caller import Caller, calling
 from frida_bt.blackboard.access import MissingInput, PortAccess
 from frida_bt.blackboard.keys import LAST_FAILURE, Key
 from frida_bt.clock import Clock, WallClock
@@ -103,6 +104,7 @@ class Leaf(py_trees.behaviour.Behaviour):
         self.failure: Failure | None = None
         self.clock: Clock = WallClock()
         self.backends: dict[str, Any] = {}
+        self._caller: Caller | None = None
 
     # ------------------------------------------------------------------ lifecycle
     def setup(self, **kwargs: Any) -> None:
@@ -123,6 +125,13 @@ class Leaf(py_trees.behaviour.Behaviour):
     def path(self) -> str:
         """Return the node's stable path from the root, e.g. 'pick/detect_retry/detect'."""
         return node_path(self)
+
+    def caller(self) -> Caller:
+        """This node as the caller of its backends (for failure scripts that name nodes)."""
+        if self._caller is None:
+            names = {cls: name for name, cls in BEHAVIOURS.items()}
+            self._caller = Caller(self.path(), names.get(type(self), type(self).__name__))
+        return self._caller
 
 
 def node_path(node: py_trees.behaviour.Behaviour) -> str:
@@ -219,7 +228,8 @@ class Action(Leaf):
             self._early = self._stopping
             return
         try:
-            self._job = self.start()
+            with calling(self.caller()):
+                self._job = self.start()
         except FAULTS as e:
             self._early = failure_from(e)
 
@@ -229,7 +239,8 @@ class Action(Leaf):
             return self.fail(self._early)
         if self._job is None:
             raise RuntimeError(f"{self.path()}: updated without a Job (start() returned none)")
-        status = self._job.poll()
+        with calling(self.caller()):  # a chain of Jobs starts its later steps while polled
+            status = self._job.poll()
         if status is JobStatus.RUNNING:
             late = self._late()
             if late is not None:
@@ -278,7 +289,8 @@ class Condition(Leaf):
         """Evaluate ``check()`` once per tick."""
         self.failure = None
         try:
-            problem = self.check()
+            with calling(self.caller()):
+                problem = self.check()
         except FAULTS as e:
             problem = failure_from(e)
         return Status.SUCCESS if problem is None else self.fail(problem)

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from py_trees.common import Status
 
 from frida_bt.backends.base import Job
+from frida_bt.backends.caller import calling
 from frida_bt.behaviours.base import BEHAVIOURS, FAULTS, Action, Condition, Port, failure_from, param
 from frida_bt.blackboard import keys
 from frida_bt.constants import GRIPPER_MAX_OPENING
@@ -33,7 +34,8 @@ class Choice(Condition):
         """Evaluate ``check()``; a False answer is a choice, not a fault."""
         self.failure = None
         try:
-            problem = self.check()
+            with calling(self.caller()):
+                problem = self.check()
         except FAULTS as e:  # a backend's fault while checking is recorded; a bug raises
             return self.fail(failure_from(e))
         if problem is None:

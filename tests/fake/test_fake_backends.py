@@ -35,7 +35,8 @@ def test_parse_repeat_and_latency_in_either_order() -> None:
 
 
 @pytest.mark.parametrize("script, message", [
-    ("detcet=ok", "unknown call 'detcet'; did you mean 'detect'?"),
+    ("detect/x=ok;detect/x=miss", "'detect/x' is scripted twice"),
+    ("de tect=ok", "'de tect' is neither a call"),
     ("detect=nope", "bad outcome 'nope' for detect"),
     ("detect=fail", "'fail' needs a code"),
     ("detect=miss:NO_GRASP", "other kinds take none"),

@@ -69,7 +69,7 @@ def test_attributes_set_on_the_wrapper_reach_the_backend() -> None:
     assert inner.recorder == "rec"
 
 
-@pytest.mark.parametrize("spec", ["close=slip", "detect=far", "state=slip"])
+@pytest.mark.parametrize("spec", ["close=slip", "detect=far", "state=hang", "state=far"])
 def test_outcomes_that_need_the_fake_world_are_refused(spec: str) -> None:
     with pytest.raises(UsageError, match="fake backend only"):
         script_for_real_backends(spec)

@@ -21,6 +21,13 @@ guarded_descent, add_objects, remove_objects, attach, detach, clear_octomap,
 update_octomap, open, close, state) or the leaf that makes it
 (close_gripper, open_gripper, generate_grasps, cluster_object, ...).
 Outcomes apply in call order; the last one repeats; unscripted calls are ok.
+Instead of a call, an entry may name a node: a leaf name (``lift``,
+``object_in_gripper``), a node's name (``pre_grasp``) or the last segments of
+its path (``grasp/lift``, ``first_look/table_stare``); it applies to every call
+that node makes, before any entry for the call (the most specific entry wins),
+so ``approach``, ``move_to_grasp`` and ``lift``, which all call move_to_pose,
+can be faulted one at a time.  A run refuses a node entry that names no node of
+its tree.
 
 ``KIND``:
   * ``ok`` - the world's answer (which may still be a failure: detecting an
@@ -72,7 +79,8 @@ def make_fake_backends(script: str | Mapping[str, Any] | None = None, seed: int 
 
     Returns:
         Keyword arguments for ``BehaviourTree.setup(**kwargs)``; the runtime advances
-        ``clock`` (a SimClock).  Every fake has ``.world``, the shared FakeWorld.
+        ``clock`` (a SimClock) and checks ``script``'s node entries against the tree.
+        Every fake has ``.world``, the shared FakeWorld.
     """
     calls, options = parse(script)
     unknown = set(options) - {"latency", "objects"}
@@ -88,4 +96,5 @@ def make_fake_backends(script: str | Mapping[str, Any] | None = None, seed: int 
         "motion": FakeMotion(world),
         "gripper": FakeGripper(world),
         "clock": clock,
+        "script": world.script,
     }

@@ -5,11 +5,13 @@ See the package docstring (``frida_bt.backends.fake``) for the grammar.
 
 from __future__ import annotations
 
+import contextlib
 import re
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from frida_bt.backends.caller import Caller, current
 from frida_bt.errors import UsageError
 from frida_bt.registry import suggest
 from frida_bt.types import Code
@@ -78,6 +80,9 @@ def _parse_outcome(text: str, where: str) -> list[Outcome]:
     return [Outcome(kind, code, latency)] * count
 
 
+_SELECTOR = re.compile(r"^[A-Za-z_][A-Za-z0-9_.-]*(/[A-Za-z_][A-Za-z0-9_.-]*)*$")
+
+
 def canonical(name: str) -> str:
     """Return the Protocol call for ``name`` (a call or a leaf alias); UsageError when unknown."""
     name = ALIASES.get(name.strip(), name.strip())
@@ -85,6 +90,17 @@ def canonical(name: str) -> str:
         hint = suggest(name, list(CALLS) + list(ALIASES))
         raise UsageError(f"fake script: unknown call '{name}'" + (f"; {hint}" if hint else "")
                          + f" known: {', '.join(CALLS)}")
+    return name
+
+
+def entry_key(name: str) -> str:
+    """Return the call an entry names, or the entry as a node selector (checked against the tree later)."""
+    name = ALIASES.get(name.strip(), name.strip())
+    if name in CALLS:
+        return name
+    if not _SELECTOR.match(name):
+        raise UsageError(f"fake script: '{name}' is neither a call ({', '.join(CALLS)}) nor a node "
+                         "(a node's name, its path or its last segments such as grasp/lift, or a leaf name)")
     return name
 
 
@@ -110,27 +126,72 @@ def parse(script: str | Mapping[str, Any] | None) -> tuple[dict[str, list[Outcom
         entries = dict(script.get("calls", {}))
     calls: dict[str, list[Outcome]] = {}
     for call, outcomes in entries.items():
-        name = canonical(call)
+        name = entry_key(call)
         texts = outcomes.split(",") if isinstance(outcomes, str) else list(outcomes)
         calls[name] = [o for t in texts for o in _parse_outcome(str(t), name)]
     return calls, options
 
 
 class Script:
-    """Hands out each call's outcomes in call order; the last one repeats; unscripted calls are 'ok'."""
+    """Hands out each call's outcomes in call order; the last one repeats; unscripted calls are 'ok'.
+
+    An entry that names a node (its name, path or last path segments, or a leaf name such as
+    ``object_in_gripper``) instead of a call applies to the calls that node makes, whatever they
+    are; the most specific entry for the calling node wins over an entry for the call.
+    """
 
     def __init__(self, calls: Mapping[str, list[Outcome]], latency: Mapping[str, float] | None = None) -> None:
-        self._calls = {k: list(v) for k, v in calls.items()}
+        self._calls = {k: list(v) for k, v in calls.items() if k in CALLS}
+        self._nodes = {k: list(v) for k, v in calls.items() if k not in CALLS}
         self._latency = {canonical(k): float(v) for k, v in (latency or {}).items()}
+        self._quiet = False
         self.counts: dict[str, int] = {}
-        """How often each call has been made."""
+        """How often each call (and each node entry) has been used."""
 
     def next(self, call: str) -> Outcome:
-        """Return the outcome of the next ``call``."""
-        n = self.counts.get(call, 0)
-        self.counts[call] = n + 1
-        queue = self._calls.get(call)
+        """Return the outcome of the next ``call`` (by the node calling now, see :mod:`frida_bt.backends.caller`)."""
+        if self._quiet:
+            return Outcome(latency=0.0)
+        key = self._node_entry() or call
+        queue = self._nodes.get(key) or self._calls.get(call)
+        n = self.counts.get(key, 0)
+        self.counts[key] = n + 1
+        if key != call:
+            self.counts[call] = self.counts.get(call, 0) + 1
         outcome = (queue[min(n, len(queue) - 1)] if queue else Outcome())
         if outcome.latency is None:
             outcome = Outcome(outcome.kind, outcome.code, self._latency.get(call, 0.0))
         return outcome
+
+    @contextlib.contextmanager
+    def unscripted(self) -> Iterator[None]:
+        """Read the backends without using up the script (the runtime's look at the robot's state)."""
+        self._quiet = True
+        try:
+            yield
+        finally:
+            self._quiet = False
+
+    def check_nodes(self, nodes: list[tuple[str, str]]) -> None:
+        """UsageError for a node entry that names none of ``nodes`` ((path, leaf name) of the tree's leaves)."""
+        callers = [Caller(path, leaf) for path, leaf in nodes]
+        for selector in self._nodes:
+            if not any(c.matches(selector) for c in callers):
+                names = sorted({p.rsplit("/", 1)[-1] for p, _ in nodes} | {leaf for _, leaf in nodes} | set(CALLS))
+                hint = suggest(selector.rsplit("/", 1)[-1], names)
+                raise UsageError(f"--inject: '{selector}' names no call and no node of the tree"
+                                 + (f"; {hint}" if hint else "")
+                                 + "; hint: a call, a leaf name, or a node's name or path (grasp/lift)")
+
+    def _node_entry(self) -> str | None:
+        if not self._nodes:
+            return None
+        caller = current()
+        if caller is None:
+            return None
+        best, found = 0, None
+        for selector in self._nodes:
+            score = caller.matches(selector)
+            if score > best:
+                best, found = score, selector
+        return found
