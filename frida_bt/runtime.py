@@ -194,6 +194,10 @@ def run(tree: str | Path | Any, params: Mapping[str, Any] | None = None, *,
             recorder.close()
         if owned and kwargs.get("world") is not None:
             kwargs["world"].close()
+        if root is not tree:  # the run loaded the tree: its blackboard keys and clients go with it
+            from frida_bt.blackboard.access import release
+
+            release(root.namespace)
     return result
 
 

@@ -7,6 +7,7 @@ under the run's namespace and checks value types on write.
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Mapping
 
 import py_trees
@@ -23,6 +24,34 @@ def absolute(namespace: str, key: str) -> str:
     return f"{namespace.rstrip('/')}/{key}"
 
 
+_CLIENTS: dict[str, weakref.WeakSet[py_trees.blackboard.Client]] = {}
+"""The py_trees clients made for each run namespace, so a run can take them back (:func:`release`)."""
+
+
+def release(namespace: str) -> None:
+    """Remove a finished run's keys and clients from py_trees' process-global blackboard.
+
+    py_trees keeps every client and key for the life of the process; without this each run of a
+    loaded tree left its namespace behind (7 keys and 151 clients per fake pick).
+    """
+    prefix = namespace.rstrip("/") + "/"
+    store = py_trees.blackboard.Blackboard
+    # Not Client.unregister(): it raises KeyError for a key one client both reads and writes.
+    ids = {c.unique_identifier for c in _CLIENTS.pop(namespace.rstrip("/"), ())}
+    for uid in ids:
+        store.clients.pop(uid, None)
+    for key in [k for k in store.storage if k.startswith(prefix)]:
+        store.unset(key)
+    for key in list(store.metadata):
+        if key.startswith(prefix):
+            del store.metadata[key]
+        elif ids:  # a client of the run that also used a key outside it (none do today)
+            meta = store.metadata[key]
+            meta.read -= ids
+            meta.write -= ids
+            meta.exclusive -= ids
+
+
 class PortAccess:
     """Typed reads and writes of one behaviour's ports."""
 
@@ -35,6 +64,7 @@ class PortAccess:
     ) -> None:
         """Register the keys; ``reads``/``writes`` map port -> (relative key name, declared Key)."""
         self._client = py_trees.blackboard.Client(name=owner)
+        _CLIENTS.setdefault(namespace.rstrip("/"), weakref.WeakSet()).add(self._client)
         self._reads = {port: (absolute(namespace, name), key) for port, (name, key) in reads.items()}
         self._writes = {port: (absolute(namespace, name), key) for port, (name, key) in writes.items()}
         for full, _ in self._reads.values():
