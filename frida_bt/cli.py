@@ -2,7 +2,9 @@
 
 A thin layer over :mod:`frida_bt.runtime` and :mod:`frida_bt.trees`.  Exit
 codes: 0 success, 1 the task failed, 2 bad input (a tree file, params, flags,
-an unknown backend or scene).  Every :class:`FridaError` is printed as its
+an unknown backend or scene), 128 + the signal for a run stopped by one (130 on
+Ctrl-C/SIGINT, 143 on SIGTERM): the arm is stopped and the partial result,
+status CANCELED, is still written to ``--json`` and ``--trace``.  Every :class:`FridaError` is printed as its
 message (tree problems with ``file:line:col``) and exits 2, never as a
 traceback; typer's own usage errors also exit 2.
 
@@ -16,7 +18,9 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import signal
 import sys
+import threading
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -25,6 +29,7 @@ import typer
 from rich.console import Console
 
 from frida_bt.errors import FridaError, UsageError
+from frida_bt.result import CANCELED
 
 app = typer.Typer(
     name="frida-bt", no_args_is_help=True, add_completion=False, pretty_exceptions_enable=False,
@@ -44,7 +49,7 @@ EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 def main(argv: list[str] | None = None) -> int:
     """Run the CLI; return (and, as a console script, exit with) the exit code."""
     try:
-        app(args=argv, prog_name="frida-bt", standalone_mode=False)
+        code = app(args=argv, prog_name="frida-bt", standalone_mode=False)
     except FridaError as e:
         err.print(f"error: {e}", markup=False)
         return _finish(EXIT_BAD_INPUT, argv)
@@ -60,7 +65,11 @@ def main(argv: list[str] | None = None) -> int:
         else:
             err.print(f"error: {e}", markup=False)
         return _finish(int(getattr(e, "exit_code", EXIT_BAD_INPUT) or EXIT_BAD_INPUT), argv)
-    return _finish(EXIT_OK, argv)
+    except KeyboardInterrupt:  # a second Ctrl-C while a canceled run was still stopping
+        err.print("interrupted")
+        return _finish(128 + signal.SIGINT, argv)
+    # click returns the code of an Exit it caught (typer's Abort on Ctrl-C is Exit(130)) instead of raising it
+    return _finish(code if isinstance(code, int) else EXIT_OK, argv)
 
 
 def _finish(code: int, argv: list[str] | None) -> int:
@@ -81,7 +90,7 @@ def run(
     tree: Path = typer.Argument(..., help="Tree file, e.g. trees/pick.yaml."),
     params: list[str] = typer.Argument(None, help="Tree params as k=v (object=bottle attempts=3)."),
     backend: str = typer.Option(None, "--backend", "-b", help="sim | fake (default: sim once it exists)."),
-    seed: int = typer.Option(0, "--seed", help="Seeds the scene and every random choice."),
+    seed: int = typer.Option(0, "--seed", help="Seeds the scene and every random choice (0..2**32-1)."),
     scene: str = typer.Option(None, "--scene", help="Sim scene name or YAML file."),
     json_out: str = typer.Option(None, "--json", help="Write the result as JSON to PATH, or '-' for stdout only."),
     trace: Path = typer.Option(None, "--trace", help="Write a JSONL trace, one record per tick."),
@@ -96,26 +105,69 @@ def run(
 ) -> None:
     """Run a tree once and print the live view, then the result."""
     from frida_bt import runtime
+    from frida_bt.cli_checks import check_max_sim_time, check_output, check_seed
     from frida_bt.cli_view import LIVE_MODES, LiveTree, print_result
 
     if live_mode not in LIVE_MODES:
         raise UsageError(f"unknown --live '{live_mode}'; known: {', '.join(LIVE_MODES)}")
+    check_seed(seed)
+    check_max_sim_time(max_sim_time)
+    for path, flag in ((json_out, "--json"), (trace, "--trace"), (record, "--record")):
+        check_output(path, flag)
     typed = _tree_params(tree, params or [])
     name = _backend_name(backend)
     screen = err if json_out == "-" else out
     live = LiveTree(screen, enabled=not quiet, mode=live_mode)
-    with _stdout_is_stderr(json_out == "-"), live:
+    with _stdout_is_stderr(json_out == "-"), live, _cancel_on_signals() as stop:
         result = runtime.run(tree, typed, backends=name, seed=seed, scene=scene, trace=trace, record=record,
                              gui=gui, realtime=realtime, inject=inject, max_sim_time=max_sim_time,
-                             on_tick=live.update)
+                             on_tick=live.update, cancel=stop.event)
     data = result.to_json()
     if json_out == "-":
         sys.stdout.write(json.dumps(data, indent=2) + "\n")
     else:
         if json_out:
-            Path(json_out).write_text(json.dumps(data, indent=2) + "\n")
+            _write_result(Path(json_out), json.dumps(data, indent=2) + "\n")
         print_result(screen, result)
-    _exit(result.exit_code)
+    _exit(128 + stop.signum if stop.signum and result.status == CANCELED else result.exit_code)
+
+
+def _write_result(path: Path, text: str) -> None:
+    """Write the result; if the file cannot take it after all, print it rather than lose it."""
+    try:
+        path.write_text(text)
+    except OSError as e:
+        sys.stdout.write(text)
+        raise UsageError(f"--json {path}: could not write the result ({e.strerror}); it was printed instead") from None
+
+
+class _Stop:
+    """Set by the first SIGINT or SIGTERM of a run: the tick loop sees ``event`` and stops the run safely."""
+
+    def __init__(self) -> None:
+        self.event = threading.Event()
+        self.signum = 0
+
+    def handle(self, signum: int, _frame: Any) -> None:
+        if self.event.is_set():  # asked twice: stop waiting for the safe stop
+            raise KeyboardInterrupt
+        self.signum = signum
+        self.event.set()
+
+
+@contextlib.contextmanager
+def _cancel_on_signals() -> Iterator[_Stop]:
+    """Turn SIGINT and SIGTERM into a cancel of the run (in the main thread; elsewhere they stay as they are)."""
+    stop = _Stop()
+    if threading.current_thread() is not threading.main_thread():
+        yield stop
+        return
+    saved = {s: signal.signal(s, stop.handle) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield stop
+    finally:
+        for s, handler in saved.items():
+            signal.signal(s, handler)
 
 
 @contextlib.contextmanager
@@ -138,9 +190,11 @@ def _stdout_is_stderr(active: bool) -> Iterator[None]:
 def _tree_params(tree: Path, args: list[str]) -> dict[str, Any]:
     """Parse k=v args against the tree's header (TreeConfigError on any problem)."""
     from frida_bt import trees
+    from frida_bt.cli_checks import check_param_args
 
     if not tree.exists():
         raise UsageError(f"{tree}: no such tree file")
+    check_param_args(args)
     return trees.parse_cli_params(trees.load_spec(tree), args)
 
 
@@ -237,7 +291,7 @@ def bench(ctx: typer.Context, target: str = typer.Argument(..., metavar="NAME|TR
 @app.command()
 def scene(
     name: str = typer.Argument(..., help="Scene name or YAML file."),
-    seed: int = typer.Option(0, "--seed"),
+    seed: int = typer.Option(0, "--seed", help="Seeds the layout (0..2**32-1)."),
     snapshot: Path = typer.Option(None, "--snapshot", help="Write a camera image (PNG)."),
     json_out: str = typer.Option(None, "--json", help="Write the scene description as JSON to PATH or '-'."),
 ) -> None:
@@ -245,7 +299,14 @@ def scene(
     import importlib
     import importlib.util
 
+    from frida_bt.cli_checks import check_output, check_seed
+
+    check_seed(seed)
+    check_output(snapshot, "--snapshot")
+    check_output(json_out, "--json")
     module = "frida_bt.backends.sim.snapshot"
+    if importlib.util.find_spec("frida_bt.backends.sim.scenes") is not None:
+        importlib.import_module("frida_bt.backends.sim.scenes").load_spec(name)  # located problems, before pybullet
     if importlib.util.find_spec(module) is None:
         raise UsageError(f"scenes need the sim backend, which is not available yet (no module {module})")
     with _stdout_is_stderr(json_out == "-"):
@@ -255,7 +316,7 @@ def scene(
         sys.stdout.write(text)
     else:
         if json_out:
-            Path(json_out).write_text(text)
+            _write_result(Path(json_out), text)
         out.print(text, markup=False)
 
 
@@ -310,6 +371,8 @@ def trace_show(
         records = read_trace(path)
     except (json.JSONDecodeError, UnicodeDecodeError) as e:
         raise UsageError(f"{path}: not a JSONL trace ({e})") from None
+    if not records:
+        raise UsageError(f"{path}: the trace is empty (no records); hint: write one with `frida-bt run ... --trace FILE`")
     if failed:
         sys.stdout.write(render_failure_chain(records))
     else:
@@ -322,12 +385,14 @@ def trace_show(
 @serve_app.command("sim")
 def serve_sim(
     scene: str = typer.Option("default", "--scene", help="Sim scene name or YAML file."),
-    seed: int = typer.Option(0, "--seed", help="Seeds the scene and every random choice."),
+    seed: int = typer.Option(0, "--seed", help="Seeds the scene and every random choice (0..2**32-1)."),
     realtime: bool = typer.Option(False, "--realtime", help="Pace physics to the wall clock (default: as fast as it runs)."),
 ) -> None:
     """Serve the simulated FRIDA as FRIDA's lower nodes (motion, gripper, perception, grasps, /clock)."""
+    from frida_bt.cli_checks import check_seed
     from frida_bt.serve import ros, sim_node
 
+    check_seed(seed)
     ros.configure_logging()
     _exit(sim_node.serve(scene=scene, seed=seed, realtime=realtime))
 
@@ -340,8 +405,10 @@ def serve_manipulation(
     trees_dir: Path = typer.Option(None, "--trees", help="Directory of manipulation.yaml and go_to_hand.yaml."),
 ) -> None:
     """Serve FRIDA's ManipulationAction and GoToHand (a drop-in for manipulation_core) with frida_bt's trees."""
+    from frida_bt.cli_checks import check_seed
     from frida_bt.serve import manipulation, ros
 
+    check_seed(seed)
     if backend not in ("sim", "ros2"):
         raise UsageError(f"serve manipulation: unknown backend '{backend}'; known: sim, ros2")
     ros.configure_logging()

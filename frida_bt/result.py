@@ -10,13 +10,19 @@ from typing import Any
 
 from frida_bt.types import Failure
 
+CANCELED = "CANCELED"
+"""The status of a run stopped from outside before the tree ended."""
+
+EXIT_CANCELED = 130
+"""Exit code of a canceled run: 128 + SIGINT, what a shell reports for a process ended by Ctrl-C."""
+
 
 @dataclass(frozen=True)
 class RunResult:
     """What a run ended with.
 
     Attributes:
-        status: 'SUCCESS' or 'FAILURE'.
+        status: 'SUCCESS', 'FAILURE', or 'CANCELED' (the run was stopped from outside: Ctrl-C, SIGTERM, ``cancel``).
         failure: why it failed (kind, code, message, node), None on success.
         outputs: the tree's declared outputs by key, as values (e.g. ``pick_result``).
         ticks: how many times the tree was ticked.
@@ -25,6 +31,10 @@ class RunResult:
         phases: wall milliseconds per top-level phase (see :mod:`frida_bt.runtime`).
         seed: the seed the backends were built with.
         oracle: ground-truth evaluation from the world, None without one.
+        failures: every failure recorded in the run, in order, each with ``recovered`` (a node above it
+            later succeeded); ``failure`` is the first one not recovered (see :mod:`frida_bt.failures`).
+        robot_state: where the run left the robot (``joints``, ``at_pose``: the named pose it is at or None,
+            ``nearest_pose`` and its error, ``gripper``: width, contact, closed), None without a motion backend.
     """
 
     status: str
@@ -36,6 +46,8 @@ class RunResult:
     phases: dict[str, float] = field(default_factory=dict)
     seed: int = 0
     oracle: dict[str, Any] | None = None
+    robot_state: dict[str, Any] | None = None
+    failures: tuple[Any, ...] = ()
 
     @property
     def ok(self) -> bool:
@@ -44,7 +56,9 @@ class RunResult:
 
     @property
     def exit_code(self) -> int:
-        """The CLI's exit code: 0 success, 1 the task failed."""
+        """The CLI's exit code: 0 success, 1 the task failed, 130 canceled (128 + SIGINT, the shell's convention)."""
+        if self.status == CANCELED:
+            return EXIT_CANCELED
         return 0 if self.ok else 1
 
     def to_json(self, *, timings: bool = True) -> dict[str, Any]:
@@ -61,6 +75,8 @@ class RunResult:
             out["phases"] = {k: round(v, 3) for k, v in self.phases.items()}
         out["seed"] = self.seed
         out["oracle"] = jsonable(self.oracle) if self.oracle is not None else None
+        out["robot_state"] = jsonable(self.robot_state)
+        out["failures"] = [{**r.failure.as_dict(), "recovered": r.recovered} for r in self.failures]
         return out
 
 

@@ -24,8 +24,10 @@ holds the physics time between ticks.
 
 from __future__ import annotations
 
+import os
 import threading
 import time
+import traceback
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -35,8 +37,9 @@ from py_trees.common import Status
 
 from frida_bt.clock import Clock, SimClock
 from frida_bt.errors import UsageError
-from frida_bt.result import RunResult
-from frida_bt.types import Failure, FailureKind
+from frida_bt.failures import FailureChain
+from frida_bt.result import CANCELED, RunResult
+from frida_bt.types import Code, Failure, FailureKind
 
 __all__ = ["RunResult", "TickView", "load_tree", "run"]
 
@@ -46,8 +49,19 @@ CONTROL_PERIOD = 0.02
 TREE_PHASE = "tree"
 """The phase of composites, decorators and the TreeRoot: the tree's own overhead."""
 
+RAISE_BUGS_ENV = "FRIDA_BT_RAISE_BUGS"
+"""Set to 1 (the test suite does) and a bug in our own code raises out of :func:`run`, after the
+safe stop, instead of ending the run as ``INTERNAL_ERROR``."""
+
 MAX_SIM_TIME = 600.0
 """Default limit on a run's clock time, seconds; the run fails with TIMEOUT past it."""
+
+SAFE_STOP_S = 60.0
+"""Clock seconds the tree's own failure handling (its safe pose) gets after the run's time limit: the
+leaves running at the limit fail with TIMEOUT and the tree goes on; a move to nav_pose takes under 10 s."""
+
+AT_POSE_RAD = 0.02
+"""An arm within this of a named pose in every joint is at that pose (the sim tracks to ~1 mrad)."""
 
 Cancel = threading.Event | Callable[[], bool] | None
 
@@ -162,6 +176,7 @@ def run(tree: str | Path | Any, params: Mapping[str, Any] | None = None, *,
     owned = isinstance(backends, str)
     kwargs = (make_backends(backends, seed=seed, scene=scene, gui=gui, inject=inject) if owned
               else complete(dict(backends), seed=seed))
+    _check_script(kwargs.get("script"), root)
     recorder = _use_recorder(kwargs, record)
     if clock is not None:
         kwargs["clock"] = clock
@@ -181,13 +196,17 @@ def run(tree: str | Path | Any, params: Mapping[str, Any] | None = None, *,
             recorder.close()
         if owned and kwargs.get("world") is not None:
             kwargs["world"].close()
+        if root is not tree:  # the run loaded the tree: its blackboard keys and clients go with it
+            from frida_bt.blackboard.access import release
+
+            release(root.namespace)
     return result
 
 
 def _run_loop(root: Any, kwargs: dict[str, Any], tracer: Any, *, cancel: Cancel, inputs: Mapping[str, Any] | None,
               max_sim_time: float, realtime: bool, seed: int, on_tick: Callable[[TickView], None] | None,
               header: dict[str, Any]) -> RunResult:
-    loop = _Loop(root, tracer.wrap_backends(kwargs) if tracer is not None else kwargs, tracer)
+    loop = _Loop(root, tracer.wrap_backends(kwargs) if tracer is not None else kwargs, tracer, raw=kwargs)
     loop.start(inputs, header={"tree": root.name, "seed": seed, **header})
     try:
         failure = loop.spin(cancel, max_sim_time, realtime, on_tick)
@@ -199,13 +218,17 @@ def _run_loop(root: Any, kwargs: dict[str, Any], tracer: Any, *, cancel: Cancel,
 class _Loop:
     """One run's tick loop: the tree, its backends, clock, trace and timings."""
 
-    def __init__(self, root: Any, kwargs: dict[str, Any], tracer: Any) -> None:
+    def __init__(self, root: Any, kwargs: dict[str, Any], tracer: Any, raw: dict[str, Any]) -> None:
         self.root, self.kwargs, self.tracer = root, kwargs, tracer
+        self.raw = raw
+        """The backends without the trace's taps: reading the robot's state is not a call of the run."""
         self.clock, self.world, self.recorder = kwargs["clock"], kwargs.get("world"), kwargs["recorder"]
         self.period = float(getattr(self.world, "control_period", CONTROL_PERIOD))
         self.bt = py_trees.trees.BehaviourTree(root)
         self.phases = _Phases(root)
         self.bt.add_visitor(self.phases)
+        self.failures = FailureChain()
+        self.bt.add_visitor(self.failures)
         self.view = TickView(self.bt, root)
         self.wall0 = self.t0 = self.world_ms = 0.0
 
@@ -222,20 +245,41 @@ class _Loop:
 
     def spin(self, cancel: Cancel, max_sim_time: float, realtime: bool,
              on_tick: Callable[[TickView], None] | None) -> Failure | None:
-        """Tick until the tree ends; return the runtime's own failure (canceled, timed out) or None."""
+        """Tick until the tree ends; return the runtime's own failure (canceled, timed out) or None.
+
+        At ``max_sim_time`` the running leaves fail with TIMEOUT and the tree gets :data:`SAFE_STOP_S`
+        more to run its own failure handling (its safe pose); then the run stops where it is.
+        """
         name = self.root.name
+        limit: Failure | None = None
+        end = max_sim_time
         while True:
             if _canceled(cancel):
                 return Failure(FailureKind.CANCELED, "CANCELED", "the run was canceled", name)
             now = self.clock.now() - self.t0
-            self._tick(now)
+            try:
+                self._tick(now)
+            except Exception as e:  # noqa: BLE001 - a bug, not a fault (leaves catch those): end the run unretried
+                if os.environ.get(RAISE_BUGS_ENV, "") not in ("", "0"):
+                    raise
+                return _internal_error(e, name)
             if on_tick is not None:
                 on_tick(self.view)
             if self.root.status in (Status.SUCCESS, Status.FAILURE):
-                return None
-            if now + self.period > max_sim_time + 1e-9:  # the next tick would start past the limit
-                return Failure(FailureKind.TIMEOUT, "TIMEOUT", f"no result within {max_sim_time:g} s", name)
+                return limit
+            if now + self.period > end + 1e-9:  # the next tick would start past the limit
+                if limit is not None:
+                    return limit  # the tree's failure handling did not end in time either: stop here
+                limit = Failure(FailureKind.TIMEOUT, "TIMEOUT", f"no result within {max_sim_time:g} s", name)
+                self._expire_running(limit)
+                end = now + SAFE_STOP_S
             self.world_ms += _advance(self.clock, self.world, self.period, realtime, self.wall0, self.t0)
+
+    def _expire_running(self, limit: Failure) -> None:
+        """Put every leaf in the safe stop (see :class:`frida_bt.behaviours.base.Action`)."""
+        reason = Failure(FailureKind.TIMEOUT, Code.TIMEOUT, f"{limit.message}: the run's safe stop")
+        for node in _actions(self.root):
+            node.safe_stop(reason)
 
     def _tick(self, now: float) -> None:
         self.recorder.set_time(now)
@@ -250,16 +294,18 @@ class _Loop:
         """Build the RunResult; write the trace's end record and the recording's last line."""
         root = self.root
         status = root.status if failure is None else Status.FAILURE
+        name = _status_name(status, failure)
         if status is Status.FAILURE and failure is None:
-            failure = root.last_failure() or Failure(FailureKind.EXECUTION, "UNKNOWN",
-                                                     "the tree failed without a reason", root.name)
+            failure = self.failures.cause() or root.last_failure() or Failure(
+                FailureKind.EXECUTION, "UNKNOWN", "the tree failed without a reason", root.name)
         ms = dict(self.phases.ms)
         if self.world is not None:
             ms["world.step"] = self.world_ms
         result = RunResult(
-            status="SUCCESS" if status is Status.SUCCESS else "FAILURE", failure=failure,
+            status=name, failure=failure,
             outputs=dict(root.outputs()), ticks=self.view.tick, sim_time_s=self.clock.now() - self.t0,
             wall_time_s=time.perf_counter() - self.wall0, phases=ms, seed=seed, oracle=_oracle(self.world),
+            robot_state=robot_state(self.raw), failures=tuple(self.failures.chain()),
         )
         if self.tracer is not None:
             self.tracer.end(**result.to_json(timings=self.tracer.timings))
@@ -267,6 +313,67 @@ class _Loop:
         self.recorder.log_text("run", result.status + (f" {failure.code} at {failure.node}: {failure.message}"
                                                        if failure else ""))
         return result
+
+
+def _check_script(script: Any, root: Any) -> None:
+    """A failure script's node entries must name nodes of this tree (UsageError with did-you-mean)."""
+    from frida_bt.behaviours.base import Leaf
+
+    if script is not None:
+        leaves = [n.caller() for n in root.iterate() if isinstance(n, Leaf)]
+        script.check_nodes([(c.path, c.leaf) for c in leaves])
+
+
+def robot_state(backends: Mapping[str, Any]) -> dict[str, Any] | None:
+    """Where the arm is and what the gripper reports: joints, the named pose it is at (or None) and the
+    nearest one with its largest joint error, the gripper's opening and contact.  None without a motion backend."""
+    motion, gripper = backends.get("motion"), backends.get("gripper")
+    if motion is None or not hasattr(motion, "joints"):
+        return None
+    script = backends.get("script")
+    if script is not None:  # a look at the robot, not a call of the run: it uses up no scripted outcome
+        with script.unscripted():
+            return _read_robot_state(motion, gripper)
+    return _read_robot_state(motion, gripper)
+
+
+def _read_robot_state(motion: Any, gripper: Any) -> dict[str, Any]:
+    from frida_bt.constants import NAMED_POSES
+
+    joints = tuple(float(q) for q in motion.joints())
+    errors = {name: max(abs(a - b) for a, b in zip(joints, pose, strict=False)) for name, pose in NAMED_POSES.items()
+              if len(pose) == len(joints)}
+    nearest = min(errors, key=errors.__getitem__) if errors else None
+    state: dict[str, Any] = {
+        "joints": [round(q, 4) for q in joints],
+        "at_pose": nearest if nearest is not None and errors[nearest] <= AT_POSE_RAD else None,
+        "nearest_pose": nearest, "nearest_pose_error_rad": round(errors[nearest], 4) if nearest else None,
+    }
+    if gripper is not None and hasattr(gripper, "state"):
+        g = gripper.state()
+        state["gripper"] = {"width_m": round(float(g.width), 4), "contact": bool(g.contact), "closed": bool(g.closed)}
+    return state
+
+
+def _internal_error(exc: Exception, root_name: str) -> Failure:
+    """The run's failure for a bug: its exception, at the innermost behaviour it was raised under."""
+    from frida_bt.behaviours.base import node_path
+
+    node = None
+    for frame, _ in traceback.walk_tb(exc.__traceback__):
+        candidate = frame.f_locals.get("self")
+        if isinstance(candidate, py_trees.behaviour.Behaviour):
+            node = candidate
+    where = traceback.extract_tb(exc.__traceback__)[-1]
+    message = f"{type(exc).__name__}: {exc} ({Path(where.filename).name}:{where.lineno})"
+    return Failure(FailureKind.EXECUTION, Code.INTERNAL_ERROR, message, node_path(node) if node else root_name)
+
+
+def _status_name(status: Status, own_failure: Failure | None) -> str:
+    """SUCCESS, FAILURE, or CANCELED when the runtime itself stopped the run on a cancel."""
+    if status is Status.SUCCESS:
+        return "SUCCESS"
+    return CANCELED if own_failure is not None and own_failure.kind is FailureKind.CANCELED else "FAILURE"
 
 
 def _advance(clock: Clock, world: Any, period: float, realtime: bool, wall0: float, t0: float) -> float:
@@ -291,10 +398,18 @@ def _advance(clock: Clock, world: Any, period: float, realtime: bool, wall0: flo
     return ms
 
 
+def _actions(root: Any) -> list[Any]:
+    from frida_bt.behaviours.base import Action
+
+    return [n for n in root.iterate() if isinstance(n, Action)]
+
+
 def _make_safe(bt: py_trees.trees.BehaviourTree, root: Any, kwargs: Mapping[str, Any]) -> None:
-    """Stop the tree (cancelling running Jobs) and the arm."""
+    """Stop the tree (cancelling running Jobs) and the arm; a safe stop ends with the run."""
     if root.status is Status.RUNNING:
         root.stop(Status.INVALID)
+    for node in _actions(root):
+        node.safe_stop(None)
     motion = kwargs.get("motion")
     if motion is not None:
         motion.stop()

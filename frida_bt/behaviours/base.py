@@ -9,7 +9,10 @@ and offline so every tree builds and renders without a simulator;
 ``update()`` polls it and never blocks, ``terminate()`` cancels it.
 
 Failures are data: a failing leaf records a :class:`Failure` on itself and
-under the run's ``last_failure`` key, and no exception leaves ``tick()``.
+under the run's ``last_failure`` key.  Only the faults of the world and of the
+wiring are data (:data:`FAULTS`: a :class:`BackendError`, a missing input); any
+other exception is a bug in our own code and leaves ``tick()``, so no recovery
+branch retries it (the runtime ends the run with ``INTERNAL_ERROR``, or raises).
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ import py_trees
 from py_trees.common import Status
 
 from frida_bt.backends.base import Job, JobStatus
+from frida_bt.backends.caller import Caller, calling
 from frida_bt.blackboard.access import MissingInput, PortAccess
 from frida_bt.blackboard.keys import LAST_FAILURE, Key
 from frida_bt.clock import Clock, WallClock
@@ -34,6 +38,20 @@ BEHAVIOURS: Registry[type[Leaf]] = Registry("behaviour", entry_point_group="frid
 
 RESOURCES = frozenset({"arm", "gripper", "camera"})
 BACKEND_NAMES = ("perception", "grasping", "placing", "motion", "gripper", "world")
+
+DEADLINE_S = {
+    # Seconds on the run's clock (sim time on the sim and the fakes) that one backend call of a leaf
+    # may take before the leaf cancels it and fails with TIMEOUT.  Each is many times what the call
+    # takes when it works, so only a hung call reaches it; a tree's own `timeout` decorators stay the
+    # tight limits where the task knows better.
+    "perception": 30.0,  # FRIDA's detector and cloud services answer in 1-3 s
+    "grasping": 120.0,   # GPD on the robot takes up to ~20 s per cluster
+    "placing": 60.0,     # the heatmap search over a table's cells, a few seconds
+    "motion": 120.0,     # planning (a few s of budget) plus the longest move or sweep at half speed
+    "gripper": 15.0,     # the xArm gripper opens or closes in under 2 s
+}
+"""The default deadline of a leaf's call by the backend it needs (the longest when it needs several).
+A leaf overrides it with its ``deadline`` param."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -86,6 +104,7 @@ class Leaf(py_trees.behaviour.Behaviour):
         self.failure: Failure | None = None
         self.clock: Clock = WallClock()
         self.backends: dict[str, Any] = {}
+        self._caller: Caller | None = None
 
     # ------------------------------------------------------------------ lifecycle
     def setup(self, **kwargs: Any) -> None:
@@ -107,6 +126,13 @@ class Leaf(py_trees.behaviour.Behaviour):
         """Return the node's stable path from the root, e.g. 'pick/detect_retry/detect'."""
         return node_path(self)
 
+    def caller(self) -> Caller:
+        """This node as the caller of its backends (for failure scripts that name nodes)."""
+        if self._caller is None:
+            names = {cls: name for name, cls in BEHAVIOURS.items()}
+            self._caller = Caller(self.path(), names.get(type(self), type(self).__name__))
+        return self._caller
+
 
 def node_path(node: py_trees.behaviour.Behaviour) -> str:
     """Return a node's path of names from its tree file's root node.
@@ -122,26 +148,69 @@ def node_path(node: py_trees.behaviour.Behaviour) -> str:
     return "/".join(reversed(names))
 
 
-def failure_from(exc: BaseException) -> Failure:
-    """Turn an exception raised while starting or finishing work into a Failure."""
+FAULTS = (BackendError, MissingInput)
+"""The exceptions a leaf turns into its Failure: a backend's typed fault, an input not yet written."""
+
+
+def failure_from(exc: BackendError | MissingInput) -> Failure:
+    """Turn a fault (one of :data:`FAULTS`) raised while starting or finishing work into a Failure."""
     if isinstance(exc, BackendError):
         return exc.failure
-    if isinstance(exc, MissingInput):
-        return Failure(FailureKind.PRECONDITION, Code.MISSING_INPUT, str(exc))
-    return Failure(FailureKind.EXECUTION, Code.BACKEND_ERROR, f"{type(exc).__name__}: {exc}")
+    return Failure(FailureKind.PRECONDITION, Code.MISSING_INPUT, str(exc))
+
+
+def _with_deadline(params_cls: type) -> type:
+    """Return ``params_cls`` extended by a ``deadline`` param (or as it is when it has one)."""
+    if "deadline" in {f.name for f in dataclasses.fields(params_cls)}:
+        return params_cls
+    field = param(0.0, doc="seconds on the run's clock before the call fails TIMEOUT; 0: the default for its "
+                           "backend (perception 30, grasping 120, placing 60, motion 120, gripper 15)", min=0.0)
+    return dataclasses.make_dataclass(params_cls.__name__, [("deadline", float, field)], bases=(params_cls,),
+                                      frozen=True, namespace={"__module__": params_cls.__module__,
+                                                              "__doc__": params_cls.__doc__})
 
 
 class Action(Leaf):
-    """A leaf that starts a backend Job and polls it.
+    """A leaf that starts a backend Job and polls it, within a deadline.
 
     Subclasses implement ``start()`` (return a Job) and optionally
     ``finish(value)`` (write outputs; return a Failure to fail a postcondition).
+    A leaf that needs a backend gets a ``deadline`` param (default from
+    :data:`DEADLINE_S`): a Job still running after it is canceled and the leaf
+    fails with TIMEOUT.
+
+    Past the run's own time limit the runtime puts the tree in its safe stop
+    (:meth:`safe_stop`): the running call fails with TIMEOUT, and from then on
+    only leaves that make the robot safe (``safe_stop_step``: a move to a
+    named pose, clearing the planning scene) start; any other fails at once, so
+    the tree falls through to its own failure handling.
     """
+
+    safe_stop_step: ClassVar[bool] = False
+    """Whether this leaf still runs in a safe stop (it moves the robot toward a safe, known state)."""
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        if any(n in DEADLINE_S for n in cls.needs):
+            cls.Params = _with_deadline(cls.Params)
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
         self._job: Job[Any] | None = None
         self._early: Failure | None = None
+        self._deadline = float("inf")
+        self._stopping: Failure | None = None
+
+    def deadline_s(self) -> float:
+        """Seconds this leaf's call may run: its ``deadline`` param, else the default of its backend."""
+        own = float(getattr(self.params, "deadline", 0.0) or 0.0)
+        if own > 0:
+            return own
+        return max((DEADLINE_S[n] for n in self.needs if n in DEADLINE_S), default=float("inf"))
+
+    def safe_stop(self, failure: Failure | None) -> None:
+        """Enter (a Failure: the reason) or leave (None) the run's safe stop; see the class doc."""
+        self._stopping = failure
 
     def start(self) -> Job[Any]:
         """Start the work and return its Job."""
@@ -154,30 +223,53 @@ class Action(Leaf):
     def initialise(self) -> None:
         """Start a fresh Job; a fault starting it fails the node on the first update."""
         self.failure, self._early, self._job = None, None, None
+        self._deadline = self.clock.now() + self.deadline_s()
+        if self._stopping is not None and not self.safe_stop_step:
+            self._early = self._stopping
+            return
         try:
-            self._job = self.start()
-        except Exception as e:  # noqa: BLE001 - recorded as a Failure, never raised from tick()
+            with calling(self.caller()):
+                self._job = self.start()
+        except FAULTS as e:
             self._early = failure_from(e)
 
     def update(self) -> Status:
         """Poll the Job; never blocks."""
-        if self._early is not None or self._job is None:
-            return self.fail(self._early or failure_from(RuntimeError("no job")))
-        status = self._job.poll()
+        if self._early is not None:
+            return self.fail(self._early)
+        if self._job is None:
+            raise RuntimeError(f"{self.path()}: updated without a Job (start() returned none)")
+        with calling(self.caller()):  # a chain of Jobs starts its later steps while polled
+            status = self._job.poll()
         if status is JobStatus.RUNNING:
+            late = self._late()
+            if late is not None:
+                job, self._job = self._job, None
+                job.cancel()
+                return self.fail(late)
             self.feedback_message = f"{self._job.name}: running"
             return Status.RUNNING
         job, self._job = self._job, None
         if status is not JobStatus.SUCCEEDED:
-            return self.fail(job.failure or failure_from(RuntimeError(f"{job.name} {status.value}")))
+            return self.fail(job.failure or Failure(FailureKind.EXECUTION, Code.BACKEND_ERROR,
+                                                    f"{job.name} {status.value} without a reason"))
         try:
             problem = self.finish(job.result())
-        except Exception as e:  # noqa: BLE001
+        except FAULTS as e:
             problem = failure_from(e)
         if problem is not None:
             return self.fail(problem)
         self.feedback_message = f"{job.name}: done"
         return Status.SUCCESS
+
+    def _late(self) -> Failure | None:
+        if self._stopping is not None and not self.safe_stop_step:
+            return self._stopping
+        if self.clock.now() < self._deadline - 1e-9:
+            return None
+        return Failure(FailureKind.TIMEOUT, Code.TIMEOUT,
+                       f"{self._job.name if self._job else 'the call'} still running after its "
+                       f"{self.deadline_s():g} s deadline; canceled")
 
     def terminate(self, new_status: Status) -> None:
         """Cancel a Job still running (preempted); idempotent."""
@@ -197,7 +289,8 @@ class Condition(Leaf):
         """Evaluate ``check()`` once per tick."""
         self.failure = None
         try:
-            problem = self.check()
-        except Exception as e:  # noqa: BLE001
+            with calling(self.caller()):
+                problem = self.check()
+        except FAULTS as e:
             problem = failure_from(e)
         return Status.SUCCESS if problem is None else self.fail(problem)

@@ -14,7 +14,8 @@ from dataclasses import dataclass
 from py_trees.common import Status
 
 from frida_bt.backends.base import Job
-from frida_bt.behaviours.base import BEHAVIOURS, Action, Condition, Port, failure_from, param
+from frida_bt.backends.caller import calling
+from frida_bt.behaviours.base import BEHAVIOURS, FAULTS, Action, Condition, Port, failure_from, param
 from frida_bt.blackboard import keys
 from frida_bt.constants import GRIPPER_MAX_OPENING
 from frida_bt.types import Cluster, Code, Detection, Failure, FailureKind, GripperState, PickResult, PlaneCloud, Point
@@ -33,8 +34,9 @@ class Choice(Condition):
         """Evaluate ``check()``; a False answer is a choice, not a fault."""
         self.failure = None
         try:
-            problem = self.check()
-        except Exception as e:  # noqa: BLE001 - a broken check is a real fault: record it
+            with calling(self.caller()):
+                problem = self.check()
+        except FAULTS as e:  # a backend's fault while checking is recorded; a bug raises
             return self.fail(failure_from(e))
         if problem is None:
             self.feedback_message = "yes"

@@ -8,7 +8,7 @@ from frida_bt.backends.base import JobStatus
 from frida_bt.backends.fake import make_fake_backends
 from frida_bt.backends.fake.script import Outcome, parse
 from frida_bt.clock import SimClock
-from frida_bt.errors import UsageError
+from frida_bt.errors import BackendError, UsageError
 from frida_bt.types import Code, FailureKind, MotionOptions, PlaceRequest, Point, Pose
 
 DOWN = (0.0, 1.0, 0.0, 0.0)  # grasp frame pointing down
@@ -35,7 +35,8 @@ def test_parse_repeat_and_latency_in_either_order() -> None:
 
 
 @pytest.mark.parametrize("script, message", [
-    ("detcet=ok", "unknown call 'detcet'; did you mean 'detect'?"),
+    ("detect/x=ok;detect/x=miss", "'detect/x' is scripted twice"),
+    ("de tect=ok", "'de tect' is neither a call"),
     ("detect=nope", "bad outcome 'nope' for detect"),
     ("detect=fail", "'fail' needs a code"),
     ("detect=miss:NO_GRASP", "other kinds take none"),
@@ -86,7 +87,7 @@ def test_hang_runs_until_canceled_and_raise_raises() -> None:
     job.cancel()
     job.cancel()
     assert job.poll() is JobStatus.CANCELED and job.failure.code == Code.CANCELED
-    with pytest.raises(RuntimeError, match="scripted exception"):
+    with pytest.raises(BackendError, match="scripted exception"):
         kw["gripper"].open()
 
 
