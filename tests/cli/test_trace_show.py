@@ -105,17 +105,19 @@ def test_a_trace_without_call_owners_lists_the_calls_of_the_failing_ticks(small_
     assert "every call of those ticks is listed" in text
 
 
-def test_failed_after_a_timeout_shows_the_leaf_that_was_running(tmp_path: Path,
-                                                                 capsys: pytest.CaptureFixture[str]) -> None:
+def test_failed_after_a_timeout_shows_the_leaf_the_safe_stop_failed(tmp_path: Path,
+                                                                     capsys: pytest.CaptureFixture[str]) -> None:
+    # the limit falls during the move to the stare pose, a safe-stop step that runs on; the next leaf
+    # (detect) is failed by the run's safe stop
     trace = tmp_path / "late.jsonl"
     assert main(["run", str(SMALL), "--backend", "fake", "--inject", SCRIPT, "-q",
                  "--max-sim-time", "0.05", "--trace", str(trace)]) == 1
     capsys.readouterr()
     lines = _show(capsys, str(trace), "--failed").splitlines()
     assert lines[1] == "failure: TIMEOUT/TIMEOUT at small: no result within 0.05 s"
-    assert lines[3] == "  small  Sequence         did not fail (ended by the run)"
-    assert lines[4] == "evidence at small/watched/to_stare (running since tick 1):"
-    assert lines[-1] == "  call     motion.move_joints -> CANCELED  [at the end]"
+    assert lines[3] == "  small  Sequence         F@7"
+    assert lines[4] == "evidence at small/find/detect (tick 7):"
+    assert lines[5] == "  feedback TIMEOUT: no result within 0.05 s: the run's safe stop"
 
 
 def test_fold_marks() -> None:
@@ -127,16 +129,18 @@ def test_fold_marks() -> None:
 
 def test_failed_at_a_decorator_shows_the_leaves_that_failed_under_it(trees_dir: Path, tmp_path: Path,
                                                                      capsys: pytest.CaptureFixture[str]) -> None:
-    # every pre-grasp motion fails to plan: the last config's try_each runs out of candidates
+    # every pre-grasp motion fails to plan: the run reports the first failure nothing recovered from (the
+    # frontal pre-grasp), and the chain shows the try_each that passed it on
     trace = tmp_path / "exhausted.jsonl"
     assert main(["run", str(trees_dir / "pick.yaml"), "object=bottle", "--backend", "fake", "--inject",
                  "move_to_pose=fail:PLAN_FAILED", "-q", "--trace", str(trace)]) == 1
     capsys.readouterr()
     lines = _show(capsys, str(trace), "--failed").splitlines()
-    top = "pick/pick_or_recover/gpd_pick/looks/re_perceive/second_look/undisturbed/grasp_configs/top/top_grasps"
-    assert lines[1].startswith(f"failure: PLANNING/CANDIDATES_EXHAUSTED at {top}: 5 of 5 candidates failed")
-    assert lines[12].split()[:3] == ["top_grasps", "TryEach", "F@17"]
+    frontal = "pick/pick_or_recover/gpd_pick/looks/first_look/undisturbed/grasp_configs/frontal/frontal_grasps"
+    leaf = f"{frontal}/grasp_attempt/grasp/pre_grasp"
+    assert lines[1] == f"failure: PLANNING/PLAN_FAILED at {leaf}: fake move_to_pose: scripted PLAN_FAILED"
+    assert any(line.split()[:3] == ["frontal_grasps", "TryEach", "F@5"] for line in lines)
     evidence = [line for line in lines if line.startswith("evidence")]
     # the leaf whose failure the try_each passed on; not the branch choices under it that answered "no"
-    assert evidence == [f"evidence at {top}/grasp_attempt/grasp/pre_grasp (tick 17):"]
-    assert lines[-1] == "  call     motion.move_to_pose -> FAILED PLAN_FAILED  [tick 17]"
+    assert evidence == [f"evidence at {leaf} (tick 5):"]
+    assert lines[-1] == "  call     motion.move_to_pose -> FAILED PLAN_FAILED  [tick 5]"
