@@ -17,9 +17,9 @@ over every leaf of that type (``detect``, ``cluster_object``,
 ``generate_grasps``, ``move_to_grasp``, ...), so the keys are the same for
 every tree and every run; ``tree`` is the time in composites and decorators
 (frida's and py_trees' own overhead).  A node's time is the time from the
-previous node's tick to its own, as a visitor sees them, so a leaf's first poll
-(where sim compute jobs run) counts in its type.  With a world, ``world.step``
-holds the physics time between ticks.
+previous node's tick to its own, as a visitor sees them, plus the wall time of
+the compute Jobs a leaf started (they run in the compute worker, between ticks).
+With a world, ``world.step`` holds the physics time between ticks.
 """
 
 from __future__ import annotations
@@ -96,6 +96,12 @@ class _Phases(py_trees.visitors.VisitorBase):
         self.last = 0.0
         self.changed = False
         self._status: dict[int, Status] = {}
+        from frida_bt.backends.jobs import COMPUTE
+
+        self._compute = COMPUTE
+        self._next_compute = COMPUTE.started
+        self.compute_phase: dict[int, str] = {}
+        """Compute worker index -> the phase of the leaf whose poll started it."""
 
     def initialise(self) -> None:
         self.last = time.perf_counter()
@@ -106,10 +112,23 @@ class _Phases(py_trees.visitors.VisitorBase):
         phase = self.phase_of.get(id(behaviour))
         if phase is not None:
             self.ms[phase] += (now - self.last) * 1e3
+            started = self._compute.started
+            for index in range(self._next_compute, started):
+                self.compute_phase[index] = phase
+            self._next_compute = started
         self.last = now
         if self._status.get(id(behaviour)) is not behaviour.status:
             self._status[id(behaviour)] = behaviour.status
             self.changed = True
+
+
+    def with_compute(self) -> dict[str, float]:
+        """The phases with each compute Job's worker time added to the phase of the leaf that started it."""
+        self._compute.wait()
+        ms = dict(self.ms)
+        for index, phase in self.compute_phase.items():
+            ms[phase] += self._compute.spent_ms[index]
+        return ms
 
 
 def _behaviour_names() -> dict[type, str]:
@@ -251,7 +270,7 @@ class _Loop:
         if status is Status.FAILURE and failure is None:
             failure = root.last_failure() or Failure(FailureKind.EXECUTION, "UNKNOWN",
                                                      "the tree failed without a reason", root.name)
-        ms = dict(self.phases.ms)
+        ms = self.phases.with_compute()
         if self.world is not None:
             ms["world.step"] = self.world_ms
         result = RunResult(
@@ -270,6 +289,8 @@ class _Loop:
 def _advance(clock: Clock, world: Any, period: float, realtime: bool, wall0: float, t0: float) -> float:
     """Move time on by one period; return the wall ms spent stepping the world."""
     ms = 0.0
+    if compute_holds_time():
+        return ms
     if world is not None:
         before, w0 = clock.now(), time.perf_counter()
         dt = world.step(period)
@@ -287,6 +308,19 @@ def _advance(clock: Clock, world: Any, period: float, realtime: bool, wall0: flo
         if ahead > 0:
             time.sleep(ahead)
     return ms
+
+
+def compute_holds_time() -> bool:
+    """Wait (wall time) for running compute Jobs; return True when time must not advance before the next tick.
+
+    The sim's rule: a compute Job takes no sim time.  Physics and the sim clock stand still from the
+    tick that starts it to the tick that polls its result, so a run's ticks, sim times and trace are
+    the same however long the computation took on this machine (``jobs.ComputeWorker``).
+    """
+    from frida_bt.backends.jobs import COMPUTE
+
+    COMPUTE.wait()
+    return COMPUTE.holding()
 
 
 def _make_safe(bt: py_trees.trees.BehaviourTree, root: Any, kwargs: Mapping[str, Any]) -> None:

@@ -1,7 +1,8 @@
 """Ready-made Jobs for backends.
 
-* :class:`ComputeJob` runs a function on its first poll: the sim finishes
-  compute work (perception, grasps, planning) that way, deterministically.
+* :class:`ComputeJob` runs a function in the process's compute worker
+  (:data:`COMPUTE`): its first poll starts it, later polls look whether it has
+  finished, so compute work (perception, grasps, planning) never blocks a tick.
 * :class:`StepJob` is polled once per tick and asks a ``step()`` function
   whether it is done: the shape of execution on the sim clock.
 * :class:`WaitJob` succeeds once time has passed on a clock.
@@ -16,7 +17,11 @@ a bug in a backend fails the node instead of crashing the tree.
 
 from __future__ import annotations
 
+import threading
+import time
+import weakref
 from collections.abc import Callable, Sequence
+from concurrent.futures import Future, ThreadPoolExecutor
 from typing import Any, Generic, TypeVar
 
 from frida_bt.backends.base import Job, JobStatus
@@ -82,15 +87,149 @@ class JobBase(Generic[T]):
         raise NotImplementedError
 
 
-class ComputeJob(JobBase[T]):
-    """Runs ``fn()`` on the first poll and succeeds with its value."""
+class ComputeWorker:
+    """The one thread that runs every :class:`ComputeJob` of a process, in the order they start.
 
-    def __init__(self, name: str, fn: Callable[[], T]) -> None:
+    A thread, not a process: the hot paths release the GIL often enough that a
+    host's tick thread keeps its rate while they run (numpy, open3d and coal in
+    C; OMPL calls its Python validity checker per state, and every callback lets
+    a waiting thread in), and a thread shares the backends' models without
+    copying them.  One thread, not a pool, so that compute Jobs never run
+    concurrently with each other: they share state that is not thread-safe
+    (pinocchio's model data, the collision checker's coal model, each backend's
+    generator), and their order, hence every draw from those generators, is the
+    order the tree started them, whatever the machine's speed.
+
+    ``holding()`` is the sim's physics rule: physics does not step from the
+    moment a compute Job starts until the tick that polls its result (or
+    cancels it and its function has returned), so a compute Job takes no sim
+    time and a run's trace is the same however long the computation took.
+    """
+
+    def __init__(self) -> None:
+        self._pool: ThreadPoolExecutor | None = None
+        self._lock = threading.Lock()
+        # weak: a job dropped unpolled (a test, a host that discards a subtree) must not hold physics forever
+        self._open: weakref.WeakSet[ComputeJob[Any]] = weakref.WeakSet()
+        self._running: set[Future[Any]] = set()
+        self.started = 0
+        """Functions submitted so far; the n-th has index n in ``spent_ms``."""
+        self.spent_ms: list[float] = []
+        """Wall milliseconds each submitted function took (0 until it returns): the runtime's phases."""
+
+    def submit(self, job: ComputeJob[Any], fn: Callable[[], Any]) -> Future[Any]:
+        """Queue ``fn`` for ``job``; physics is held until the job is released."""
+        with self._lock:
+            if self._pool is None:
+                self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="frida-compute")
+            index = self.started
+            self.started += 1
+            self.spent_ms.append(0.0)
+
+            def timed() -> Any:
+                t0 = time.perf_counter()
+                try:
+                    return fn()
+                finally:
+                    self.spent_ms[index] = (time.perf_counter() - t0) * 1e3
+
+            future = self._pool.submit(timed)
+            self._open.add(job)
+            self._running.add(future)
+        future.add_done_callback(self._finished)
+        return future
+
+    def release(self, job: ComputeJob[Any]) -> None:
+        """The tree has seen ``job``'s outcome (or cancelled it): it no longer holds physics."""
+        with self._lock:
+            self._open.discard(job)
+
+    def holding(self) -> bool:
+        """True while a started compute Job's outcome is unseen or its function still runs."""
+        with self._lock:
+            return bool(self._open or self._running)
+
+    def busy(self) -> bool:
+        """True while a queued function has not returned (it may be reading backend state)."""
+        with self._lock:
+            return bool(self._running)
+
+    def wait(self, timeout: float | None = None) -> bool:
+        """Wait (wall time) until every queued function has returned; False on timeout."""
+        with self._lock:
+            pending = list(self._running)
+        for future in pending:
+            try:
+                future.exception(timeout)
+            except TimeoutError:
+                return False
+            self._finished(future)  # done callbacks may run after the waiters wake: do not count it as running
+        return True
+
+    def _finished(self, future: Future[Any]) -> None:
+        with self._lock:
+            self._running.discard(future)
+
+
+COMPUTE = ComputeWorker()
+"""The process's compute worker (``ComputeJob``'s default)."""
+
+
+class ComputeJob(JobBase[T]):
+    """Runs ``fn()`` in the compute worker and succeeds with its value.
+
+    The first poll starts it: ``snapshot()``, if given, runs there, on the
+    polling (tick) thread, and ``fn`` receives its value.  A function that needs
+    state the tick thread also changes (the arm's joints, the scene) reads it
+    in ``snapshot`` so that the worker never sees it half-changed.  Later polls
+    only look whether ``fn`` has returned; its value (or exception, handled as
+    ``poll`` handles any) is taken on the first poll after it returned, never on
+    the poll that started it, so the number of ticks a Job takes does not
+    depend on the machine's speed.  Cancelling drops the outcome; the function
+    runs to its end (it cannot be interrupted) and holds physics till then.
+    """
+
+    def __init__(self, name: str, fn: Callable[..., T], *, snapshot: Callable[[], Any] | None = None,
+                 worker: ComputeWorker | None = None) -> None:
         super().__init__(name)
-        self._fn = fn
+        self._fn, self._snapshot = fn, snapshot
+        self._worker = worker if worker is not None else COMPUTE
+        self._future: Future[T] | None = None
 
     def _advance(self) -> None:
-        self._succeed(self._fn())
+        if self._future is None:
+            if self._snapshot is None:
+                self._future = self._worker.submit(self, self._fn)
+            else:
+                taken = self._snapshot()
+                self._future = self._worker.submit(self, lambda: self._fn(taken))
+            return
+        if not self._future.done():
+            return
+        self._release()
+        self._succeed(self._future.result())
+
+    def cancel(self) -> None:
+        """Cancel: the outcome is dropped and the job no longer holds physics once its function returns."""
+        super().cancel()
+        self._worker.release(self)
+
+    def _release(self) -> None:
+        self._worker.release(self)
+
+
+def poll_settled(job: Job[Any], worker: ComputeWorker | None = None) -> JobStatus:
+    """Poll ``job``; if that left compute running, wait for it and poll again (for synchronous callers).
+
+    A script or test without a tick loop calls this where it would call ``poll()``: a compute
+    Job then finishes in one call, and a move has its plan and has started executing.
+    """
+    status = job.poll()
+    w = worker if worker is not None else COMPUTE
+    if status is JobStatus.RUNNING and w.holding():
+        w.wait()
+        status = job.poll()
+    return status
 
 
 class StepJob(JobBase[T]):

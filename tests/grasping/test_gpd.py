@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from frida_bt.backends.base import JobStatus
+from frida_bt.backends.jobs import poll_settled
 from frida_bt.backends.grasping import gpd as gpd_mod
 from frida_bt.backends.grasping.frames import signed_height
 from frida_bt.backends.grasping.gpd import GpdGrasping
@@ -104,7 +105,7 @@ def test_same_seed_gives_the_same_list(can_cluster) -> None:
 def test_too_wide_an_object_fails_with_no_grasp() -> None:
     ball = make_cluster("sphere", (0.06,), (0.0, -0.45), np.random.default_rng(0), label="ball")
     job = _generator().grasps(ball, "top", 5)
-    assert job.poll() is JobStatus.FAILED
+    assert poll_settled(job) is JobStatus.FAILED
     assert job.failure.kind is FailureKind.PERCEPTION
     assert job.failure.code == Code.NO_GRASP
     assert "'ball'" in job.failure.message and "config 'top'" in job.failure.message
@@ -112,7 +113,7 @@ def test_too_wide_an_object_fails_with_no_grasp() -> None:
 
 def test_unknown_config_names_the_known_ones(can_cluster) -> None:
     job = _generator().grasps(can_cluster, "sideways", 5)
-    assert job.poll() is JobStatus.FAILED
+    assert poll_settled(job) is JobStatus.FAILED
     assert job.failure.message == "unknown grasp config 'sideways'; known: frontal, shelf, top"
 
 

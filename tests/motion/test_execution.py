@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from frida_bt.backends.base import JobStatus
+from frida_bt.backends.jobs import poll_settled
 from frida_bt.constants import NAMED_POSES
 from frida_bt.types import CollisionObject, MotionOptions, Pose
 
@@ -37,7 +38,7 @@ def motion(world, robot):
 
 def _run(world, job, log=None, limit=4000):
     for _ in range(limit):
-        if job.poll() is not JobStatus.RUNNING:
+        if poll_settled(job) is not JobStatus.RUNNING:
             return job.poll()
         world.step(world.control_period)
         if log is not None:
@@ -75,7 +76,7 @@ def test_cartesian_descent_reaches_the_pregrasp_line_end(world, motion) -> None:
 def test_cancel_stops_the_arm_where_it_is(world, motion) -> None:
     job = motion.move_joints(NAMED_POSES["look_side_stare"], FAST)
     for _ in range(40):
-        job.poll()
+        poll_settled(job)
         world.step(world.control_period)
     assert job.poll() is JobStatus.RUNNING
     moving = np.abs(world.arm.velocities()).max()

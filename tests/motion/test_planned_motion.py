@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from frida_bt.backends.base import JobStatus
+from frida_bt.backends.jobs import poll_settled
 from frida_bt.backends.jobs import StepJob
 from frida_bt.constants import NAMED_POSES
 from frida_bt.types import CollisionObject, FailureKind, MotionOptions, Pose, Trajectory
@@ -81,7 +82,7 @@ def motion(robot, arm):
 
 def _finish(job, limit=20000):
     for _ in range(limit):
-        if job.poll() is not JobStatus.RUNNING:
+        if poll_settled(job) is not JobStatus.RUNNING:
             return job.poll()
     raise AssertionError("job did not finish")
 

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from frida_bt.backends.base import JobStatus
+from frida_bt.backends.jobs import poll_settled
 from frida_bt.backends.perception import flat_grasp
 from frida_bt.backends.perception import synthetic as syn
 from frida_bt.backends.perception.camera_perception import CameraPerception
@@ -80,7 +81,7 @@ def test_unseen_label_fails_object_not_found() -> None:
     camera, _, _ = _cutlery_camera("fork", 0, syn.zed_intrinsics(320, 180))
     perception = CameraPerception(camera, LabelDetector({"fork": 1}))
     detect = perception.detect("bottle")
-    assert detect.poll() is JobStatus.FAILED and detect.failure.code == Code.OBJECT_NOT_FOUND
+    assert poll_settled(detect) is JobStatus.FAILED and detect.failure.code == Code.OBJECT_NOT_FOUND
     flat = perception.flat_grasp("bottle", 2)
     while flat.poll() is JobStatus.RUNNING:
         pass
@@ -112,18 +113,18 @@ def test_camera_perception_pick_and_place_clouds() -> None:
                              syn.zed_intrinsics(640, 360), rng, noise=0.001)
     perception = CameraPerception(camera, LabelDetector({"can": 1}), rng=np.random.default_rng(0))
     det = perception.detect("can")
-    assert det.poll() is JobStatus.SUCCEEDED
+    assert poll_settled(det) is JobStatus.SUCCEEDED
     job = perception.pick_cloud("can", det.result().point)
-    assert job.poll() is JobStatus.SUCCEEDED
+    assert poll_settled(job) is JobStatus.SUCCEEDED
     cluster = job.result()
     assert cluster.label == "can" and cluster.primitives[1].id == "can"
     assert math.dist(cluster.centroid[:2], (t.x, t.y)) < syn.footprint_radius(t)
     place = perception.place_cloud(PlaceRequest(table_height=0.0, table_height_tolerance=0.05))
-    assert place.poll() is JobStatus.SUCCEEDED
+    assert poll_settled(place) is JobStatus.SUCCEEDED
     plane = place.result()
     assert abs(plane.height) < 0.002 and plane.obstacles is not None and len(plane.obstacles) > 50
     far = perception.pick_cloud("can", Point((0.6, -1.2, 0.0)))
-    assert far.poll() is JobStatus.FAILED and far.failure.code == Code.NO_CLUSTER
+    assert poll_settled(far) is JobStatus.FAILED and far.failure.code == Code.NO_CLUSTER
 
 
 def test_same_generator_seed_gives_the_same_answers_and_threads_are_set() -> None:
@@ -141,7 +142,7 @@ def test_same_generator_seed_gives_the_same_answers_and_threads_are_set() -> Non
                                       rng=np.random.default_rng(42))
         assert o3d.utility.get_max_threads() == 1
         job = perception.pick_cloud("obj", Point((t.x, t.y, 0.03)))
-        assert job.poll() is JobStatus.SUCCEEDED
+        assert poll_settled(job) is JobStatus.SUCCEEDED
         results.append(job.result())
     assert results[0].plane == results[1].plane and np.array_equal(results[0].points, results[1].points)
     CameraPerception(camera, LabelDetector({}))  # back to the default two threads

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from frida_bt.backends.base import JobStatus
+from frida_bt.backends.jobs import poll_settled
 from frida_bt.backends.perception import heatmap, place
 from frida_bt.backends.perception import synthetic as syn
 from frida_bt.backends.perception.config import HeatmapConfig, PlaceConfig
@@ -153,13 +154,13 @@ def test_placing_backend_jobs_and_snap() -> None:
     plane = _flat_plane()
     placing = heatmap.HeatmapPlacing()
     job = placing.place_points(plane, PlaceRequest(), 3)
-    assert job.poll() is JobStatus.SUCCEEDED and len(job.result()) == 3
+    assert poll_settled(job) is JobStatus.SUCCEEDED and len(job.result()) == 3
     bumped = PlaneCloud(plane.points + [0, 0, 0.012], (0.0, 0.0, 1.0, -0.01), 0.01, None)
     snapped = placing.snap_to_plane(Point((0.1, -0.6, 0.3)), bumped)
-    assert snapped.poll() is JobStatus.SUCCEEDED
+    assert poll_settled(snapped) is JobStatus.SUCCEEDED
     assert snapped.result().xyz == pytest.approx((0.1, -0.6, 0.012))  # local points win over the plane fit
     off = placing.snap_to_plane(Point((2.0, 2.0, 0.3)), bumped)
-    assert off.poll() is JobStatus.SUCCEEDED and off.result().xyz[2] == pytest.approx(0.01)  # plane equation
+    assert poll_settled(off) is JobStatus.SUCCEEDED and off.result().xyz[2] == pytest.approx(0.01)  # plane equation
 
 
 def _hand_behind(reach: float, low: float) -> tuple[tuple[float, float, float], ...]:

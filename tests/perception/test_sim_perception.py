@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from frida_bt.backends.base import JobStatus
+from frida_bt.backends.jobs import poll_settled
 from frida_bt.backends.perception import heatmap, pick
 from frida_bt.backends.perception.camera_perception import CameraPerception
 from frida_bt.backends.perception.config import PickConfig
@@ -77,7 +78,7 @@ def test_sim_place_point_is_clear_of_every_object() -> None:
     with _world("clutter", 2) as world:
         perception = CameraPerception(world.camera, world.detector, rng=np.random.default_rng(0))
         job = perception.place_cloud(PlaceRequest())
-        assert job.poll() is JobStatus.SUCCEEDED
+        assert poll_settled(job) is JobStatus.SUCCEEDED
         plane = job.result()
         assert abs(plane.height - world.table.top_z) < 0.002
         request = PlaceRequest(object_radius=radius, clearance=clearance)

@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from frida_bt.backends.base import JobStatus
+from frida_bt.backends.jobs import poll_settled
 from frida_bt.constants import GRASP_FRAME_OFFSET
 from frida_bt.types import Trajectory
 
@@ -107,10 +108,10 @@ class Scripted:
     def run(self, job: Any, timeout: float = 10.0) -> JobStatus:
         """Step the world until ``job`` finishes; return its status."""
         end = self.world.now + timeout
-        status = job.poll()
+        status = poll_settled(job)
         while status is JobStatus.RUNNING and self.world.now < end:
             self.world.step(self.world.control_period)
-            status = job.poll()
+            status = poll_settled(job)
         return status
 
     def move_joints(self, goal: np.ndarray, duration: float = 2.0) -> JobStatus:

@@ -7,11 +7,13 @@ fields are ``MotionOptions`` and zero means FRIDA's default (velocity and
 acceleration scaling 0.15, planning time 0.5 s, 5 attempts, tolerances
 0.01 m / 0.05 rad).
 
-Every move is one :class:`StepJob`: its first poll plans, times and starts the
-driver's execution (so planning finishes on the first poll, deterministically
-on the sim clock); later polls, one per tick, poll the driver's job.  A
-cancel cancels the driver's job and stops the arm.  Scene edits apply at once
-and return finished jobs.
+Every move is one :class:`StepJob`: its first poll reads the measured joints
+and starts planning and timing in the compute worker (``jobs.COMPUTE``); the
+poll after the plan is ready starts the driver's execution, and later polls,
+one per tick, poll the driver's job.  A cancel drops the plan or cancels the
+driver's job, and stops the arm.  Scene edits apply at once and return
+finished jobs, except while a compute Job runs (a plan, or a grasp search's
+reach check, reads the scene): then they apply on the first poll after it.
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from frida_bt.backends.base import ArmDriver, FrameSource, Job
-from frida_bt.backends.jobs import StepJob, done, failed
+from frida_bt.backends.jobs import COMPUTE, StepJob, done, failed
 from frida_bt.backends.motion.cartesian import cartesian_path
 from frida_bt.backends.motion.collision import CollisionChecker
 from frida_bt.backends.motion.execution import MoveJob, TickClock
@@ -134,14 +136,14 @@ class PlannedMotion:
 
     def move_joints(self, target: Sequence[float], options: MotionOptions) -> Job[Trajectory]:
         """Plan (straight segment or RRTConnect) to a joint goal and execute it."""
-        return self._move("move_joints", lambda: self.plan_joints(target, options))
+        return self._move("move_joints", lambda q: self.plan_joints(target, options, q))
 
     def move_to_pose(self, pose: Pose, options: MotionOptions) -> Job[Trajectory]:
         """Plan to a pose of ``options.target_link`` (RRTConnect or a cartesian line) and execute it."""
-        return self._move("move_to_pose", lambda: self.plan_pose(pose, options))
+        return self._move("move_to_pose", lambda q: self.plan_pose(pose, options, q))
 
-    def plan_joints(self, target: Sequence[float], options: MotionOptions) -> Trajectory:
-        """Return the timed trajectory to a joint goal (no execution).
+    def plan_joints(self, target: Sequence[float], options: MotionOptions, start: np.ndarray | None = None) -> Trajectory:
+        """Return the timed trajectory to a joint goal from ``start`` (default: the measured joints); no execution.
 
         Raises:
             BackendError: PLANNING failures (PLAN_FAILED, COLLISION).
@@ -150,11 +152,10 @@ class PlannedMotion:
         if goal.shape != (6,) or not self.model.limits.contains(goal, 1e-6):
             raise BackendError(FailureKind.PLANNING, Code.PLAN_FAILED,
                                f"joint goal {np.round(goal, 3).tolist()} is outside the planning limits")
-        return self._plan_to(goal, options)
+        return self._plan_to(self._measured() if start is None else start, goal, options)
 
-    def _plan_to(self, goal: np.ndarray, options: MotionOptions) -> Trajectory:
-        """Plan and time from the measured joints to ``goal`` (within the real limits)."""
-        q = self._measured()
+    def _plan_to(self, q: np.ndarray, goal: np.ndarray, options: MotionOptions) -> Trajectory:
+        """Plan and time from ``q`` (measured, within the real limits) to ``goal``."""
         if float(np.abs(goal - q).max()) < self.config.joint_tolerance:
             return Trajectory(np.zeros(1), q[None].copy(), np.zeros((1, 6)))
         self.checker.configure(options.allowed_contacts)
@@ -166,8 +167,8 @@ class PlannedMotion:
         self.last_plan = planned
         return time_joint_path(self.model, planned.path, self._limits(options), self.config.dt)
 
-    def plan_pose(self, pose: Pose, options: MotionOptions) -> Trajectory:
-        """Return the timed trajectory to a pose goal (no execution).
+    def plan_pose(self, pose: Pose, options: MotionOptions, start: np.ndarray | None = None) -> Trajectory:
+        """Return the timed trajectory to a pose goal from ``start`` (default: the measured joints); no execution.
 
         Raises:
             BackendError: PLANNING failures (IK_FAILED, PLAN_FAILED, CARTESIAN_INCOMPLETE, COLLISION).
@@ -178,12 +179,12 @@ class PlannedMotion:
             raise BackendError(FailureKind.PLANNING, Code.PLAN_FAILED,
                                f"pose is in frame '{pose.frame}'; this backend takes link_base poses")
         target = pose.matrix()
+        q = self._measured() if start is None else start
         if options.planner_id == "cartesian":
-            return self._cartesian(target, link, options)
+            return self._cartesian(q, target, link, options)
         if options.planner_id not in ("", "RRTConnect"):
             raise BackendError(FailureKind.PLANNING, Code.PLAN_FAILED, UNKNOWN_PLANNER.format(planner=options.planner_id))
         self.checker.configure(options.allowed_contacts)
-        q = self._measured()
         with self.checker.keeping(self._tilt_limit(q, options)):
             goal = self._ik(target, q, link, options)
             if not self.model.limits.contains(q):
@@ -191,7 +192,7 @@ class PlannedMotion:
                 # equivalent nearest the arm is the shorter move (from within +-pi nothing changes)
                 near = unwrap_near(goal, q)
                 goal = near if self.model.real_limits.contains(near) else goal
-            return self._plan_to(goal, options)
+            return self._plan_to(q, goal, options)
 
     def _tilt_limit(self, q: np.ndarray, options: MotionOptions) -> TiltLimit | None:
         """Return the orientation limit of a move carrying an attached object, if the caller asks.
@@ -219,9 +220,8 @@ class PlannedMotion:
             link=link, pose=np.round(target[:3, 3], 3).tolist(), pos=tol_p, rot=tol_o,
             ep=result.position_error, eo=result.orientation_error))
 
-    def _cartesian(self, target: np.ndarray, link: str, options: MotionOptions) -> Trajectory:
+    def _cartesian(self, q: np.ndarray, target: np.ndarray, link: str, options: MotionOptions) -> Trajectory:
         self.checker.configure(options.allowed_contacts)
-        q = self._measured()
         line = cartesian_path(self.ik, self.checker, q, target, rng=self.rng, target_link=link,
                               resolution=self.config.resolution)
         self.last_plan = line
@@ -235,15 +235,15 @@ class PlannedMotion:
                                    options.acceleration or self.config.acceleration,
                                    self.config.tcp_velocity, self.config.tcp_acceleration)
 
-    def _move(self, name: str, plan: Callable[[], Trajectory]) -> StepJob[Trajectory]:
-        def plan_and_record() -> Trajectory:
-            trajectory = plan()
+    def _move(self, name: str, plan: Callable[[np.ndarray], Trajectory]) -> StepJob[Trajectory]:
+        def plan_and_record(q: np.ndarray) -> Trajectory:
+            trajectory = plan(q)
             if self.recorder is not None and len(trajectory.times) > 1:
                 tcp = self.model.fk_batch(trajectory.positions[::5])[:, 5] @ self._tcp_offset
                 self.recorder.log_trajectory("motion/planned", tcp[:, :3])
             return trajectory
 
-        return MoveJob(name, plan_and_record, self.driver).job
+        return MoveJob(name, plan_and_record, self.driver, snapshot=self._measured).job
 
     def guarded_descent(self, speed: float, max_distance: float) -> Job[DescentResult]:
         """Descend the grasp frame at ``speed`` m/s until contact or ``max_distance`` metres."""
@@ -253,37 +253,41 @@ class PlannedMotion:
 
     def add_objects(self, objects: Sequence[CollisionObject]) -> Job[None]:
         """Add or replace collision objects by id."""
-        try:
-            self.scene.add(objects)
-        except ValueError as e:
-            return failed("add_objects", FailureKind.PRECONDITION, Code.BACKEND_ERROR, str(e))
-        return done("add_objects", None)
+        def add() -> None:
+            try:
+                self.scene.add(objects)
+            except ValueError as e:
+                raise BackendError(FailureKind.PRECONDITION, Code.BACKEND_ERROR, str(e)) from e
+
+        return _scene_edit("add_objects", add)
 
     def remove_objects(self, ids: Sequence[str] | None, include_attached: bool = False) -> Job[None]:
         """Remove the named objects (all when None)."""
-        self.scene.remove(ids, include_attached)
-        return done("remove_objects", None)
+        return _scene_edit("remove_objects", lambda: self.scene.remove(ids, include_attached))
 
     def attach(self, object_id: str, link: str = "gripper_grasp_frame") -> Job[None]:
         """Carry a scene object with the wrist from now on (it must be in the scene)."""
-        if object_id not in self.scene.objects:
-            return failed("attach", FailureKind.PRECONDITION, Code.BACKEND_ERROR,
-                          f"cannot attach '{object_id}': not in the planning scene (known: "
-                          f"{', '.join(sorted(self.scene.objects)) or 'none'})")
-        self.scene.attach(object_id, self._wrist())
-        return done("attach", None)
+        def attach() -> None:
+            if object_id not in self.scene.objects:
+                raise BackendError(FailureKind.PRECONDITION, Code.BACKEND_ERROR,
+                                   f"cannot attach '{object_id}': not in the planning scene (known: "
+                                   f"{', '.join(sorted(self.scene.objects)) or 'none'})")
+            self.scene.attach(object_id, self._wrist())
+
+        return _scene_edit("attach", attach)
 
     def detach(self, object_id: str) -> Job[None]:
         """Leave an attached object in the scene where it is now."""
-        if object_id not in self.scene.attached:
-            return failed("detach", FailureKind.PRECONDITION, Code.BACKEND_ERROR, f"'{object_id}' is not attached")
-        self.scene.detach(object_id, self._wrist())
-        return done("detach", None)
+        def detach() -> None:
+            if object_id not in self.scene.attached:
+                raise BackendError(FailureKind.PRECONDITION, Code.BACKEND_ERROR, f"'{object_id}' is not attached")
+            self.scene.detach(object_id, self._wrist())
+
+        return _scene_edit("detach", detach)
 
     def clear_octomap(self) -> Job[None]:
         """Empty the occupancy map."""
-        self.scene.octomap.clear()
-        return done("clear_octomap", None)
+        return _scene_edit("clear_octomap", self.scene.octomap.clear)
 
     def update_octomap(self) -> Job[None]:
         """Insert the camera's current cloud, minus the known objects, into the occupancy map."""
@@ -292,9 +296,12 @@ class PlannedMotion:
                           "update_octomap needs a camera: build PlannedMotion with frames=<FrameSource>")
         frames = self.frames
 
-        def insert() -> None:
+        def insert() -> object:
+            if COMPUTE.busy():
+                return StepJob.PENDING  # a plan may be reading the map
             points = frames.point_cloud(frames.capture())
             self.scene.octomap.insert(np.asarray(points, dtype=float), self.scene.carve_boxes())
+            return None
 
         return StepJob("update_octomap", insert)
 
@@ -302,3 +309,25 @@ class PlannedMotion:
         """link_base <- joint 6 at the measured joints."""
         placements = self.model.fk_batch(np.asarray(self.driver.joints(), dtype=float)[None])
         return placements[0, 5]
+
+
+def _scene_edit(name: str, apply: Callable[[], None]) -> Job[None]:
+    """Apply a scene edit now, or, while a compute Job may be reading the scene, on the first poll after it.
+
+    The planning scene and the collision checker built from it are read by plans and grasp reach
+    checks in the compute worker; editing them from the tick thread mid-plan would let one plan see
+    two scenes.  ``apply`` raises BackendError for a refused edit.
+    """
+    def step() -> object:
+        if COMPUTE.busy():
+            return StepJob.PENDING
+        apply()
+        return None
+
+    if COMPUTE.busy():
+        return StepJob(name, step)
+    try:
+        apply()
+    except BackendError as e:
+        return failed(name, e.failure.kind, e.failure.code, e.failure.message)
+    return done(name, None)

@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from frida_bt.backends.jobs import COMPUTE
 from frida_bt.constants import LINK_EEF
 from frida_bt.errors import UsageError
 from frida_bt.types import Pose
@@ -162,7 +163,14 @@ class SimWorld:
     # ------------------------------------------------------------------ time
 
     def step(self, dt: float) -> float:
-        """Advance physics by ``dt`` rounded to whole 240 Hz steps (at least one); return the time advanced."""
+        """Advance physics by ``dt`` rounded to whole 240 Hz steps (at least one); return the time advanced.
+
+        While a compute Job is out (started, its result not yet polled) physics stands still and
+        this returns 0: compute takes no sim time (``jobs.ComputeWorker``), so a host that steps
+        the world at its own rate sees the same physics however long planning takes.
+        """
+        if COMPUTE.holding():
+            return 0.0
         n = max(1, int(round(dt * PHYSICS_HZ)))
         for _ in range(n):
             self.arm.apply()
