@@ -307,15 +307,16 @@ class PourPlan:
 
 @dataclass(frozen=True)
 class MotionOptions:
-    """FRIDA's MoveToPose / MoveJoints request fields; zero means the backend default."""
+    """FRIDA's MoveToPose / MoveJoints request fields; None (absent) means the backend's default."""
 
-    velocity: float = 0.0
+    velocity: float | None = None
     """Velocity scaling 0..1 of the joint limits (FRIDA default 0.15)."""
-    acceleration: float = 0.0
-    planning_time: float = 0.0
-    planning_attempts: int = 0
-    tolerance_position: float = 0.0
-    tolerance_orientation: float = 0.0
+    acceleration: float | None = None
+    planning_time: float | None = None
+    """Seconds per planning attempt."""
+    planning_attempts: int | None = None
+    tolerance_position: float | None = None
+    tolerance_orientation: float | None = None
     planner_id: str = ""
     """'' or 'RRTConnect' (OMPL), or 'cartesian' for a straight line."""
     target_link: str = "gripper_grasp_frame"
@@ -323,9 +324,9 @@ class MotionOptions:
     """Scene object ids the arm may touch (the target during approach and grasp)."""
     min_fraction: float = 0.95
     """Cartesian moves: the reached fraction below which the move fails."""
-    max_tilt: float = 0.0
+    max_tilt: float | None = None
     """Planned pose moves with an object attached: keep what is up in the hand at the start (the
-    held object's up) within this angle (rad) of up along the whole path (0 = no limit)."""
+    held object's up) within this angle (rad) of up along the whole path (None: no limit)."""
 
 
 @dataclass(frozen=True, eq=False)

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 from frida_bt.backends.base import Job
 from frida_bt.behaviours import geometry as geo
@@ -25,15 +26,39 @@ ARM = frozenset({"arm"})
 PLANNERS = ("RRTConnect", "cartesian")
 
 
+@dataclass(frozen=True)
+class SpeedParams:
+    """The Params of every arm move: how fast."""
+
+    velocity: float | None = param(None, doc="velocity scaling 0..1 (absent: the motion backend's default)",
+                                   min=0.01, max=1.0)
+
+
+@dataclass(frozen=True)
+class MoveParams(SpeedParams):
+    """The Params of every pose move (:class:`PoseMove`): planner, extra contacts, speed, carried tilt."""
+
+    planner: str = param("RRTConnect", doc="planner", choices=PLANNERS)
+    allow: tuple[str, ...] = param((), doc="more scene ids the arm may touch, e.g. [table] when lifting off it")
+    max_tilt: float | None = param(None, doc="planned moves holding an attached object: keep its up within this "
+                                   "of up on the whole path, deg (absent: free)", min=1.0, max=90.0)
+
+
+@dataclass(frozen=True)
+class StraightMoveParams(MoveParams):
+    """:class:`MoveParams` of a move that goes in a straight line unless told otherwise."""
+
+    planner: str = param("cartesian", doc="planner", choices=PLANNERS)
+
+
 @BEHAVIOURS.register("move_joints")
 class MoveJoints(Action):
     """Move to a named pose (NAMED_POSES) or to explicit joint values."""
 
     @dataclass(frozen=True)
-    class Params:
+    class Params(SpeedParams):
         pose: str = param("", doc="a NAMED_POSES name; '' to use joints", choices=("",) + tuple(NAMED_POSES))
         joints: tuple[float, ...] = param((), doc="joint1..joint6 target, rad (when pose is '')")
-        velocity: float = param(0.0, doc="velocity scaling 0..1 (0 = backend default)", min=0.0, max=1.0)
 
     resources = ARM
     needs = ("motion",)
@@ -50,6 +75,7 @@ class MoveJoints(Action):
 class PoseMove(Action):
     """A move of gripper_grasp_frame to a pose derived from inputs; writes ``ee_target``."""
 
+    Params: ClassVar[type[MoveParams]] = MoveParams
     resources = ARM
     needs = ("motion",)
 
@@ -63,10 +89,9 @@ class PoseMove(Action):
 
     def options(self) -> MotionOptions:
         """Return the move's options from the params (planner, velocity, allow, max_tilt) and ``allowed``."""
-        p = self.params
-        allowed = self.allowed() + tuple(getattr(p, "allow", ()))
-        return MotionOptions(velocity=p.velocity, planner_id=p.planner, allowed_contacts=allowed,
-                             max_tilt=math.radians(getattr(p, "max_tilt", 0.0)))
+        p: MoveParams = self.params
+        return MotionOptions(velocity=p.velocity, planner_id=p.planner, allowed_contacts=self.allowed() + p.allow,
+                             max_tilt=None if p.max_tilt is None else math.radians(p.max_tilt))
 
     def start(self) -> Job[object]:
         """Derive the target and start the move."""
@@ -106,11 +131,8 @@ class Approach(_GraspMove):
     """Go to the pre-grasp: the grasp pose backed off ``offset`` along its approach axis."""
 
     @dataclass(frozen=True)
-    class Params:
+    class Params(MoveParams):
         offset: float = param(APPROACH_DISTANCE, doc="stand-off along the approach axis, m", min=0.0, max=0.5)
-        planner: str = param("RRTConnect", doc="planner", choices=PLANNERS)
-        allow: tuple[str, ...] = param((), doc="more scene ids the arm may touch, e.g. [table] when lifting off it")
-        velocity: float = param(0.0, doc="velocity scaling 0..1 (0 = default)", min=0.0, max=1.0)
 
 
 @BEHAVIOURS.register("move_to_grasp")
@@ -118,11 +140,8 @@ class MoveToGrasp(_GraspMove):
     """Descend onto the grasp pose, by default in a straight line."""
 
     @dataclass(frozen=True)
-    class Params:
+    class Params(StraightMoveParams):
         offset: float = param(0.0, doc="stop this far short along the approach axis, m", min=0.0, max=0.5)
-        planner: str = param("cartesian", doc="planner", choices=PLANNERS)
-        allow: tuple[str, ...] = param((), doc="more scene ids the arm may touch, e.g. [table] when lifting off it")
-        velocity: float = param(0.0, doc="velocity scaling 0..1 (0 = default)", min=0.0, max=1.0)
 
 
 @BEHAVIOURS.register("move_above")
@@ -130,13 +149,10 @@ class MoveAbove(PoseMove):
     """Go to a pose backed off ``offset`` along its own approach axis (cutlery pre-grasp)."""
 
     @dataclass(frozen=True)
-    class Params:
+    class Params(MoveParams):
         offset: float = param(0.15, doc="stand-off along the pose's approach axis, m", min=0.0, max=0.5)
         turn: float = param(0.0, doc="turn about the approach axis, deg (180: the symmetric grasp)",
                             min=-180.0, max=180.0)
-        planner: str = param("RRTConnect", doc="planner", choices=PLANNERS)
-        allow: tuple[str, ...] = param((), doc="more scene ids the arm may touch, e.g. [table] when lifting off it")
-        velocity: float = param(0.0, doc="velocity scaling 0..1 (0 = default)", min=0.0, max=1.0)
 
     inputs = (Port("pose", keys.FLAT_POSE, doc="the grasp pose to stand off from"),)
     outputs = (_EE_OUT,)
@@ -152,12 +168,9 @@ class Lift(PoseMove):
     """Move straight up by ``height`` from the last commanded pose, orientation kept."""
 
     @dataclass(frozen=True)
-    class Params:
+    class Params(StraightMoveParams):
         height: float = param(SAFETY_HEIGHT, doc="rise, m", min=0.0, max=0.5)
         allow_held: bool = param(False, doc="the fingers may touch the pick result's object (retreat after a place)")
-        planner: str = param("cartesian", doc="planner", choices=PLANNERS)
-        allow: tuple[str, ...] = param((), doc="more scene ids the arm may touch, e.g. [table] when lifting off it")
-        velocity: float = param(0.0, doc="velocity scaling 0..1 (0 = default)", min=0.0, max=1.0)
 
     inputs = (
         Port("ee_target", keys.EE_TARGET, doc="where the arm was last sent"),
@@ -183,14 +196,9 @@ class MoveToPlace(PoseMove):
     """Bring the held object over the place point: grasp frame at the pick height (+above), pick orientation."""
 
     @dataclass(frozen=True)
-    class Params:
+    class Params(MoveParams):
         above: float = param(0.0, doc="extra height over the resting pose, m", min=0.0, max=0.5)
         clearance: float = param(0.01, doc="gap left under the object at above=0, m", min=0.0, max=0.1)
-        planner: str = param("RRTConnect", doc="planner", choices=PLANNERS)
-        allow: tuple[str, ...] = param((), doc="more scene ids the arm may touch, e.g. [table] when lifting off it")
-        velocity: float = param(0.0, doc="velocity scaling 0..1 (0 = default)", min=0.0, max=1.0)
-        max_tilt: float = param(0.0, doc="planned moves holding an attached object: keep its up within this "
-                                "of up on the whole path, deg (0 = free)", min=0.0, max=90.0)
 
     inputs = (
         Port("place_point", keys.PLACE_POINT, doc="the point on the surface"),
@@ -270,13 +278,10 @@ class GoToHand(PoseMove):
     """
 
     @dataclass(frozen=True)
-    class Params:
+    class Params(MoveParams):
         offset: float = param(HAND_OFFSET, doc="stand-off from the hand point, m", min=0.0, max=0.5)
         angle: float = param(0.0, doc="stand-off direction about the vertical, deg from the robot side",
                              min=-180.0, max=180.0)
-        planner: str = param("RRTConnect", doc="planner", choices=PLANNERS)
-        allow: tuple[str, ...] = param((), doc="more scene ids the arm may touch, e.g. [table] when lifting off it")
-        velocity: float = param(0.0, doc="velocity scaling 0..1 (0 = default)", min=0.0, max=1.0)
 
     inputs = (Port("hand_point", keys.HAND_POINT, doc="the hand, in link_base"),)
     outputs = (_EE_OUT,)

@@ -21,7 +21,7 @@ from frida_bt.backends.base import Job
 from frida_bt.behaviours import pour_geometry as pg
 from frida_bt.behaviours.base import BEHAVIOURS, Action, Port, param
 from frida_bt.backends.jobs import ChainJob, WaitJob, done
-from frida_bt.behaviours.motion import PLANNERS, PoseMove
+from frida_bt.behaviours.motion import PoseMove, StraightMoveParams
 from frida_bt.blackboard import keys
 from frida_bt.types import Cluster, Failure, MotionOptions, PickResult, Pose, PourPlan
 
@@ -87,13 +87,7 @@ class MoveAboveBowl(PoseMove):
     pour), so a planned carry takes ``max_tilt``.
     """
 
-    @dataclass(frozen=True)
-    class Params:
-        planner: str = param("cartesian", doc="planner", choices=PLANNERS)
-        allow: tuple[str, ...] = param((), doc="more scene ids the arm may touch")
-        velocity: float = param(0.0, doc="velocity scaling 0..1 (0 = default)", min=0.0, max=1.0)
-        max_tilt: float = param(0.0, doc="a planned carry keeps the held container's up within this, deg "
-                                "(0 = free)", min=0.0, max=90.0)
+    Params = StraightMoveParams  # max_tilt: a planned carry keeps the held container's up within it
 
     inputs = (
         Port("plan", keys.POUR_PLAN, doc="the pour plan being tried"),

@@ -14,7 +14,7 @@ from tests.motion.test_planned_motion import DOWN, KinematicArm, _finish
 pytestmark = pytest.mark.sim
 
 
-def _carry_over_the_wall(robot, max_tilt: float, attach: bool = True) -> float:
+def _carry_over_the_wall(robot, max_tilt: float | None, attach: bool = True) -> float:
     """Return the largest tilt (deg) of the approach axis from straight down on a move across the wall."""
     from frida_bt.backends.motion.planner import PlannedMotion
     from tests.motion.conftest import table_objects
@@ -36,13 +36,13 @@ def _carry_over_the_wall(robot, max_tilt: float, attach: bool = True) -> float:
 
 def test_a_carried_object_keeps_the_approach_axis_within_the_limit(robot) -> None:
     # the free plan around the wall swings the hand 24.7 deg; limited to 15 deg it stays within
-    assert _carry_over_the_wall(robot, 0.0) > 20.0
+    assert _carry_over_the_wall(robot, None) > 20.0
     assert _carry_over_the_wall(robot, math.radians(15.0)) <= 15.0 + 0.5
 
 
 def test_the_limit_applies_only_while_something_is_attached(robot) -> None:
     # empty-handed, the same plan as without a limit (17.6 deg), over the limit
-    free = _carry_over_the_wall(robot, 0.0, attach=False)
+    free = _carry_over_the_wall(robot, None, attach=False)
     assert _carry_over_the_wall(robot, math.radians(15.0), attach=False) == free > 15.0
 
 

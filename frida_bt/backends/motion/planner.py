@@ -3,7 +3,7 @@
 Composes the model, IK, the planning scene and collision checker, OMPL, the
 cartesian mover, ruckig timing and the guarded descent.  Its protocol is what
 a ROS 2 backend would implement over MoveToPose / MoveJoints: the request
-fields are ``MotionOptions`` and zero means FRIDA's default (velocity and
+fields are ``MotionOptions`` and an absent (None) field means FRIDA's default (velocity and
 acceleration scaling 0.15, planning time 0.5 s, 5 attempts, tolerances
 0.01 m / 0.05 rad).
 
@@ -20,7 +20,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -44,6 +44,8 @@ from frida_bt.types import Code, CollisionObject, DescentResult, FailureKind, Mo
 IK_UNREACHABLE = ("no collision-free IK for {link} at {pose} within {pos:.3f} m / {rot:.3f} rad "
                   "(best {ep:.3f} m / {eo:.3f} rad); the pose may be out of reach or blocked")
 CARTESIAN_SHORT = "straight line reached {fraction:.0%} < {minimum:.0%} ({reason})"
+T = TypeVar("T")
+
 UNKNOWN_PLANNER = "unknown planner_id '{planner}'; known: '', 'RRTConnect', 'cartesian'"
 
 
@@ -52,10 +54,10 @@ class MotionConfig:
     """Defaults of :class:`PlannedMotion` (FRIDA's motion_planning_server defaults where it had them).
 
     Attributes:
-        velocity: joint velocity scaling when a request says 0.
-        acceleration: joint acceleration scaling when a request says 0.
-        planning_time: seconds per attempt when a request says 0.
-        planning_attempts: attempts when a request says 0.
+        velocity: joint velocity scaling when a request gives none.
+        acceleration: joint acceleration scaling when a request gives none.
+        planning_time: seconds per attempt when a request gives none.
+        planning_attempts: attempts when a request gives none.
         tolerance_position: pose goal tolerance, metres.
         tolerance_orientation: pose goal tolerance, rad.
         joint_tolerance: a joint goal this close (max abs, rad) succeeds without moving.
@@ -161,8 +163,8 @@ class PlannedMotion:
         self.checker.configure(options.allowed_contacts)
         planned = plan_joint_path(
             self.planner, self.checker, q, goal, rng=self.rng,
-            planning_time=options.planning_time or self.config.planning_time,
-            attempts=options.planning_attempts or self.config.planning_attempts,
+            planning_time=_given(options.planning_time, self.config.planning_time),
+            attempts=_given(options.planning_attempts, self.config.planning_attempts),
             smoothing_budget=self.config.smoothing_budget)
         self.last_plan = planned
         return time_joint_path(self.model, planned.path, self._limits(options), self.config.dt)
@@ -200,7 +202,7 @@ class PlannedMotion:
         Without an attached object a swing of the hand holds nothing that could pivot, and the
         free path is the likelier to exist, so the limit applies only while something is held.
         """
-        if options.max_tilt <= 0.0 or not self.scene.attached:
+        if options.max_tilt is None or not self.scene.attached:
             return None
         return TiltLimit.from_start(self.model, q, options.max_tilt)
 
@@ -210,8 +212,8 @@ class PlannedMotion:
         return self.model.real_limits.clip(np.asarray(self.driver.joints(), dtype=float))
 
     def _ik(self, target: np.ndarray, seed: np.ndarray, link: str, options: MotionOptions) -> np.ndarray:
-        tol_p = options.tolerance_position or self.config.tolerance_position
-        tol_o = options.tolerance_orientation or self.config.tolerance_orientation
+        tol_p = _given(options.tolerance_position, self.config.tolerance_position)
+        tol_o = _given(options.tolerance_orientation, self.config.tolerance_orientation)
         result = self.ik.solve(target, seed, rng=self.rng, target_link=link, valid=self.checker.valid)
         if result.success or (result.position_error <= tol_p and result.orientation_error <= tol_o
                               and self.checker.valid(result.q)):
@@ -231,8 +233,8 @@ class PlannedMotion:
         return time_dense_path(self.model, line.path, self._limits(options), self.config.dt)
 
     def _limits(self, options: MotionOptions) -> TimingLimits:
-        return TimingLimits.scaled(self.model, options.velocity or self.config.velocity,
-                                   options.acceleration or self.config.acceleration,
+        return TimingLimits.scaled(self.model, _given(options.velocity, self.config.velocity),
+                                   _given(options.acceleration, self.config.acceleration),
                                    self.config.tcp_velocity, self.config.tcp_acceleration)
 
     def _move(self, name: str, plan: Callable[[np.ndarray], Trajectory]) -> StepJob[Trajectory]:
@@ -309,6 +311,11 @@ class PlannedMotion:
         """link_base <- joint 6 at the measured joints."""
         placements = self.model.fk_batch(np.asarray(self.driver.joints(), dtype=float)[None])
         return placements[0, 5]
+
+
+def _given(value: T | None, default: T) -> T:
+    """A request field, or the backend's default when the request leaves it out (None)."""
+    return default if value is None else value
 
 
 def _scene_edit(name: str, apply: Callable[[], None]) -> Job[None]:
