@@ -44,7 +44,6 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     if args.collision:
         scene.add(tabletop_objects())
     checker = CollisionChecker(robot, scene)
-    checker.configure()
     ik = IKSolver(robot)
     rng = np.random.default_rng(args.seed)
     seed = np.array(NAMED_POSES["table_stare"])

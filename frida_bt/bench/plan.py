@@ -78,8 +78,6 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     scene.add(tabletop_objects())
     truth.add(tabletop_objects())
     checker, judge = CollisionChecker(robot, scene), CollisionChecker(robot, truth)
-    checker.configure()
-    judge.configure()
     rng = np.random.default_rng(args.seed)
     queries = make_queries(robot, IKSolver(robot), checker, rng, args.n, blocked_by=judge)
     planner = OMPLPlanner(robot, checker, resolution=RESOLUTION)
@@ -142,8 +140,6 @@ def worker() -> None:
     scene.add(tabletop_objects())
     truth.add(tabletop_objects())
     checker, judge = CollisionChecker(robot, scene), CollisionChecker(robot, truth)
-    checker.configure()
-    judge.configure()
     args = argparse.Namespace(planning_time=spec["planning_time"], recheck_resolution=spec["recheck_resolution"])
     queries = [(np.array(a), np.array(b)) for a, b in spec["queries"]]
     raw = _run_ours(checker, judge, OMPLPlanner(robot, checker, resolution=RESOLUTION), queries,

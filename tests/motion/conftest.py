@@ -41,11 +41,10 @@ def scene():
 
 @pytest.fixture
 def checker(robot, scene):
-    """A configured collision checker over ``scene``."""
+    """A collision checker over ``scene`` (no contacts allowed)."""
     from frida_bt.backends.motion.collision import CollisionChecker
 
     c = CollisionChecker(robot, scene)
-    c.configure()
     return c
 
 

@@ -51,11 +51,11 @@ def test_allowed_contacts_switch_off_every_pair_of_that_object(robot, scene) -> 
 
     checker = CollisionChecker(robot, scene)
     down = np.array([-np.pi / 2, 0.0, 0.0, 0.0, 0.0, 0.0])
-    checker.configure(("table",))
-    assert checker.valid(down)
-    assert all("table" not in pair for pair in checker.pair_names())
-    checker.configure(())
-    assert not checker.valid(down)
+    allowing = checker.allowing(("table",))
+    assert allowing.valid(down)
+    assert all("table" not in pair for pair in allowing.pair_names())
+    assert not checker.valid(down)  # the checker of the empty set is not changed by that query
+    assert allowing.valid(down) and checker.allowing(["table"]) is allowing  # one checker per set
 
 
 def test_never_colliding_pairs_are_free_on_a_fresh_sample(robot) -> None:
@@ -80,7 +80,6 @@ def test_attached_object_moves_with_the_wrist_and_detaches_in_place(robot, scene
     from frida_bt.backends.motion.ik import IKSolver
 
     checker = CollisionChecker(robot, scene)
-    checker.configure()
     target = Pose((-0.2, -0.6, 0.15), DOWN).matrix()
     q = IKSolver(robot).solve(target, np.array(NAMED_POSES["table_stare"]), rng=rng, valid=checker.valid).q
     assert checker.valid(q)
@@ -89,11 +88,9 @@ def test_attached_object_moves_with_the_wrist_and_detaches_in_place(robot, scene
     stick = CollisionObject("stick", "box", Pose.from_matrix(tcp @ Pose((0.0, 0.0, 0.1)).matrix()), (0.02, 0.02, 0.2))
     scene.add([stick])
     scene.attach("stick", robot.fk_batch(q[None])[0, 5])
-    checker.configure()
     assert "stick" in scene.attached and "stick" not in scene.objects
     assert checker.collisions(q) == [("table", "stick")]  # the hand holding it is not a contact
-    checker.configure(("stick",))
-    assert checker.valid(q)  # allowed: e.g. lifting it off the table
+    assert checker.allowing(("stick",)).valid(q)  # allowed: e.g. lifting it off the table
     lifted = robot.fk(q)
     scene.detach("stick", robot.fk_batch(q[None])[0, 5])
     np.testing.assert_allclose(scene.objects["stick"].pose.matrix(), lifted @ Pose((0.0, 0.0, 0.1)).matrix(),
@@ -109,10 +106,8 @@ def test_octomap_carves_known_objects_and_clears(robot, scene) -> None:
     n = scene.octomap.insert(np.vstack([inside, above_table]), scene.carve_boxes())
     assert n == 1  # the can's own points are carved: it exists only as its primitive
     checker = CollisionChecker(robot, scene)
-    checker.configure()
     assert ("link6_0", "octomap") in checker.pair_names()
     scene.octomap.clear()
-    checker.configure()
     assert all("octomap" not in pair for pair in checker.pair_names())
 
 

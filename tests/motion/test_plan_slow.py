@@ -20,8 +20,6 @@ def test_hundred_tabletop_plans_are_valid_on_the_true_boxes_at_a_tenth_of_the_re
     padded.add(tabletop_objects())
     truth.add(tabletop_objects())
     checker, judge = CollisionChecker(robot, padded), CollisionChecker(robot, truth)
-    checker.configure()
-    judge.configure()
     rng = np.random.default_rng(2024)
     planner = OMPLPlanner(robot, checker)
     for q0, q1 in make_queries(robot, IKSolver(robot), checker, rng, 100):

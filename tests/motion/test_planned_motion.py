@@ -131,7 +131,6 @@ def test_cartesian_into_the_table_is_incomplete_unless_allowed(motion, arm) -> N
 def test_octomap_update_blocks_and_clear_frees_a_configuration(motion, robot) -> None:
     from frida_bt.backends.motion.ik import IKSolver
 
-    motion.checker.configure()
     inside_wall = Pose((0.1, -0.41, 0.25), DOWN).matrix()  # the cloud's wall is at y = -0.41
     q = IKSolver(robot).solve(inside_wall, np.array(NAMED_POSES["table_stare"]), rng=np.random.default_rng(0),
                               valid=motion.checker.valid).q

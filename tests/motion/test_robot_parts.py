@@ -54,8 +54,6 @@ def test_the_sim_plans_around_the_mobile_base(robot) -> None:
 
     with_base = CollisionChecker(robot, PlanningScene(fixed=(mobile_base_object(),)))
     arm_only = CollisionChecker(robot, PlanningScene())
-    with_base.configure(())
-    arm_only.configure(())
     folded = np.array(NAMED_POSES["table_stare"])
     folded[1], folded[2] = 1.0, -0.59  # shoulder forward, elbow back: the hand down beside the column
     assert with_base.valid(np.array(NAMED_POSES["table_stare"]))

@@ -12,9 +12,12 @@ occupancy map as a coal OcTree.  Pairs checked:
 * attached objects x the environment and x the robot, except what is on the
   wrist (the fingers hold it).
 
-``allowed`` (MotionOptions.allowed_contacts) switches off every pair that
-involves the named objects: the target during approach and grasp, or the held
-object while it is lifted off the table.
+``checker.allowing(ids)`` (MotionOptions.allowed_contacts) is the checker that
+switches off every pair involving the named objects: the target during
+approach and grasp, or the held object while it is lifted off the table.  Each
+query takes the checker of its own allowed set, so no query changes what
+another sees; the checkers of one scene share a cache, one per allowed set,
+each rebuilt only when the scene changes.
 
 Every batch first goes through the sphere broad phase (``broad_phase.py``),
 which can only over-report and names the pairs that may touch; coal then
@@ -48,6 +51,10 @@ NEVER_COLLIDING = frozenset({
 (MoveIt's "never in collision" SRDF entries); tests/motion re-derive this on a smaller sample."""
 
 
+MAX_ALLOWED_SETS = 16
+"""Checkers (each with its own coal model) kept per scene, one per allowed set."""
+
+
 class CollisionChecker:
     """Exact (coal) validity of arm configurations against a :class:`PlanningScene`.
 
@@ -55,9 +62,11 @@ class CollisionChecker:
         robot: the arm model.
         scene: the planning scene (read, never modified).
         broad_phase: use the sphere model to skip coal on clearly free configurations.
+        allowed: scene object ids whose contacts do not count (use :meth:`allowing`).
     """
 
-    def __init__(self, robot: RobotModel, scene: PlanningScene, *, broad_phase: bool = True) -> None:
+    def __init__(self, robot: RobotModel, scene: PlanningScene, *, broad_phase: bool = True,
+                 allowed: Sequence[str] = (), _family: dict[frozenset[str], CollisionChecker] | None = None) -> None:
         self.robot = robot
         self.scene = scene
         self.broad_phase = broad_phase
@@ -69,7 +78,9 @@ class CollisionChecker:
         self._robot_spheres: sph.SphereSet = robot.cache["spheres"]  # type: ignore[assignment]
         self._built: tuple[int, frozenset[str]] | None = None
         self._free_edges: dict[tuple[object, ...], bool] = {}
-        self._allowed: frozenset[str] = frozenset()
+        self._allowed: frozenset[str] = frozenset(allowed)
+        self._family = _family if _family is not None else {}
+        self._family.setdefault(self._allowed, self)
         self.limits: JointLimits = robot.limits
         """The joint limits a valid state must be within (the planning limits unless widened)."""
         self.tilt: TiltLimit | None = None
@@ -77,13 +88,27 @@ class CollisionChecker:
 
     # ------------------------------------------------------------------ configuration
 
-    def configure(self, allowed: Sequence[str] = ()) -> None:
-        """Set the allowed contacts and rebuild the model if the scene changed."""
-        self._allowed = frozenset(allowed)
-        key = (self.scene.version, self._allowed)
-        if self._built != key:
-            self._build()
-            self._built = key
+    @property
+    def allowed(self) -> frozenset[str]:
+        """The scene object ids whose contacts this checker ignores."""
+        return self._allowed
+
+    def allowing(self, allowed: Sequence[str]) -> CollisionChecker:
+        """Return the checker of this scene that ignores contacts with ``allowed`` (one per set, cached).
+
+        A plan or a reach check takes the checker of its own allowed set for its whole query,
+        instead of reconfiguring a shared one: the old ``configure(allowed)`` before each query
+        made every query's answer depend on which query had configured the checker last.
+        """
+        key = frozenset(allowed)
+        found = self._family.get(key)
+        if found is None:
+            if len(self._family) >= MAX_ALLOWED_SETS:  # a long session with many targets: start over
+                self._family.clear()
+                self._family[self._allowed] = self
+            found = CollisionChecker(self.robot, self.scene, broad_phase=self.broad_phase, allowed=key,
+                                     _family=self._family)
+        return found
 
     @contextmanager
     def within(self, limits: JointLimits) -> Iterator[None]:

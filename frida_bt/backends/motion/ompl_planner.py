@@ -61,14 +61,14 @@ class _EdgeValidator(ob.MotionValidator):
 
     def __init__(self, si: ob.SpaceInformation, checker: CollisionChecker, resolution: float) -> None:
         super().__init__(si)
-        self._checker = checker
+        self.checker = checker
         self._resolution = resolution
         self.checks = 0
         """Edges checked since construction (the planning budget counts them)."""
 
     def checkMotion(self, s1: ob.State, s2: ob.State) -> bool:  # noqa: N802 - OMPL's name
         self.checks += 1
-        return self._checker.motion_valid(_to_array(s1), _to_array(s2), self._resolution)
+        return self.checker.motion_valid(_to_array(s1), _to_array(s2), self._resolution)
 
 
 class OMPLPlanner:
@@ -76,7 +76,7 @@ class OMPLPlanner:
 
     Args:
         robot: the arm model (bounds).
-        checker: the collision checker (configured by the caller for allowed contacts).
+        checker: the collision checker of plans that do not bring their own (``plan(checker=...)``).
         resolution: edge-check resolution, rad (L2 in joint space).
         planner_range: RRTConnect's extend step, rad; 0 keeps OMPL's default (0.2 x extent, 2.6 rad
             here).  1.0 measured fewest states checked per tabletop query (539 vs 732 median) and
@@ -92,7 +92,7 @@ class OMPLPlanner:
         self.planner_range = planner_range
         self.space = ob.RealVectorStateSpace(6)
         self._set_bounds(robot.limits)
-        self._new_setup()
+        self._new_setup(checker)
 
     def _set_bounds(self, limits: JointLimits) -> None:
         bounds = ob.RealVectorBounds(6)
@@ -101,19 +101,19 @@ class OMPLPlanner:
             bounds.setHigh(i, float(limits.upper[i]))
         self.space.setBounds(bounds)
 
-    def _new_setup(self) -> None:
-        """A fresh SimpleSetup: reusing one draws an extra seed on its first solve, so the first
-        plan would differ from later ones with the same seed."""
+    def _new_setup(self, checker: CollisionChecker) -> None:
+        """A fresh SimpleSetup checked by ``checker``: reusing one draws an extra seed on its first
+        solve, so the first plan would differ from later ones with the same seed."""
         self.setup = og.SimpleSetup(self.space)
         self.si = self.setup.getSpaceInformation()
-        checker = self.checker
         self.setup.setStateValidityChecker(lambda s: checker.valid(_to_array(s)))
         self.si.setStateValidityCheckingResolution(self.resolution / self.space.getMaximumExtent())
         self._validator = _EdgeValidator(self.si, checker, self.resolution)
         self.si.setMotionValidator(self._validator)
 
     def plan(self, q_start: np.ndarray, q_goal: np.ndarray, *, rng: np.random.Generator,
-             planning_time: float = 0.5, attempts: int = 1, limits: JointLimits | None = None) -> PlanResult:
+             planning_time: float = 0.5, attempts: int = 1, limits: JointLimits | None = None,
+             checker: CollisionChecker | None = None) -> PlanResult:
         """Plan from ``q_start`` to ``q_goal`` (rad); the first exact solution wins.
 
         Args:
@@ -124,6 +124,7 @@ class OMPLPlanner:
             attempts: attempts before giving up (MoveIt's planning_attempts; run in turn).
             limits: the joint bounds to sample in (default: the planning limits); widened around a
                 start beyond +-pi by the pipeline.
+            checker: this query's collision checker (its allowed contacts); default the planner's.
 
         Returns:
             The raw path (not simplified) or a failed result.
@@ -132,7 +133,7 @@ class OMPLPlanner:
         self._set_bounds(limits if limits is not None else self.robot.limits)
         for attempt in range(1, max(1, attempts) + 1):
             _reseed(int(rng.integers(1, 2**31 - 1)))
-            self._new_setup()
+            self._new_setup(checker if checker is not None else self.checker)
             planner = og.RRTConnect(self.si)
             if self.planner_range > 0:
                 planner.setRange(self.planner_range)
@@ -157,8 +158,10 @@ class OMPLPlanner:
         budget = self._validator.checks + max(1, round(planning_time * EDGE_CHECKS_PER_S))
         return ob.PlannerTerminationCondition(lambda: self._validator.checks >= budget)
 
-    def check_with_ompl(self, path: np.ndarray) -> bool:
-        """Return OMPL's ``PathGeometric.check()`` of ``path`` (every edge through our validator)."""
+    def check_with_ompl(self, path: np.ndarray, checker: CollisionChecker | None = None) -> bool:
+        """Return OMPL's ``PathGeometric.check()`` of ``path`` (every edge through ``checker``'s validator)."""
+        if checker is not None and checker is not self._validator.checker:
+            self._new_setup(checker)
         geometric = og.PathGeometric(self.si)
         for q in path:
             geometric.append(self._state(q))

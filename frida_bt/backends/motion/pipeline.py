@@ -67,7 +67,7 @@ class PlannedPath:
 def plan_joint_path(planner: OMPLPlanner, checker: CollisionChecker, q_start: np.ndarray, q_goal: np.ndarray, *,
                     rng: np.random.Generator, planning_time: float, attempts: int,
                     smoothing_budget: int = 400) -> PlannedPath:
-    """Run the pipeline for a joint goal; the checker must already be configured.
+    """Run the pipeline for a joint goal, every state judged by ``checker`` (the query's allowed contacts).
 
     Raises:
         BackendError: PLANNING/COLLISION for a start or goal in collision, PLANNING/PLAN_FAILED
@@ -95,12 +95,12 @@ def _plan_within(planner: OMPLPlanner, checker: CollisionChecker, q_start: np.nd
         path = np.array([*prefix, q0, q_goal])
         return PlannedPath(path, path, 0.0, time.perf_counter() - t0, True, True)
     result = planner.plan(q0, q_goal, rng=rng, planning_time=planning_time, attempts=attempts,
-                          limits=checker.limits)
+                          limits=checker.limits, checker=checker)
     if not result.success:
         raise BackendError(FailureKind.PLANNING, Code.PLAN_FAILED, NO_PLAN.format(
             attempts=result.attempts, time=planning_time, status=result.status))
     smooth = shortcut(result.path, checker, rng=rng, resolution=res, check_budget=smoothing_budget)
-    ok = planner.check_with_ompl(smooth)
+    ok = planner.check_with_ompl(smooth, checker)
     path = smooth if ok else result.path
     full = np.vstack([*prefix, path]) if prefix else path
     return PlannedPath(full, result.path, result.planning_time, time.perf_counter() - t0, ok, False)

@@ -30,7 +30,7 @@ from frida_bt.backends.motion.cartesian import cartesian_path
 from frida_bt.backends.motion.collision import CollisionChecker
 from frida_bt.backends.motion.execution import MoveJob, TickClock
 from frida_bt.backends.motion.guarded_descent import DescentConfig, GuardedDescent
-from frida_bt.backends.motion.ik import IKSolver
+from frida_bt.backends.motion.ik import IKOptions, IKResult, IKSolver
 from frida_bt.backends.motion.ompl_planner import OMPLPlanner
 from frida_bt.backends.motion.pipeline import plan_joint_path
 from frida_bt.backends.motion.robot_model import RobotModel, unwrap_near
@@ -115,6 +115,7 @@ class PlannedMotion:
         self.scene = PlanningScene(self.config.padding, self.config.octomap_resolution, fixed)
         self.scene.add(objects)
         self.checker = CollisionChecker(model, self.scene)
+        """The checker with no contacts allowed; a query takes ``checker.allowing(its allowed set)``."""
         self.ik = IKSolver(model)
         self.planner = OMPLPlanner(model, self.checker, resolution=self.config.resolution)
         # joint 6 frame -> grasp frame origin, for recording TCP paths from batched FK
@@ -134,6 +135,23 @@ class PlannedMotion:
         """Hold the arm where it is."""
         self.driver.stop()
 
+    # ------------------------------------------------------------------ reach (grasping.reach.ArmReach)
+
+    def planning_joints(self) -> np.ndarray:
+        """The measured joints, rad, clipped to the planning limits (IK answers within them)."""
+        return self.model.limits.clip(np.asarray(self.driver.joints(), dtype=float))
+
+    def scene_ids(self) -> tuple[str, ...]:
+        """The ids of the objects in the planning scene."""
+        return tuple(self.scene.objects)
+
+    def quick_ik(self, pose: np.ndarray, seed: np.ndarray, *, rng: np.random.Generator, restarts: int,
+                 allowed: Sequence[str] | None) -> IKResult:
+        """IK of the grasp frame at ``pose`` from ``seed``; collision-free with ``allowed`` contacts ignored,
+        or unchecked when ``allowed`` is None (for ranking grasps: few restarts, the caller's generator)."""
+        valid = None if allowed is None else self.checker.allowing(allowed).valid
+        return self.ik.solve(pose, seed, rng=rng, valid=valid, options=IKOptions(restarts=restarts))
+
     # ------------------------------------------------------------------ moves
 
     def move_joints(self, target: Sequence[float], options: MotionOptions) -> Job[Trajectory]:
@@ -144,7 +162,8 @@ class PlannedMotion:
         """Plan to a pose of ``options.target_link`` (RRTConnect or a cartesian line) and execute it."""
         return self._move("move_to_pose", lambda q: self.plan_pose(pose, options, q))
 
-    def plan_joints(self, target: Sequence[float], options: MotionOptions, start: np.ndarray | None = None) -> Trajectory:
+    def plan_joints(self, target: Sequence[float], options: MotionOptions,
+                    start: np.ndarray | None = None) -> Trajectory:
         """Return the timed trajectory to a joint goal from ``start`` (default: the measured joints); no execution.
 
         Raises:
@@ -160,9 +179,8 @@ class PlannedMotion:
         """Plan and time from ``q`` (measured, within the real limits) to ``goal``."""
         if float(np.abs(goal - q).max()) < self.config.joint_tolerance:
             return Trajectory(np.zeros(1), q[None].copy(), np.zeros((1, 6)))
-        self.checker.configure(options.allowed_contacts)
         planned = plan_joint_path(
-            self.planner, self.checker, q, goal, rng=self.rng,
+            self.planner, self.checker.allowing(options.allowed_contacts), q, goal, rng=self.rng,
             planning_time=_given(options.planning_time, self.config.planning_time),
             attempts=_given(options.planning_attempts, self.config.planning_attempts),
             smoothing_budget=self.config.smoothing_budget)
@@ -186,9 +204,9 @@ class PlannedMotion:
             return self._cartesian(q, target, link, options)
         if options.planner_id not in ("", "RRTConnect"):
             raise BackendError(FailureKind.PLANNING, Code.PLAN_FAILED, UNKNOWN_PLANNER.format(planner=options.planner_id))
-        self.checker.configure(options.allowed_contacts)
-        with self.checker.keeping(self._tilt_limit(q, options)):
-            goal = self._ik(target, q, link, options)
+        checker = self.checker.allowing(options.allowed_contacts)
+        with checker.keeping(self._tilt_limit(q, options)):  # _plan_to takes the same checker, tilt kept
+            goal = self._ik(target, q, link, options, checker)
             if not self.model.limits.contains(q):
                 # the arm is beyond +-pi (after a line across pi); IK answers within +-pi, and the
                 # equivalent nearest the arm is the shorter move (from within +-pi nothing changes)
@@ -211,20 +229,21 @@ class PlannedMotion:
         joint4 = 3.3 to pi would make the trajectory start 0.16 rad from the arm)."""
         return self.model.real_limits.clip(np.asarray(self.driver.joints(), dtype=float))
 
-    def _ik(self, target: np.ndarray, seed: np.ndarray, link: str, options: MotionOptions) -> np.ndarray:
+    def _ik(self, target: np.ndarray, seed: np.ndarray, link: str, options: MotionOptions,
+            checker: CollisionChecker) -> np.ndarray:
         tol_p = _given(options.tolerance_position, self.config.tolerance_position)
         tol_o = _given(options.tolerance_orientation, self.config.tolerance_orientation)
-        result = self.ik.solve(target, seed, rng=self.rng, target_link=link, valid=self.checker.valid)
+        result = self.ik.solve(target, seed, rng=self.rng, target_link=link, valid=checker.valid)
         if result.success or (result.position_error <= tol_p and result.orientation_error <= tol_o
-                              and self.checker.valid(result.q)):
+                              and checker.valid(result.q)):
             return result.q
         raise BackendError(FailureKind.PLANNING, Code.IK_FAILED, IK_UNREACHABLE.format(
             link=link, pose=np.round(target[:3, 3], 3).tolist(), pos=tol_p, rot=tol_o,
             ep=result.position_error, eo=result.orientation_error))
 
     def _cartesian(self, q: np.ndarray, target: np.ndarray, link: str, options: MotionOptions) -> Trajectory:
-        self.checker.configure(options.allowed_contacts)
-        line = cartesian_path(self.ik, self.checker, q, target, rng=self.rng, target_link=link,
+        checker = self.checker.allowing(options.allowed_contacts)
+        line = cartesian_path(self.ik, checker, q, target, rng=self.rng, target_link=link,
                               resolution=self.config.resolution)
         self.last_plan = line
         if line.fraction < options.min_fraction:

@@ -25,39 +25,26 @@ pay for it once.
 from __future__ import annotations
 
 import functools
-from collections.abc import Callable
-from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
 from frida_bt.backends.base import Job
-from frida_bt.backends.grasping.gpd import GpdGrasping
-from frida_bt.backends.motion.ik import IKOptions
+from frida_bt.backends.grasping.reach import WristGrasping, ik_reach
 from frida_bt.backends.motion.planner import PlannedMotion
 from frida_bt.backends.perception.camera_perception import CameraPerception
 from frida_bt.backends.perception.heatmap import HeatmapPlacing
 from frida_bt.backends.sim.furniture import mobile_base_object
 from frida_bt.backends.sim.world import SimConfig, SimWorld
 from frida_bt.clock import SimClock
-from frida_bt.constants import APPROACH_DISTANCE
 from frida_bt.errors import UsageError
-from frida_bt.types import Cluster, Grasp, Point, Pose
+from frida_bt.types import Cluster, Point, Pose
 
 _WORLD_OPTIONS = ("camera_width", "camera_height", "camera_noise", "detector_noise", "target")
 """``make_sim_backends`` options that go to :class:`SimConfig`."""
 GRASP_BUDGET_S = 5.0
 """Wall-time cap of one grasp search, seconds: far above its ~0.3 s, so that a loaded
 machine never cuts the search short and the same seed gives the same grasps."""
-WRIST_MARGIN = 0.5 * np.pi
-"""A grasp whose IK has |joint6| above this, rad, is turned by pi about its approach if that helps."""
-_TURN_Z = np.diag([-1.0, -1.0, 1.0, 1.0])
-"""A turn by pi about z (the approach axis of gripper_grasp_frame)."""
-REACH_RESTARTS = 3
-"""IK restarts per pose in the grasp reach check."""
-REACH_MAX_JUMP = 1.0
-"""Largest joint change from pre-grasp to grasp, rad: more means the straight descent flips
-the wrist on the way (the cartesian move then stops at a 'joint jump')."""
 _SPAWN_KEYS = ("perception", "grasping", "motion", "reach", "wrist")
 """Each of these gets its own generator spawned from the bundle's seed, in this order."""
 
@@ -140,72 +127,6 @@ class WorldPerception(CameraPerception):
         if near is not None:
             named.sort(key=lambda item: float(np.linalg.norm(np.subtract(item[1].pose().position, near))))
         self.world.target = named[0][0]
-
-
-def ik_reach(motion: PlannedMotion, rng: np.random.Generator) -> Callable[[np.ndarray], np.ndarray]:
-    """Return a reach function for ``GpdGrasping(reach=...)``: 1 where the pre-grasp and the grasp
-    both have a collision-free IK solution, in the motion backend's planning scene, else 0.
-
-    GPD's own reach term is a proxy (approach from the arm's side); ranking with
-    real IK means the candidates the tree tries in order are ones the arm can reach,
-    instead of spending the budget on poses that fold link5 onto the base, or
-    whose straight descent flips the wrist (pre-grasp and grasp IK far apart).  The
-    object being grasped is allowed to touch (the fingers close on it); a few
-    restarts only, so that the check costs milliseconds per candidate.
-    """
-    quick = IKOptions(restarts=REACH_RESTARTS)
-
-    def reach(poses: np.ndarray) -> np.ndarray:
-        scene = motion.scene.objects
-        motion.checker.configure(tuple(i for i in scene if i != "table" and not i.startswith("other_")))
-        q_now = motion.model.limits.clip(np.asarray(motion.driver.joints(), dtype=float))
-        out = np.zeros(len(poses))
-        for i, pose in enumerate(poses):  # one seeded descent per pose: IK is sequential
-            pre = pose.copy()
-            pre[:3, 3] -= APPROACH_DISTANCE * pose[:3, 2]
-            first = motion.ik.solve(pre, q_now, rng=rng, valid=motion.checker.valid, options=quick)
-            if not first.success:
-                continue
-            second = motion.ik.solve(pose, first.q, rng=rng, valid=motion.checker.valid, options=quick)
-            jump = np.abs(np.angle(np.exp(1j * (second.q - first.q)))).max()
-            out[i] = float(second.success and jump <= REACH_MAX_JUMP)
-        return out
-
-    return reach
-
-
-class WristGrasping(GpdGrasping):
-    """GpdGrasping whose grasps are turned by pi about their approach when that keeps joint6 off +-pi.
-
-    A parallel gripper is symmetric about its approach axis, so a grasp and the
-    same grasp turned by pi are one grasp to the object but not to the arm: the
-    planning model limits joint6 to +-pi, and a grasp whose IK lands near the
-    limit makes every straight line past it (descent, lift) wrap joint6 by 2 pi,
-    which the cartesian mover rejects as a joint jump (measured: 4 of 5 frontal
-    descents of one bottle scene).  The turn with joint6 nearer 0 is kept.
-    """
-
-    def __init__(self, motion: PlannedMotion, ik_rng: np.random.Generator, **kwargs: Any) -> None:
-        super().__init__(**kwargs)
-        self._motion, self._ik_rng = motion, ik_rng
-
-    def compute(self, cluster: Cluster, config: str, max_candidates: int) -> tuple[Grasp, ...]:
-        """Search and rank as GpdGrasping, then pick each grasp's wrist-friendly turn."""
-        return tuple(self._turned(g) for g in super().compute(cluster, config, max_candidates))
-
-    def _turned(self, grasp: Grasp) -> Grasp:
-        m = self._motion
-        q_now = m.model.limits.clip(np.asarray(m.driver.joints(), dtype=float))
-        pose = grasp.pose.matrix()
-        turned = pose @ _TURN_Z
-        quick = IKOptions(restarts=REACH_RESTARTS)
-        a = m.ik.solve(pose, q_now, rng=self._ik_rng, options=quick)
-        if a.success and abs(a.q[5]) <= WRIST_MARGIN:
-            return grasp
-        b = m.ik.solve(turned, q_now, rng=self._ik_rng, options=quick)
-        if b.success and (not a.success or abs(b.q[5]) < abs(a.q[5])):
-            return replace(grasp, pose=Pose.from_matrix(turned, grasp.pose.frame))
-        return grasp
 
 
 def allow_sleeping(world: SimWorld) -> None:
