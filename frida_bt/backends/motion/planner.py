@@ -13,7 +13,8 @@ poll after the plan is ready starts the driver's execution, and later polls,
 one per tick, poll the driver's job.  A cancel drops the plan or cancels the
 driver's job, and stops the arm.  Scene edits apply at once and return
 finished jobs, except while a compute Job runs (a plan, or a grasp search's
-reach check, reads the scene): then they apply on the first poll after it.
+reach check, reads the scene): then they apply on the first poll after it
+(scene_edits.py: the edits are their own concern, mixed in).
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from typing import Any, TypeVar
 import numpy as np
 
 from frida_bt.backends.base import ArmDriver, FrameSource, Job
-from frida_bt.backends.jobs import COMPUTE, StepJob, done, failed
+from frida_bt.backends.jobs import StepJob
 from frida_bt.backends.motion.cartesian import cartesian_path
 from frida_bt.backends.motion.collision import CollisionChecker
 from frida_bt.backends.motion.execution import MoveJob, TickClock
@@ -36,6 +37,7 @@ from frida_bt.backends.motion.pipeline import plan_joint_path
 from frida_bt.backends.motion.robot_model import RobotModel, unwrap_near
 from frida_bt.backends.motion.ruckig_timing import TimingLimits, time_dense_path, time_joint_path
 from frida_bt.backends.motion.scene import PlanningScene
+from frida_bt.backends.motion.scene_edits import SceneEdits
 from frida_bt.backends.motion.tilt import TiltLimit
 from frida_bt.constants import PICK_ACCELERATION, PICK_VELOCITY
 from frida_bt.errors import BackendError
@@ -86,7 +88,7 @@ class MotionConfig:
     dt: float = 0.01
 
 
-class PlannedMotion:
+class PlannedMotion(SceneEdits):
     """The Motion backend: plan with pinocchio/coal/OMPL, time with ruckig, execute on ``driver``.
 
     Args:
@@ -270,90 +272,8 @@ class PlannedMotion:
         """Descend the grasp frame at ``speed`` m/s until contact or ``max_distance`` metres."""
         return GuardedDescent(self.model, self.driver, self._now, speed, max_distance, self.descent_config).job()
 
-    # ------------------------------------------------------------------ scene
-
-    def add_objects(self, objects: Sequence[CollisionObject]) -> Job[None]:
-        """Add or replace collision objects by id."""
-        def add() -> None:
-            try:
-                self.scene.add(objects)
-            except ValueError as e:
-                raise BackendError(FailureKind.PRECONDITION, Code.BACKEND_ERROR, str(e)) from e
-
-        return _scene_edit("add_objects", add)
-
-    def remove_objects(self, ids: Sequence[str] | None, include_attached: bool = False) -> Job[None]:
-        """Remove the named objects (all when None)."""
-        return _scene_edit("remove_objects", lambda: self.scene.remove(ids, include_attached))
-
-    def attach(self, object_id: str, link: str = "gripper_grasp_frame") -> Job[None]:
-        """Carry a scene object with the wrist from now on (it must be in the scene)."""
-        def attach() -> None:
-            if object_id not in self.scene.objects:
-                raise BackendError(FailureKind.PRECONDITION, Code.BACKEND_ERROR,
-                                   f"cannot attach '{object_id}': not in the planning scene (known: "
-                                   f"{', '.join(sorted(self.scene.objects)) or 'none'})")
-            self.scene.attach(object_id, self._wrist())
-
-        return _scene_edit("attach", attach)
-
-    def detach(self, object_id: str) -> Job[None]:
-        """Leave an attached object in the scene where it is now."""
-        def detach() -> None:
-            if object_id not in self.scene.attached:
-                raise BackendError(FailureKind.PRECONDITION, Code.BACKEND_ERROR, f"'{object_id}' is not attached")
-            self.scene.detach(object_id, self._wrist())
-
-        return _scene_edit("detach", detach)
-
-    def clear_octomap(self) -> Job[None]:
-        """Empty the occupancy map."""
-        return _scene_edit("clear_octomap", self.scene.octomap.clear)
-
-    def update_octomap(self) -> Job[None]:
-        """Insert the camera's current cloud, minus the known objects, into the occupancy map."""
-        if self.frames is None:
-            return failed("update_octomap", FailureKind.PRECONDITION, Code.BACKEND_ERROR,
-                          "update_octomap needs a camera: build PlannedMotion with frames=<FrameSource>")
-        frames = self.frames
-
-        def insert() -> object:
-            if COMPUTE.busy():
-                return StepJob.PENDING  # a plan may be reading the map
-            points = frames.point_cloud(frames.capture())
-            self.scene.octomap.insert(np.asarray(points, dtype=float), self.scene.carve_boxes())
-            return None
-
-        return StepJob("update_octomap", insert)
-
-    def _wrist(self) -> np.ndarray:
-        """link_base <- joint 6 at the measured joints."""
-        placements = self.model.fk_batch(np.asarray(self.driver.joints(), dtype=float)[None])
-        return placements[0, 5]
-
 
 def _given(value: T | None, default: T) -> T:
     """A request field, or the backend's default when the request leaves it out (None)."""
     return default if value is None else value
 
-
-def _scene_edit(name: str, apply: Callable[[], None]) -> Job[None]:
-    """Apply a scene edit now, or, while a compute Job may be reading the scene, on the first poll after it.
-
-    The planning scene and the collision checker built from it are read by plans and grasp reach
-    checks in the compute worker; editing them from the tick thread mid-plan would let one plan see
-    two scenes.  ``apply`` raises BackendError for a refused edit.
-    """
-    def step() -> object:
-        if COMPUTE.busy():
-            return StepJob.PENDING
-        apply()
-        return None
-
-    if COMPUTE.busy():
-        return StepJob(name, step)
-    try:
-        apply()
-    except BackendError as e:
-        return failed(name, e.failure.kind, e.failure.code, e.failure.message)
-    return done(name, None)
