@@ -94,8 +94,12 @@ def _queued_ns() -> int:
 
 
 def host_pick(seed: int = 1, obj: str = "bottle", estop_at: int | None = None, max_wall: float = 300.0,
-              rate_hz: float = RATE_HZ) -> HostRun:
-    """Run the sim pick under a host tree at ``rate_hz`` of wall time; the world is closed at the end."""
+              rate_hz: float = RATE_HZ, estop_in_compute: int | None = None) -> HostRun:
+    """Run the sim pick under a host tree at ``rate_hz`` of wall time; the world is left open.
+
+    ``estop_at`` sets the e-stop at that host tick; ``estop_in_compute`` at the n-th host tick
+    (from 1) that starts while a compute Job's function runs (a plan or a grasp search mid-way).
+    """
     from frida_bt import load_tree
     from frida_bt.backends import make_backends
     from frida_bt.backends.jobs import COMPUTE
@@ -113,9 +117,10 @@ def host_pick(seed: int = 1, obj: str = "bottle", estop_at: int | None = None, m
         wall0 = next_slot = time.perf_counter()
         while time.perf_counter() - wall0 < max_wall:
             n = len(out.ticks)
-            if estop_at is not None and n == estop_at:
-                estop.pressed = True
             computing = COMPUTE.busy()
+            in_compute = sum(t.computing for t in out.ticks) + computing
+            if (estop_at is not None and n == estop_at) or (computing and in_compute == estop_in_compute):
+                estop.pressed, out.estop_tick = True, n
             q0, t0 = _queued_ns(), time.perf_counter()
             tree.tick()
             t1 = time.perf_counter()

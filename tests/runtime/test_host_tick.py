@@ -43,11 +43,17 @@ def test_a_host_ticking_at_50_hz_never_waits_on_a_whole_pick() -> None:
     assert max(own) < HOST_TICK_MS, sorted(own)[-5:]
 
 
-def test_an_estop_at_a_random_moment_halts_the_pick_within_one_host_tick() -> None:
-    estop_at = int(np.random.default_rng(15).integers(5, 600))
-    result = host_pick(seed=1, estop_at=estop_at)
+@pytest.mark.parametrize("moment", ["any tick", "mid-compute"])
+def test_an_estop_at_a_random_moment_halts_the_pick_within_one_host_tick(moment: str) -> None:
+    rng = np.random.default_rng(15)
+    if moment == "any tick":  # over the whole pick (about 800 host ticks)
+        result = host_pick(seed=1, estop_at=int(rng.integers(5, 600)))
+    else:  # while a plan or the grasp search is running in the worker
+        result = host_pick(seed=1, estop_in_compute=int(rng.integers(1, 20)))
     world, motion = result.backends["world"], result.backends["motion"]
     try:
+        estop_at = result.estop_tick
+        assert estop_at is not None
         assert result.halted_tick is not None and result.halted_tick - estop_at <= 1, (estop_at, result.halted_tick)
         assert result.pick.status.value == "INVALID"  # stopped by the selector, its Jobs cancelled
         COMPUTE.wait()  # a plan cut off mid-way finishes in the worker; its result is dropped
