@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from frida_bt.backends.base import JobStatus
+from frida_bt.backends.jobs import poll_settled
 from frida_bt.backends.jobs import StepJob
 from frida_bt.constants import NAMED_POSES
 from frida_bt.types import CollisionObject, FailureKind, MotionOptions, Pose, Trajectory
@@ -81,7 +82,7 @@ def motion(robot, arm):
 
 def _finish(job, limit=20000):
     for _ in range(limit):
-        if job.poll() is not JobStatus.RUNNING:
+        if poll_settled(job) is not JobStatus.RUNNING:
             return job.poll()
     raise AssertionError("job did not finish")
 
@@ -130,7 +131,6 @@ def test_cartesian_into_the_table_is_incomplete_unless_allowed(motion, arm) -> N
 def test_octomap_update_blocks_and_clear_frees_a_configuration(motion, robot) -> None:
     from frida_bt.backends.motion.ik import IKSolver
 
-    motion.checker.configure()
     inside_wall = Pose((0.1, -0.41, 0.25), DOWN).matrix()  # the cloud's wall is at y = -0.41
     q = IKSolver(robot).solve(inside_wall, np.array(NAMED_POSES["table_stare"]), rng=np.random.default_rng(0),
                               valid=motion.checker.valid).q

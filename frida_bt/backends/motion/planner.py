@@ -3,37 +3,41 @@
 Composes the model, IK, the planning scene and collision checker, OMPL, the
 cartesian mover, ruckig timing and the guarded descent.  Its protocol is what
 a ROS 2 backend would implement over MoveToPose / MoveJoints: the request
-fields are ``MotionOptions`` and zero means FRIDA's default (velocity and
+fields are ``MotionOptions`` and an absent (None) field means FRIDA's default (velocity and
 acceleration scaling 0.15, planning time 0.5 s, 5 attempts, tolerances
 0.01 m / 0.05 rad).
 
-Every move is one :class:`StepJob`: its first poll plans, times and starts the
-driver's execution (so planning finishes on the first poll, deterministically
-on the sim clock); later polls, one per tick, poll the driver's job.  A
-cancel cancels the driver's job and stops the arm.  Scene edits apply at once
-and return finished jobs.
+Every move is one :class:`StepJob`: its first poll reads the measured joints
+and starts planning and timing in the compute worker (``jobs.COMPUTE``); the
+poll after the plan is ready starts the driver's execution, and later polls,
+one per tick, poll the driver's job.  A cancel drops the plan or cancels the
+driver's job, and stops the arm.  Scene edits apply at once and return
+finished jobs, except while a compute Job runs (a plan, or a grasp search's
+reach check, reads the scene): then they apply on the first poll after it
+(scene_edits.py: the edits are their own concern, mixed in).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
 from frida_bt.backends.base import ArmDriver, FrameSource, Job
-from frida_bt.backends.jobs import StepJob, done, failed
+from frida_bt.backends.jobs import StepJob
 from frida_bt.backends.motion.cartesian import cartesian_path
 from frida_bt.backends.motion.collision import CollisionChecker
 from frida_bt.backends.motion.execution import MoveJob, TickClock
 from frida_bt.backends.motion.guarded_descent import DescentConfig, GuardedDescent
-from frida_bt.backends.motion.ik import IKSolver
+from frida_bt.backends.motion.ik import IKOptions, IKResult, IKSolver
 from frida_bt.backends.motion.ompl_planner import OMPLPlanner
 from frida_bt.backends.motion.pipeline import plan_joint_path
 from frida_bt.backends.motion.robot_model import RobotModel, unwrap_near
 from frida_bt.backends.motion.ruckig_timing import TimingLimits, time_dense_path, time_joint_path
 from frida_bt.backends.motion.scene import PlanningScene
+from frida_bt.backends.motion.scene_edits import SceneEdits
 from frida_bt.backends.motion.tilt import TiltLimit
 from frida_bt.constants import PICK_ACCELERATION, PICK_VELOCITY
 from frida_bt.errors import BackendError
@@ -42,6 +46,8 @@ from frida_bt.types import Code, CollisionObject, DescentResult, FailureKind, Mo
 IK_UNREACHABLE = ("no collision-free IK for {link} at {pose} within {pos:.3f} m / {rot:.3f} rad "
                   "(best {ep:.3f} m / {eo:.3f} rad); the pose may be out of reach or blocked")
 CARTESIAN_SHORT = "straight line reached {fraction:.0%} < {minimum:.0%} ({reason})"
+T = TypeVar("T")
+
 UNKNOWN_PLANNER = "unknown planner_id '{planner}'; known: '', 'RRTConnect', 'cartesian'"
 
 
@@ -50,10 +56,10 @@ class MotionConfig:
     """Defaults of :class:`PlannedMotion` (FRIDA's motion_planning_server defaults where it had them).
 
     Attributes:
-        velocity: joint velocity scaling when a request says 0.
-        acceleration: joint acceleration scaling when a request says 0.
-        planning_time: seconds per attempt when a request says 0.
-        planning_attempts: attempts when a request says 0.
+        velocity: joint velocity scaling when a request gives none.
+        acceleration: joint acceleration scaling when a request gives none.
+        planning_time: seconds per attempt when a request gives none.
+        planning_attempts: attempts when a request gives none.
         tolerance_position: pose goal tolerance, metres.
         tolerance_orientation: pose goal tolerance, rad.
         joint_tolerance: a joint goal this close (max abs, rad) succeeds without moving.
@@ -82,7 +88,7 @@ class MotionConfig:
     dt: float = 0.01
 
 
-class PlannedMotion:
+class PlannedMotion(SceneEdits):
     """The Motion backend: plan with pinocchio/coal/OMPL, time with ruckig, execute on ``driver``.
 
     Args:
@@ -111,6 +117,7 @@ class PlannedMotion:
         self.scene = PlanningScene(self.config.padding, self.config.octomap_resolution, fixed)
         self.scene.add(objects)
         self.checker = CollisionChecker(model, self.scene)
+        """The checker with no contacts allowed; a query takes ``checker.allowing(its allowed set)``."""
         self.ik = IKSolver(model)
         self.planner = OMPLPlanner(model, self.checker, resolution=self.config.resolution)
         # joint 6 frame -> grasp frame origin, for recording TCP paths from batched FK
@@ -130,18 +137,36 @@ class PlannedMotion:
         """Hold the arm where it is."""
         self.driver.stop()
 
+    # ------------------------------------------------------------------ reach (grasping.reach.ArmReach)
+
+    def planning_joints(self) -> np.ndarray:
+        """The measured joints, rad, clipped to the planning limits (IK answers within them)."""
+        return self.model.limits.clip(np.asarray(self.driver.joints(), dtype=float))
+
+    def scene_ids(self) -> tuple[str, ...]:
+        """The ids of the objects in the planning scene."""
+        return tuple(self.scene.objects)
+
+    def quick_ik(self, pose: np.ndarray, seed: np.ndarray, *, rng: np.random.Generator, restarts: int,
+                 allowed: Sequence[str] | None) -> IKResult:
+        """IK of the grasp frame at ``pose`` from ``seed``; collision-free with ``allowed`` contacts ignored,
+        or unchecked when ``allowed`` is None (for ranking grasps: few restarts, the caller's generator)."""
+        valid = None if allowed is None else self.checker.allowing(allowed).valid
+        return self.ik.solve(pose, seed, rng=rng, valid=valid, options=IKOptions(restarts=restarts))
+
     # ------------------------------------------------------------------ moves
 
     def move_joints(self, target: Sequence[float], options: MotionOptions) -> Job[Trajectory]:
         """Plan (straight segment or RRTConnect) to a joint goal and execute it."""
-        return self._move("move_joints", lambda: self.plan_joints(target, options))
+        return self._move("move_joints", lambda q: self.plan_joints(target, options, q))
 
     def move_to_pose(self, pose: Pose, options: MotionOptions) -> Job[Trajectory]:
         """Plan to a pose of ``options.target_link`` (RRTConnect or a cartesian line) and execute it."""
-        return self._move("move_to_pose", lambda: self.plan_pose(pose, options))
+        return self._move("move_to_pose", lambda q: self.plan_pose(pose, options, q))
 
-    def plan_joints(self, target: Sequence[float], options: MotionOptions) -> Trajectory:
-        """Return the timed trajectory to a joint goal (no execution).
+    def plan_joints(self, target: Sequence[float], options: MotionOptions,
+                    start: np.ndarray | None = None) -> Trajectory:
+        """Return the timed trajectory to a joint goal from ``start`` (default: the measured joints); no execution.
 
         Raises:
             BackendError: PLANNING failures (PLAN_FAILED, COLLISION).
@@ -150,24 +175,22 @@ class PlannedMotion:
         if goal.shape != (6,) or not self.model.limits.contains(goal, 1e-6):
             raise BackendError(FailureKind.PLANNING, Code.PLAN_FAILED,
                                f"joint goal {np.round(goal, 3).tolist()} is outside the planning limits")
-        return self._plan_to(goal, options)
+        return self._plan_to(self._measured() if start is None else start, goal, options)
 
-    def _plan_to(self, goal: np.ndarray, options: MotionOptions) -> Trajectory:
-        """Plan and time from the measured joints to ``goal`` (within the real limits)."""
-        q = self._measured()
+    def _plan_to(self, q: np.ndarray, goal: np.ndarray, options: MotionOptions) -> Trajectory:
+        """Plan and time from ``q`` (measured, within the real limits) to ``goal``."""
         if float(np.abs(goal - q).max()) < self.config.joint_tolerance:
             return Trajectory(np.zeros(1), q[None].copy(), np.zeros((1, 6)))
-        self.checker.configure(options.allowed_contacts)
         planned = plan_joint_path(
-            self.planner, self.checker, q, goal, rng=self.rng,
-            planning_time=options.planning_time or self.config.planning_time,
-            attempts=options.planning_attempts or self.config.planning_attempts,
+            self.planner, self.checker.allowing(options.allowed_contacts), q, goal, rng=self.rng,
+            planning_time=_given(options.planning_time, self.config.planning_time),
+            attempts=_given(options.planning_attempts, self.config.planning_attempts),
             smoothing_budget=self.config.smoothing_budget)
         self.last_plan = planned
         return time_joint_path(self.model, planned.path, self._limits(options), self.config.dt)
 
-    def plan_pose(self, pose: Pose, options: MotionOptions) -> Trajectory:
-        """Return the timed trajectory to a pose goal (no execution).
+    def plan_pose(self, pose: Pose, options: MotionOptions, start: np.ndarray | None = None) -> Trajectory:
+        """Return the timed trajectory to a pose goal from ``start`` (default: the measured joints); no execution.
 
         Raises:
             BackendError: PLANNING failures (IK_FAILED, PLAN_FAILED, CARTESIAN_INCOMPLETE, COLLISION).
@@ -181,20 +204,20 @@ class PlannedMotion:
             raise BackendError(FailureKind.PLANNING, Code.PLAN_FAILED,
                                f"pose is in frame '{pose.frame}'; this backend takes link_base poses")
         target = pose.matrix()
+        q = self._measured() if start is None else start
         if options.planner_id == "cartesian":
-            return self._cartesian(target, link, options)
+            return self._cartesian(q, target, link, options)
         if options.planner_id not in ("", "RRTConnect"):
             raise BackendError(FailureKind.PLANNING, Code.PLAN_FAILED, UNKNOWN_PLANNER.format(planner=options.planner_id))
-        self.checker.configure(options.allowed_contacts)
-        q = self._measured()
-        with self.checker.keeping(self._tilt_limit(q, options)):
-            goal = self._ik(target, q, link, options)
+        checker = self.checker.allowing(options.allowed_contacts)
+        with checker.keeping(self._tilt_limit(q, options)):  # _plan_to takes the same checker, tilt kept
+            goal = self._ik(target, q, link, options, checker)
             if not self.model.limits.contains(q):
                 # the arm is beyond +-pi (after a line across pi); IK answers within +-pi, and the
                 # equivalent nearest the arm is the shorter move (from within +-pi nothing changes)
                 near = unwrap_near(goal, q)
                 goal = near if self.model.real_limits.contains(near) else goal
-            return self._plan_to(goal, options)
+            return self._plan_to(q, goal, options)
 
     def _tilt_limit(self, q: np.ndarray, options: MotionOptions) -> TiltLimit | None:
         """Return the orientation limit of a move carrying an attached object, if the caller asks.
@@ -202,7 +225,7 @@ class PlannedMotion:
         Without an attached object a swing of the hand holds nothing that could pivot, and the
         free path is the likelier to exist, so the limit applies only while something is held.
         """
-        if options.max_tilt <= 0.0 or not self.scene.attached:
+        if options.max_tilt is None or not self.scene.attached:
             return None
         return TiltLimit.from_start(self.model, q, options.max_tilt)
 
@@ -211,21 +234,21 @@ class PlannedMotion:
         joint4 = 3.3 to pi would make the trajectory start 0.16 rad from the arm)."""
         return self.model.real_limits.clip(np.asarray(self.driver.joints(), dtype=float))
 
-    def _ik(self, target: np.ndarray, seed: np.ndarray, link: str, options: MotionOptions) -> np.ndarray:
-        tol_p = options.tolerance_position or self.config.tolerance_position
-        tol_o = options.tolerance_orientation or self.config.tolerance_orientation
-        result = self.ik.solve(target, seed, rng=self.rng, target_link=link, valid=self.checker.valid)
+    def _ik(self, target: np.ndarray, seed: np.ndarray, link: str, options: MotionOptions,
+            checker: CollisionChecker) -> np.ndarray:
+        tol_p = _given(options.tolerance_position, self.config.tolerance_position)
+        tol_o = _given(options.tolerance_orientation, self.config.tolerance_orientation)
+        result = self.ik.solve(target, seed, rng=self.rng, target_link=link, valid=checker.valid)
         if result.success or (result.position_error <= tol_p and result.orientation_error <= tol_o
-                              and self.checker.valid(result.q)):
+                              and checker.valid(result.q)):
             return result.q
         raise BackendError(FailureKind.PLANNING, Code.IK_FAILED, IK_UNREACHABLE.format(
             link=link, pose=np.round(target[:3, 3], 3).tolist(), pos=tol_p, rot=tol_o,
             ep=result.position_error, eo=result.orientation_error))
 
-    def _cartesian(self, target: np.ndarray, link: str, options: MotionOptions) -> Trajectory:
-        self.checker.configure(options.allowed_contacts)
-        q = self._measured()
-        line = cartesian_path(self.ik, self.checker, q, target, rng=self.rng, target_link=link,
+    def _cartesian(self, q: np.ndarray, target: np.ndarray, link: str, options: MotionOptions) -> Trajectory:
+        checker = self.checker.allowing(options.allowed_contacts)
+        line = cartesian_path(self.ik, checker, q, target, rng=self.rng, target_link=link,
                               resolution=self.config.resolution)
         self.last_plan = line
         if line.fraction < options.min_fraction:
@@ -234,74 +257,26 @@ class PlannedMotion:
         return time_dense_path(self.model, line.path, self._limits(options), self.config.dt)
 
     def _limits(self, options: MotionOptions) -> TimingLimits:
-        return TimingLimits.scaled(self.model, options.velocity or self.config.velocity,
-                                   options.acceleration or self.config.acceleration,
+        return TimingLimits.scaled(self.model, _given(options.velocity, self.config.velocity),
+                                   _given(options.acceleration, self.config.acceleration),
                                    self.config.tcp_velocity, self.config.tcp_acceleration)
 
-    def _move(self, name: str, plan: Callable[[], Trajectory]) -> StepJob[Trajectory]:
-        def plan_and_record() -> Trajectory:
-            trajectory = plan()
+    def _move(self, name: str, plan: Callable[[np.ndarray], Trajectory]) -> StepJob[Trajectory]:
+        def plan_and_record(q: np.ndarray) -> Trajectory:
+            trajectory = plan(q)
             if self.recorder is not None and len(trajectory.times) > 1:
                 tcp = self.model.fk_batch(trajectory.positions[::5])[:, 5] @ self._tcp_offset
                 self.recorder.log_trajectory("motion/planned", tcp[:, :3])
             return trajectory
 
-        return MoveJob(name, plan_and_record, self.driver).job
+        return MoveJob(name, plan_and_record, self.driver, snapshot=self._measured).job
 
     def guarded_descent(self, speed: float, max_distance: float) -> Job[DescentResult]:
         """Descend the grasp frame at ``speed`` m/s until contact or ``max_distance`` metres."""
         return GuardedDescent(self.model, self.driver, self._now, speed, max_distance, self.descent_config).job()
 
-    # ------------------------------------------------------------------ scene
 
-    def add_objects(self, objects: Sequence[CollisionObject]) -> Job[None]:
-        """Add or replace collision objects by id."""
-        try:
-            self.scene.add(objects)
-        except ValueError as e:
-            return failed("add_objects", FailureKind.PRECONDITION, Code.BACKEND_ERROR, str(e))
-        return done("add_objects", None)
+def _given(value: T | None, default: T) -> T:
+    """A request field, or the backend's default when the request leaves it out (None)."""
+    return default if value is None else value
 
-    def remove_objects(self, ids: Sequence[str] | None, include_attached: bool = False) -> Job[None]:
-        """Remove the named objects (all when None)."""
-        self.scene.remove(ids, include_attached)
-        return done("remove_objects", None)
-
-    def attach(self, object_id: str, link: str = "gripper_grasp_frame") -> Job[None]:
-        """Carry a scene object with the wrist from now on (it must be in the scene)."""
-        if object_id not in self.scene.objects:
-            return failed("attach", FailureKind.PRECONDITION, Code.BACKEND_ERROR,
-                          f"cannot attach '{object_id}': not in the planning scene (known: "
-                          f"{', '.join(sorted(self.scene.objects)) or 'none'})")
-        self.scene.attach(object_id, self._wrist())
-        return done("attach", None)
-
-    def detach(self, object_id: str) -> Job[None]:
-        """Leave an attached object in the scene where it is now."""
-        if object_id not in self.scene.attached:
-            return failed("detach", FailureKind.PRECONDITION, Code.BACKEND_ERROR, f"'{object_id}' is not attached")
-        self.scene.detach(object_id, self._wrist())
-        return done("detach", None)
-
-    def clear_octomap(self) -> Job[None]:
-        """Empty the occupancy map."""
-        self.scene.octomap.clear()
-        return done("clear_octomap", None)
-
-    def update_octomap(self) -> Job[None]:
-        """Insert the camera's current cloud, minus the known objects, into the occupancy map."""
-        if self.frames is None:
-            return failed("update_octomap", FailureKind.PRECONDITION, Code.BACKEND_ERROR,
-                          "update_octomap needs a camera: build PlannedMotion with frames=<FrameSource>")
-        frames = self.frames
-
-        def insert() -> None:
-            points = frames.point_cloud(frames.capture())
-            self.scene.octomap.insert(np.asarray(points, dtype=float), self.scene.carve_boxes())
-
-        return StepJob("update_octomap", insert)
-
-    def _wrist(self) -> np.ndarray:
-        """link_base <- joint 6 at the measured joints."""
-        placements = self.model.fk_batch(np.asarray(self.driver.joints(), dtype=float)[None])
-        return placements[0, 5]
