@@ -150,15 +150,21 @@ class NodeReader:
 
     def _named(self, kids: tuple[NodeSpec, ...]) -> tuple[NodeSpec, ...]:
         taken = {k.name for k in kids if k.explicit_name}
+        # The next suffix to try per base name: counting up from 1 for every sibling made
+        # 10,000 same-typed siblings quadratic (81 s to validate).
+        next_n: dict[str, int] = {}
         out = []
         for kid in kids:
             if kid.explicit_name:
                 out.append(kid)
                 continue
-            name, n = kid.name, 1
+            name, n = kid.name, next_n.get(kid.name, 1)
+            if n > 1:
+                name = f"{kid.name}_{n}"
             while name in taken:
                 n += 1
                 name = f"{kid.name}_{n}"
+            next_n[kid.name] = n + 1
             taken.add(name)
             out.append(kid if name == kid.name else _renamed(kid, name))
         return tuple(out)
