@@ -63,6 +63,8 @@ class Code:
     INJECTED = "INJECTED"
     GUARD_FAILED = "GUARD_FAILED"
     """A guard's condition failed without recording a failure of its own."""
+    NOT_RETURNED = "NOT_RETURNED"
+    """The task's work is done (its result is kept) but the arm did not reach its return pose."""
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,9 @@ description: >
   stale), one second look re-perceives the object and tries the grasps of the
   fresh cluster (two perception rounds at most; a detection failure gets no
   second look).  With scan_environment the camera sweeps the scene into the
-  occupancy map first (FRIDA cleared it or, for shelves, kept a stale one).  A failure leaves the arm in nav_pose with the failure's code.
+  occupancy map first (FRIDA cleared it or, for shelves, kept a stale one).  A failure leaves the arm in nav_pose with the failure's code; a pick that
+  got its object but could not return to nav_pose fails with NOT_RETURNED, holding
+  the object, with pick_result kept.
 params:
   object: {type: str, required: true, doc: label of the object to pick}
   detect_attempts: {type: int, default: 3, min: 1, max: 10, doc: detect-and-cluster tries}
@@ -69,19 +71,20 @@ root:
                       name: stay_or_return
                       children:
                         - is_true: {name: stay_lifted, value: $stay_lifted}
-                        - force_success:
+                        - retry:
                             name: return
+                            attempts: $return_attempts
                             child:
-                              retry:
-                                attempts: $return_attempts
-                                child:
-                                  move_joints: {name: nav_pose, pose: nav_pose, velocity: 0.5}
+                              move_joints: {name: nav_pose, pose: nav_pose, velocity: 0.5}
+                        - fail_with: {name: not_returned, code: NOT_RETURNED, message: "the arm did not reach nav_pose; the object is still held"}
             - force_failure:
                 name: on_failure
                 child:
                   sequence:
                     name: safe_pose
                     children:
+                      # A pick that did not return holds its object: keep it held, and the failure NOT_RETURNED.
+                      - invert: {name: not_after_return, child: {failure_is: {codes: [NOT_RETURNED]}}}
                       - remove_collision_objects: {include_attached: true}
                       - retry:
                           attempts: $return_attempts

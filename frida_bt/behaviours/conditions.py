@@ -164,6 +164,24 @@ class FailureIs(Choice):
         return None
 
 
+@BEHAVIOURS.register("fail_with")
+class FailWith(Condition):
+    """Fail with ``code``: the last option of a selector, naming what its other options did not do.
+
+    pick's return to nav_pose ends ``selector: [retry: move_joints, fail_with: {code: NOT_RETURNED}]``,
+    so a pick whose return failed says so instead of the move's PLAN_FAILED (or a hidden SUCCESS).
+    """
+
+    @dataclass(frozen=True)
+    class Params:
+        code: str = param(doc="the failure code to record, e.g. NOT_RETURNED")
+        message: str = param("", doc="what did not happen, for the reader of the result")
+
+    def check(self) -> Failure | None:
+        """Always fail with the given code."""
+        return Failure(FailureKind.EXECUTION, self.params.code, self.params.message or self.params.code)
+
+
 @BEHAVIOURS.register("is_tall")
 class IsTall(Choice):
     """Hold when the cluster is at least ``min_height`` tall (FRIDA skips frontal grasps below 6 cm)."""

@@ -207,10 +207,17 @@ def test_scan_environment_sweeps_instead_of_clearing() -> None:
     assert calls.count("update_octomap") == 4 and "clear_octomap" not in calls
 
 
-def test_a_failed_return_does_not_fail_the_pick() -> None:
-    _, status, visits, kw, _ = run_tree("pick.yaml", {"object": "bottle"}, "move_joints=ok,fail:PLAN_FAILED")
-    assert status is Status.SUCCESS
-    assert kw["motion"].world.calls.count("move_joints") == 1 + 5  # table_stare, then 5 return tries
+def test_a_failed_return_fails_the_pick_as_not_returned_holding_the_object() -> None:
+    root, status, visits, kw, _ = run_tree("pick.yaml", {"object": "bottle"}, "move_joints=ok,fail:PLAN_FAILED")
+    assert status is Status.FAILURE
+    failure = root.last_failure()
+    assert failure.code == Code.NOT_RETURNED and failure.node.endswith("stay_or_return/not_returned")
+    world = kw["motion"].world
+    assert world.calls.count("move_joints") == 1 + 5  # table_stare, then 5 return tries; no safe-pose tries
+    assert world.held == "bottle" and "bottle" in world.attached  # still held, still in the planning scene
+    assert root.outputs()["pick_result"].object_name == "bottle"  # the result is kept
+    assert visits["pick/pick_or_recover/on_failure"] is Status.FAILURE
+    assert "pick/pick_or_recover/on_failure/safe_pose/remove_collision_objects" not in visits
 
 
 def _picked(obj: str = "bottle"):
