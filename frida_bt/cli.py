@@ -24,7 +24,7 @@ from typing import Any
 import typer
 from rich.console import Console
 
-from frida_bt.errors import FridaError, UsageError
+from frida_bt.errors import FridaError, Problem, UsageError
 
 app = typer.Typer(
     name="frida-bt", no_args_is_help=True, add_completion=False, pretty_exceptions_enable=False,
@@ -38,13 +38,20 @@ err = Console(stderr=True, highlight=False, soft_wrap=True)
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 
+INCLUDE_DIRS_HELP = ("Also search this directory for included trees (repeatable); an include resolves beside "
+                     "its including file first.  Packaged trees are frida:<file>, e.g. frida:pick.yaml.")
+
+
+def _include_dirs() -> Any:
+    return typer.Option(None, "-I", "--include-dir", metavar="DIR", help=INCLUDE_DIRS_HELP)
+
 
 def main(argv: list[str] | None = None) -> int:
     """Run the CLI; return (and, as a console script, exit with) the exit code."""
     try:
         app(args=argv, prog_name="frida-bt", standalone_mode=False)
     except FridaError as e:
-        err.print(f"error: {e}", markup=False)
+        _print_error(e)
         return _finish(EXIT_BAD_INPUT, argv)
     except SystemExit as e:
         return _finish(int(e.code or 0) if not isinstance(e.code, str) else EXIT_BAD_INPUT, argv)
@@ -59,6 +66,12 @@ def main(argv: list[str] | None = None) -> int:
             err.print(f"error: {e}", markup=False)
         return _finish(int(getattr(e, "exit_code", EXIT_BAD_INPUT) or EXIT_BAD_INPUT), argv)
     return _finish(EXIT_OK, argv)
+
+
+def _print_error(e: FridaError | Problem) -> None:
+    """Print ``error: `` before each problem (a TreeConfigError lists several), as validate does."""
+    for problem in getattr(e, "problems", None) or [e]:
+        err.print(f"error: {problem}", markup=False)
 
 
 def _finish(code: int, argv: list[str] | None) -> int:
@@ -76,8 +89,9 @@ def _exit(code: int) -> None:
 
 @app.command(context_settings={"help_option_names": ["-h", "--help"]})
 def run(
-    tree: Path = typer.Argument(..., help="Tree file, e.g. trees/pick.yaml."),
+    tree: Path = typer.Argument(..., help="Tree file, e.g. trees/pick.yaml, or a packaged tree: frida:pick.yaml."),
     params: list[str] = typer.Argument(None, help="Tree params as k=v (object=bottle attempts=3)."),
+    include_dirs: list[Path] = _include_dirs(),
     backend: str = typer.Option(None, "--backend", "-b", help="sim | fake (default: sim once it exists)."),
     seed: int = typer.Option(0, "--seed", help="Seeds the scene and every random choice."),
     scene: str = typer.Option(None, "--scene", help="Sim scene name or YAML file."),
@@ -94,14 +108,15 @@ def run(
     from frida_bt import runtime
     from frida_bt.cli_view import LiveTree, print_result
 
-    typed = _tree_params(tree, params or [])
+    search_path = include_dirs or []
+    typed = _tree_params(tree, params or [], search_path)
     name = _backend_name(backend)
     screen = err if json_out == "-" else out
     live = LiveTree(screen, enabled=not quiet)
     with _stdout_is_stderr(json_out == "-"), live:
         result = runtime.run(tree, typed, backends=name, seed=seed, scene=scene, trace=trace, record=record,
                              gui=gui, realtime=realtime, inject=inject, max_sim_time=max_sim_time,
-                             on_tick=live.update)
+                             on_tick=live.update, search_path=search_path)
     data = result.to_json()
     if json_out == "-":
         sys.stdout.write(json.dumps(data, indent=2) + "\n")
@@ -129,13 +144,28 @@ def _stdout_is_stderr(active: bool) -> Iterator[None]:
         os.close(saved)
 
 
-def _tree_params(tree: Path, args: list[str]) -> dict[str, Any]:
-    """Parse k=v args against the tree's header (TreeConfigError on any problem)."""
+def _tree_params(tree: Path, args: list[str], search_path: list[Path]) -> dict[str, Any]:
+    """Parse k=v args against the tree's header; a broken tree raises TreeConfigError with every
+    problem ``validate`` reports, not only the loader's."""
     from frida_bt import trees
+    from frida_bt.errors import TreeConfigError
+    from frida_bt.trees.loader import load_spec_problems
 
-    if not tree.exists():
-        raise UsageError(f"{tree}: no such tree file")
-    return trees.parse_cli_params(trees.load_spec(tree), args)
+    _check_tree_file(tree)
+    spec, problems = load_spec_problems(tree, search_path)
+    if problems or spec is None:
+        raise TreeConfigError(trees.validate_file(tree, search_path=search_path))
+    return trees.parse_cli_params(spec, args)
+
+
+def _check_tree_file(tree: Path) -> None:
+    from frida_bt.trees.paths import is_packaged, packaged_names, tree_file
+
+    if tree_file(tree).is_file():
+        return
+    if is_packaged(tree):
+        raise UsageError(f"{tree}: no such packaged tree; packaged: {', '.join(packaged_names())}")
+    raise UsageError(f"{tree}: no such tree file")
 
 
 def _backend_name(name: str | None) -> str:
@@ -151,22 +181,22 @@ def _backend_name(name: str | None) -> str:
 
 
 @app.command()
-def validate(trees_: list[Path] = typer.Argument(..., metavar="TREE...", help="Tree files to check.")) -> None:
+def validate(trees_: list[Path] = typer.Argument(..., metavar="TREE...", help="Tree files to check."),
+             include_dirs: list[Path] = _include_dirs()) -> None:
     """Check tree files without running them: names, params, types, wiring, includes."""
     from frida_bt import trees
 
     bad = 0
     for path in trees_:
         try:
-            if not path.exists():
-                raise UsageError(f"{path}: no such tree file")
-            problems = trees.validate_file(path)
+            _check_tree_file(path)
+            problems: list[Any] = trees.validate_file(path, search_path=include_dirs or [])
         except FridaError as e:
             problems = [e]
         if problems:
             bad += 1
             for p in problems:
-                err.print(str(p), markup=False)
+                _print_error(p)
         else:
             out.print(f"ok: {path}", markup=False)
     _exit(EXIT_BAD_INPUT if bad else EXIT_OK)
@@ -177,18 +207,18 @@ FORMATS = ("unicode", "ascii", "dot", "mermaid", "svg", "png")
 
 @app.command()
 def render(
-    tree: Path = typer.Argument(..., help="Tree file."),
+    tree: Path = typer.Argument(..., help="Tree file, or a packaged tree: frida:pick.yaml."),
     fmt: str = typer.Option("unicode", "--format", "-f", help="unicode | ascii | dot | mermaid | svg | png."),
     out_file: Path = typer.Option(None, "--out", "-o", help="Write here instead of stdout (required for png)."),
+    include_dirs: list[Path] = _include_dirs(),
 ) -> None:
     """Draw a tree (no backends needed)."""
     from frida_bt.trees.render import render as render_tree
 
     if fmt not in FORMATS:
         raise UsageError(f"unknown format '{fmt}'; known: {', '.join(FORMATS)}")
-    if not tree.exists():
-        raise UsageError(f"{tree}: no such tree file")
-    drawn = render_tree(tree, fmt)
+    _check_tree_file(tree)
+    drawn = render_tree(tree, fmt, search_path=include_dirs or [])
     if out_file is not None:
         if isinstance(drawn, bytes):
             out_file.write_bytes(drawn)

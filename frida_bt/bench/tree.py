@@ -47,6 +47,8 @@ grasps, planning and the tree itself."""
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Flags of ``frida-bt bench TREE``."""
     parser.add_argument("params", nargs="*", help="tree params k=v")
+    parser.add_argument("-I", "--include-dir", dest="include_dirs", action="append", default=[], metavar="DIR",
+                        help="also search DIR for included trees (repeatable)")
     parser.add_argument("--scenes", type=int, default=20, help="number of seeded scenes (runs)")
     parser.add_argument("--seed", type=int, default=0, help="scene i uses seed SEED + i")
     parser.add_argument("--workers", type=int, default=1, help="worker processes")
@@ -131,7 +133,7 @@ def _is_retry(node: Any) -> bool:
 
 
 def one_run(tree: str, params: dict[str, Any], backend: str, seed: int, inject: str | None,
-            max_sim_time: float, scene: str | None = None) -> dict[str, Any]:
+            max_sim_time: float, scene: str | None = None, search_path: tuple[str, ...] = ()) -> dict[str, Any]:
     """Run the tree once (in a worker) and return what the aggregate needs."""
     from frida_bt.runtime import load_tree, run
     from frida_bt.trace import Trace
@@ -140,7 +142,7 @@ def one_run(tree: str, params: dict[str, Any], backend: str, seed: int, inject: 
     if problem is not None:
         return {"seed": seed, "status": LAYOUT_FAILED, "code": None, "layout_error": problem}
 
-    root = load_tree(tree, **params)
+    root = load_tree(tree, search_path=search_path, **params)
     trace = Trace(timings=False)
     result = run(root, backends=backend, seed=seed, inject=inject, max_sim_time=max_sim_time, trace=trace,
                  scene=scene)
@@ -248,11 +250,12 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     from frida_bt import trees
     from frida_bt.backends import resolve_backend
 
-    params = trees.parse_cli_params(trees.load_spec(args.tree), args.params)
+    search_path = tuple(args.include_dirs)
+    params = trees.parse_cli_params(trees.load_spec(args.tree, search_path=search_path), args.params)
     backend, note = resolve_backend(args.backend)
     if note:
         Console(stderr=True).print(note, markup=False)
-    jobs = [(str(args.tree), params, backend, args.seed + i, args.inject, args.max_sim_time, args.scene)
+    jobs = [(str(args.tree), params, backend, args.seed + i, args.inject, args.max_sim_time, args.scene, search_path)
             for i in range(args.scenes)]
     runs: list[dict[str, Any]] = []
     t0 = time.perf_counter()

@@ -6,10 +6,12 @@ behaviour, and whether its fields fit its Params, is the validator's job.
 Problems are collected, never raised one by one; :func:`load_spec_problems`
 returns the spec (possibly partial) and every problem found.
 
-Includes resolve only inside the tree search path: the directory of the
-top-level file first, then the extra directories.  Absolute paths, ``..``
-and symlinks leading out of a search directory are errors, and so is a
-cycle, reported with its chain.
+An include resolves relative to the file that includes it first, then in
+the extra directories of the search path (``-I DIR``, ``search_path=``),
+then in the top-level file's directory; ``frida:<file>`` names a packaged
+tree (:mod:`frida_bt.trees.paths`).  Absolute paths, ``..`` and symlinks
+leading out of a search directory are errors, and so is a cycle, reported
+with its chain.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ import yaml
 from frida_bt.errors import Problem, SourceMark
 from frida_bt.trees.header import read_header
 from frida_bt.trees.nodes import NodeReader
+from frida_bt.trees.paths import PACKAGED_PREFIX, is_packaged, packaged_dir, search_dirs, tree_file
 from frida_bt.trees.spec import TreeSpec
 from frida_bt.trees.yamlsrc import YamlRejected, compose, mark_of
 
@@ -32,16 +35,18 @@ class Loader:
     """Loads one top-level tree file and everything it includes."""
 
     def __init__(self, top: Path | str, search_path: Sequence[Path | str] = ()) -> None:
-        """Search includes in ``top``'s directory, then in ``search_path``."""
-        self.top = Path(top)
-        self.dirs = [self.top.parent, *(Path(d) for d in search_path)]
+        """Search includes beside the including file, then in ``search_path``, then in ``top``'s directory."""
+        self.shown_top = str(top)
+        self.top = tree_file(top)
+        self.dirs = [*search_dirs(search_path), self.top.parent]
         self.problems: list[Problem] = []
-        self._stack: list[tuple[Path, str]] = []
+        self._stack: list[tuple[Path, str, Path]] = []
+        """The files being loaded: (real path, as shown in marks, directory as found)."""
         self._cache: dict[Path, TreeSpec | None] = {}
 
     def load(self) -> TreeSpec | None:
         """Load the top-level file; problems accumulate in ``self.problems``."""
-        return self.load_file(self.top, str(self.top))
+        return self.load_file(self.top, self.shown_top)
 
     def load_file(self, path: Path, shown: str) -> TreeSpec | None:
         """Load one file shown as ``shown`` in marks (an include is memoised by its real path)."""
@@ -53,7 +58,7 @@ class Loader:
         except (OSError, UnicodeDecodeError) as e:
             self.problems.append(Problem(SourceMark(shown), f"cannot read tree file: {e.__class__.__name__}: {e}"))
             return None
-        self._stack.append((real, shown))
+        self._stack.append((real, shown, path.parent))
         try:
             spec = self.load_text(text, shown)
         finally:
@@ -92,7 +97,7 @@ class Loader:
     # ------------------------------------------------------------------ includes
     def include(self, rel: str, mark: SourceMark) -> TreeSpec | None:
         """Resolve and load included file ``rel`` named at ``mark``; None after recording why not."""
-        problem = self._check_include_path(rel)
+        problem = self._check_include_path(rel[len(PACKAGED_PREFIX):] if is_packaged(rel) else rel)
         if problem:
             self.problems.append(Problem(mark, problem, "include paths are relative to the tree search path"))
             return None
@@ -100,9 +105,9 @@ class Loader:
         if found is None:
             return None
         real, shown = found
-        chain = [s for r, s in self._stack]
-        if any(r == real for r, _ in self._stack):
-            start = next(i for i, (r, _) in enumerate(self._stack) if r == real)
+        chain = [s for _, s, _ in self._stack]
+        if any(r == real for r, _, _ in self._stack):
+            start = next(i for i, (r, _, _) in enumerate(self._stack) if r == real)
             cycle = " -> ".join(chain[start:] + [shown])
             self.problems.append(Problem(mark, f"include cycle: {cycle}", "a tree may not include itself"))
             return None
@@ -119,7 +124,19 @@ class Loader:
         return ""
 
     def _find(self, rel: str, mark: SourceMark) -> tuple[Path, str] | None:
-        for d in self.dirs:
+        if is_packaged(rel):
+            return self._find_in([(packaged_dir(), PACKAGED_PREFIX)], rel[len(PACKAGED_PREFIX):], mark,
+                                 "packaged trees: " + ", ".join(p.name for p in sorted(packaged_dir().glob("*.yaml"))))
+        # The including file's directory, as it was found (shown as in its own marks).
+        _, shown, found_in = self._stack[-1] if self._stack else (None, self.shown_top, self.top.parent)
+        own = (found_in, _shown_dir(shown))
+        dirs = [own] + [(d, str(d)) for d in self.dirs if d.resolve() != found_in.resolve()]
+        return self._find_in(dirs, rel, mark, "searched: " + ", ".join(shown for _, shown in dirs))
+
+    def _find_in(self, dirs: list[tuple[Path, str]], rel: str, mark: SourceMark,
+                 hint: str) -> tuple[Path, str] | None:
+        """Return (real path, shown name) of ``rel`` in the first of ``dirs`` (directory, shown prefix) holding it."""
+        for d, shown_dir in dirs:
             candidate = d / rel
             if not candidate.is_file():
                 continue
@@ -129,10 +146,26 @@ class Loader:
                                                    f"(a symlink to {os.path.basename(real)})",
                                              "included trees must live inside a search directory"))
                 return None
-            return real, str(d / rel) if str(d) != "." else rel
-        searched = ", ".join(str(d) for d in self.dirs)
-        self.problems.append(Problem(mark, f"included tree '{rel}' not found", f"searched: {searched}"))
+            return real, _join(shown_dir, rel)
+        self.problems.append(Problem(mark, f"included tree '{rel}' not found", hint))
         return None
+
+
+def _shown_dir(shown: str) -> str:
+    """Return the directory part of a file as shown in marks ('frida:' for a packaged tree)."""
+    if is_packaged(shown):
+        parent = str(PurePosixPath(shown[len(PACKAGED_PREFIX):]).parent)
+        return PACKAGED_PREFIX + ("" if parent == "." else parent)
+    parent = str(Path(shown).parent)
+    return "." if parent == "" else parent
+
+
+def _join(shown_dir: str, rel: str) -> str:
+    if shown_dir == PACKAGED_PREFIX:
+        return PACKAGED_PREFIX + rel
+    if shown_dir.startswith(PACKAGED_PREFIX):
+        return f"{shown_dir}/{rel}"
+    return rel if shown_dir == "." else str(Path(shown_dir) / rel)
 
 
 def load_spec_problems(path: Path | str,
