@@ -11,9 +11,12 @@ that installs frida-bt can write::
         assert run.status == "FAILURE" and run.ticked("on_failure")
 
 Goldens live in ``__goldens__/`` beside the test file; ``pytest
---update-goldens`` writes or rewrites them.  Traces are recorded without
-wall times, so they are deterministic for a given tree, params, seed and
-backend.
+--update-goldens`` writes or rewrites them.  A relative tree path is resolved
+from the test file's directory (not the working directory), so ``pytest
+my_robot/tests`` passes from any folder; ``frida:pick.yaml`` names a packaged
+tree.  Both fixtures take ``search_path=[...]`` for includes, also relative to
+the test file.  Traces are recorded without wall times, so they are
+deterministic for a given tree, params, seed and backend.
 """
 
 from __future__ import annotations
@@ -42,19 +45,35 @@ def goldens(request: pytest.FixtureRequest) -> Goldens:
 
 
 def _stem(path: str | Path) -> str:
-    return Path(path).stem
+    return Path(str(path).rsplit(":", 1)[-1]).stem
+
+
+def _from_test(request: pytest.FixtureRequest, path: str | Path) -> Path:
+    """Return ``path`` relative to the requesting test file's directory (a ``frida:`` name as it is)."""
+    from frida_bt.trees.paths import is_packaged
+
+    if is_packaged(path) or Path(path).is_absolute():
+        return Path(path)
+    return Path(request.path).parent / path
 
 
 @pytest.fixture
-def tree_render_snapshot(goldens: Goldens) -> Callable[..., str]:
-    """``check(path, fmt='unicode', name=None)``: render a tree file and compare with its golden.
+def tree_path(request: pytest.FixtureRequest) -> Callable[[str | Path], Path]:
+    """``tree_path('../trees/tidy.yaml')``: a tree path resolved from the test file's directory."""
+    return lambda path: _from_test(request, path)
+
+
+@pytest.fixture
+def tree_render_snapshot(goldens: Goldens, request: pytest.FixtureRequest) -> Callable[..., str]:
+    """``check(path, fmt='unicode', name=None, search_path=())``: render a tree file and compare with its golden.
 
     The golden is ``__goldens__/<tree stem>.<fmt>.txt`` unless ``name`` is given.  Returns the render.
     """
-    def check(path: str | Path, fmt: str = "unicode", name: str | None = None) -> str:
+    def check(path: str | Path, fmt: str = "unicode", name: str | None = None,
+              search_path: tuple[str | Path, ...] = ()) -> str:
         from frida_bt.trees.render import render
 
-        drawn = render(Path(path), fmt)
+        drawn = render(_from_test(request, path), fmt, search_path=[_from_test(request, d) for d in search_path])
         if isinstance(drawn, bytes):
             raise ValueError(f"format '{fmt}' is binary; snapshot a text format (unicode, ascii, dot, mermaid)")
         goldens.check(name or f"{_stem(path)}.{fmt}.txt", drawn)
@@ -85,7 +104,7 @@ class SnapshotRun:
 
 
 @pytest.fixture
-def tree_trace_snapshot(goldens: Goldens) -> Callable[..., SnapshotRun]:
+def tree_trace_snapshot(goldens: Goldens, request: pytest.FixtureRequest) -> Callable[..., SnapshotRun]:
     """``check(path, params=None, backend='fake', inject=None, seed=0, name=None, **run_kwargs)``.
 
     Runs the tree, records its trace without timings and compares it with
@@ -100,8 +119,9 @@ def tree_trace_snapshot(goldens: Goldens) -> Callable[..., SnapshotRun]:
         from frida_bt.trace import Trace
 
         trace = Trace(timings=False)
-        result = run(Path(path), dict(params or {}), backends=backend, inject=inject, seed=seed, trace=trace,
-                     **run_kwargs)
+        search = [_from_test(request, d) for d in run_kwargs.pop("search_path", ())]
+        result = run(_from_test(request, path), dict(params or {}), backends=backend, inject=inject, seed=seed,
+                     trace=trace, search_path=search, **run_kwargs)
         label = f"{_stem(path)}.{name}" if name else _stem(path)
         goldens.check(f"{label}.trace.txt", trace_text(trace.records))
         return SnapshotRun(result, trace.records)
