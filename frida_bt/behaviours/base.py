@@ -42,9 +42,13 @@ class NoParams:
 
 
 def param(default: Any = dataclasses.MISSING, *, doc: str = "", min: float | None = None,
-          max: float | None = None, choices: tuple[Any, ...] | None = None) -> Any:
-    """Declare a Params field with its doc and allowed range; no default means required."""
-    meta = {"doc": doc, "min": min, "max": max, "choices": choices}
+          max: float | None = None, choices: tuple[Any, ...] | None = None, refers: str = "") -> Any:
+    """Declare a Params field with its doc and allowed range; no default means required.
+
+    ``refers``: what the field's text names, checked by ``validate``: ``"code"`` a registered
+    failure code (:mod:`frida_bt.codes`), ``"node"`` the name of a node of the expanded tree.
+    """
+    meta = {"doc": doc, "min": min, "max": max, "choices": choices, "refers": refers}
     if isinstance(default, (list, dict, set)):
         raise TypeError("param defaults must be immutable: use a tuple")
     return dataclasses.field(default=default, metadata=meta)

@@ -16,6 +16,7 @@ from py_trees.common import Status
 from frida_bt.backends.base import Job
 from frida_bt.behaviours.base import BEHAVIOURS, Action, Condition, Port, failure_from, param
 from frida_bt.blackboard import keys
+from frida_bt.codes import CODES
 from frida_bt.constants import GRIPPER_MAX_OPENING
 from frida_bt.types import Cluster, Code, Detection, Failure, FailureKind, GripperState, PickResult, PlaneCloud, Point
 
@@ -24,6 +25,8 @@ OBJECT_DISTURBED = "OBJECT_DISTURBED"
 """A failed attempt moved things in physics: the cluster and its remaining candidates are stale."""
 NOT_MATCHED = "NOT_MATCHED"
 """The code a declined branch choice carries in its (unrecorded) reason."""
+CODES.add(OBJECT_DISTURBED, "a failed attempt may have moved the object: its cluster is stale")
+CODES.add(NOT_MATCHED, "a branch choice declined (never recorded as the run's failure)")
 
 
 class Choice(Condition):
@@ -59,7 +62,7 @@ class ObjectInGripper(Condition):
         max_width: float = param(GRIPPER_MAX_OPENING - 0.003, doc="wider means they stalled on something else, m",
                                  min=0.0)
         width_tolerance: float = param(0.02, doc="allowed difference from the grasp's expected width, m", min=0.0)
-        code: str = param(Code.GRASP_FAILED, doc="failure code to report", choices=GRASP_CODES)
+        code: str = param(Code.GRASP_FAILED, doc="failure code to report", choices=GRASP_CODES, refers="code")
 
     inputs = (Port("grasp", keys.GRASP, required=False, doc="the grasp tried, for its expected width"),)
     resources = frozenset({"gripper"})
@@ -95,7 +98,7 @@ class SceneUndisturbed(Condition):
 
     @dataclass(frozen=True)
     class Params:
-        codes: tuple[str, ...] = param((Code.COLLISION, Code.GRASP_SLIPPED),
+        codes: tuple[str, ...] = param((Code.COLLISION, Code.GRASP_SLIPPED), refers="code",
                                        doc="failure codes that mean the scene may have moved")
 
     inputs = (Port("failure", keys.LAST_FAILURE, required=False, doc="the failure of the attempt"),)
@@ -147,8 +150,10 @@ class FailureIs(Choice):
 
     @dataclass(frozen=True)
     class Params:
-        codes: tuple[str, ...] = param((), doc="failure codes to match, e.g. [GRASP_SLIPPED]; empty = any")
-        at: tuple[str, ...] = param((), doc="match only failures of nodes with these names (path ends); empty = any")
+        codes: tuple[str, ...] = param((), doc="failure codes to match, e.g. [GRASP_SLIPPED]; empty = any",
+                                       refers="code")
+        at: tuple[str, ...] = param((), doc="match only failures of nodes with these names (path ends); empty = any",
+                                    refers="node")
 
     inputs = (Port("failure", keys.LAST_FAILURE, required=False, doc="the most recent failure"),)
 
@@ -174,7 +179,7 @@ class FailWith(Condition):
 
     @dataclass(frozen=True)
     class Params:
-        code: str = param(doc="the failure code to record, e.g. NOT_RETURNED")
+        code: str = param(doc="the failure code to record, e.g. NOT_RETURNED", refers="code")
         message: str = param("", doc="what did not happen, for the reader of the result")
 
     def check(self) -> Failure | None:

@@ -16,6 +16,7 @@ from typing import Any
 from frida_bt.behaviours.base import BEHAVIOURS
 from frida_bt.errors import Problem, SourceMark
 from frida_bt.trees.header import closest, unknown
+from frida_bt.trees.refs import REFERS_CODE, REFERS_NODE, NodeRef, code_problems
 from frida_bt.trees.scope import BAD, Scope, Unbound, check_value, params_hint, ref_mismatch
 from frida_bt.trees.settings import structural_settings
 from frida_bt.trees.spec import COMMON_FIELDS, INCLUDE, STRUCTURAL, NodeSpec, TreeSpec
@@ -66,6 +67,8 @@ class Planner:
         self.require = require
         self.complete = True
         """False when a node could not be planned (unknown behaviour, ...): dataflow checks would mislead."""
+        self.node_refs: list[NodeRef] = []
+        """Fields naming nodes, checked against the whole planned tree (:func:`refs.node_ref_problems`)."""
 
     def tree(self, tree: TreeSpec, values: dict[str, Any]) -> PlanNode | None:
         """Plan ``tree`` with its params' ``values`` (Unbound where not yet known)."""
@@ -207,6 +210,10 @@ class Planner:
             if why:
                 self.problems.append(Problem(f.item_mark(index), f"field '{name}' of '{spec.type}': {why}", hint))
                 continue
+            if ok and fi.refers == REFERS_CODE:
+                self.problems += code_problems(f, spec.type, value)
+            elif ok and fi.refers == REFERS_NODE:
+                self.node_refs.append(NodeRef(f, spec.type, tuple(value) if not isinstance(value, str) else (value,)))
             values[name], exact = value, exact and ok
         for name, fi in info.items():
             if fi.required and name not in spec.fields:

@@ -12,6 +12,7 @@ from typing import Any
 
 from frida_bt.errors import Problem
 from frida_bt.trees.header import unknown
+from frida_bt.trees.refs import REFERS_CODE, code_problems
 from frida_bt.trees.scope import BAD, Scope, ref_mismatch
 from frida_bt.trees.spec import COMMON_FIELDS, NODE_FIELDS, NodeSpec
 from frida_bt.trees.values import Mismatch, check_range, coerce_field, type_name
@@ -30,6 +31,8 @@ class Rule:
     choices: tuple[Any, ...] | None = None
     positive: bool = False
     """Strictly greater than zero (seconds, budgets)."""
+    refers: str = ""
+    """'code': the value must be a registered failure code (see :mod:`frida_bt.trees.refs`)."""
 
 
 _MEMORY = {"memory": Rule(bool, True)}
@@ -50,7 +53,7 @@ RULES: dict[str, dict[str, Rule]] = {
         "item": Rule(str),
         "max": Rule(int, None, min=1),
         "budget": Rule(float, None, positive=True),
-        "exhausted_code": Rule(str, Code.CANDIDATES_EXHAUSTED),
+        "exhausted_code": Rule(str, Code.CANDIDATES_EXHAUSTED, refers=REFERS_CODE),
     },
 }
 
@@ -75,6 +78,8 @@ def structural_settings(spec: NodeSpec, scope: Scope, problems: list[Problem]) -
         if why:
             problems.append(Problem(f.mark, f"field '{name}' of '{spec.type}': {why}"))
             continue
+        if exact and rule.refers == REFERS_CODE:
+            problems += code_problems(f, spec.type, value)
         out[name] = value
     for name, rule in rules.items():
         if name in out or name in spec.fields:

@@ -18,6 +18,7 @@ from frida_bt.errors import Problem
 from frida_bt.trees.dataflow import check_flow, check_key_types, check_resources, check_try_each, key_types
 from frida_bt.trees.loader import load_spec_problems
 from frida_bt.trees.plan import PlanNode, Planner
+from frida_bt.trees.refs import node_ref_problems
 from frida_bt.trees.scope import bind_params
 from frida_bt.trees.spec import TreeSpec
 
@@ -47,6 +48,7 @@ def check_spec(tree: TreeSpec, params: Mapping[str, Any] | None = None, *, requi
     plan = planner.tree(tree, values)
     problems += planner.problems
     if plan is not None and flow and planner.complete:
+        problems += node_ref_problems(planner.node_refs, {p.name for p in plan.walk()})
         problems += check_flow(tree, plan)
         problems += check_key_types(plan)
         problems += check_try_each(plan, key_types(plan))

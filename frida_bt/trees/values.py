@@ -150,6 +150,8 @@ class FieldInfo:
     min: float | None = None
     max: float | None = None
     choices: tuple[Any, ...] | None = None
+    refers: str = ""
+    """What the text names: 'code' (a failure code), 'node' (a node name), or ''."""
 
 
 @functools.cache
@@ -161,7 +163,7 @@ def params_fields(params_cls: type) -> dict[str, FieldInfo]:
         meta = f.metadata or {}
         required = f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING
         out[f.name] = FieldInfo(f.name, hints.get(f.name, Any), required, meta.get("doc", ""),
-                                meta.get("min"), meta.get("max"), meta.get("choices"))
+                                meta.get("min"), meta.get("max"), meta.get("choices"), meta.get("refers", ""))
     return out
 
 
