@@ -1,9 +1,10 @@
 """Plan -> py_trees: plain py_trees nodes wherever they are right.
 
-Composites, retry, repeat, invert and force_* are py_trees' own classes, so
-a built tree ticks as fast as the same tree written in Python; only timeout
-(on the injected clock), try_each and guard are frida's (``decorators.py``).
-Leaves are built as ``cls(name, params, namespace=..., wiring={port: key})``.
+Each structural node is built by its node type (:mod:`frida_bt.trees.nodetypes`):
+composites, retry, repeat, invert and force_* as py_trees' own classes, so a
+built tree ticks as fast as the same tree written in Python; timeout (on the
+injected clock), try_each, guard and if are frida's.  Leaves are built as
+``cls(name, params, namespace=..., wiring={port: key})``.
 """
 
 from __future__ import annotations
@@ -14,13 +15,12 @@ from pathlib import Path
 from typing import Any
 
 import py_trees
-from py_trees.common import ParallelPolicy
 
 from frida_bt.blackboard.keys import Key
 from frida_bt.errors import Problem, TreeConfigError
 from frida_bt.trees.dataflow import key_types
-from frida_bt.trees.decorators import ClockTimeout, Guard, TryEach
 from frida_bt.trees.loader import load_spec_problems
+from frida_bt.trees.nodetypes import NODE_TYPES
 from frida_bt.trees.plan import PlanNode
 from frida_bt.trees.root import TreeRoot
 from frida_bt.trees.spec import TreeSpec
@@ -45,45 +45,14 @@ class Builder:
         self.problems: list[Problem] = []
 
     def build(self, p: PlanNode) -> Behaviour:
-        """Return the py_trees node of plan node ``p`` and its subtree."""
+        """Return the py_trees node of plan node ``p`` and its subtree (its node type builds it)."""
         if p.cls is not None:
             return self._leaf(p)
         kids = [self.build(c) for c in p.children]
-        s = p.settings
-        t = p.type
-        if t == "sequence":
-            return py_trees.composites.Sequence(p.name, memory=s["memory"], children=kids)
-        if t in ("selector", "fallback"):
-            return py_trees.composites.Selector(p.name, memory=s["memory"], children=kids)
-        if t == "parallel":
-            policy = (ParallelPolicy.SuccessOnOne() if s["policy"] == "one"
-                      else ParallelPolicy.SuccessOnAll(synchronise=s["synchronise"]))
-            return py_trees.composites.Parallel(p.name, policy=policy, children=kids)
-        if t == "guard":
-            return Guard(p.name, kids[0], kids[1], namespace=self.namespace)
-        return self._decorator(p, kids[0])
+        return NODE_TYPES.get(p.type).build(self, p, kids)
 
-    def _decorator(self, p: PlanNode, child: Behaviour) -> Behaviour:
-        s, t = p.settings, p.type
-        if t == "retry":
-            return py_trees.decorators.Retry(p.name, child, num_failures=s["attempts"])
-        if t == "repeat":
-            return py_trees.decorators.Repeat(p.name, child, num_success=s["count"])
-        if t == "timeout":
-            return ClockTimeout(p.name, child, s["seconds"], namespace=self.namespace)
-        if t == "invert":
-            return py_trees.decorators.Inverter(p.name, child)
-        if t == "force_success":
-            return py_trees.decorators.FailureIsSuccess(p.name, child)
-        if t == "force_failure":
-            return py_trees.decorators.SuccessIsFailure(p.name, child)
-        assert t == "try_each", t
-        cand, item = p.keys["candidates"], p.keys["item"]
-        return TryEach(p.name, child, namespace=self.namespace,
-                       candidates=(cand, self._key(cand, many=True)), item=(item, self._key(item, many=False)),
-                       max_tries=s["max"], budget=s["budget"], exhausted_code=s["exhausted_code"])
-
-    def _key(self, name: str, *, many: bool) -> Key:
+    def key(self, name: str, *, many: bool) -> Key:
+        """Return the Key of run-level key ``name`` (for a node type that reads or writes keys itself)."""
         # A key no port declares still gets a Key so writes go through PortAccess.
         return self.types.get(name) or Key(name, object, many=many)
 

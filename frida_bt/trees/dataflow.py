@@ -5,14 +5,13 @@ keys certainly written when it starts to two sets: certainly written when it
 *succeeds* and when it *fails* (``None`` where that outcome is impossible):
 
 * a leaf adds its required outputs on success and ``last_failure`` on failure;
-* a sequence threads success sets and fails with the meet over its children;
-  a selector threads failure sets and succeeds with the meet;
-* parallel children all start from the same set; with ``policy: all`` success
-  is their union;
-* retry, repeat and timeout keep their child's sets (a timeout may also fail
-  on its own); invert swaps them; force_success/force_failure merge them;
-* a guard's child starts from the success set of ``when``;
-* try_each's child also sees its ``item`` key.
+* a structural node follows its node type's ``flow`` rule (one module each in
+  :mod:`frida_bt.trees.nodetypes`): a sequence threads success sets and fails
+  with the meet over its children, a selector threads failure sets, parallel
+  children all start from the same set, retry/repeat/timeout keep their child's
+  sets, invert swaps them, force_* merge them, a guard's child and an if's
+  ``then`` start from the condition's success set (``else`` from its failure
+  set), try_each's child also sees its ``item`` key.
 
 A required input port must be in the set its node starts from, on every path.
 A node that starts from ``None`` can never run, which is reported too.
@@ -23,30 +22,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 from itertools import combinations
 
-from frida_bt.blackboard.keys import ALL_KEYS, LAST_FAILURE, Key
+from frida_bt.blackboard.keys import ALL_KEYS, Key
 from frida_bt.errors import Problem, SourceMark
+from frida_bt.trees.nodetypes import NODE_TYPES
+from frida_bt.trees.nodetypes.base import LF, Keys, meet, union
 from frida_bt.trees.plan import PlanNode
 from frida_bt.trees.spec import TreeSpec
 
-Keys = frozenset[str] | None
-"""Keys certainly written; None means the outcome cannot happen."""
-LF = LAST_FAILURE.name
-
-
-def meet(a: Keys, b: Keys) -> Keys:
-    """Keys written on both of two alternative paths."""
-    if a is None:
-        return b
-    if b is None:
-        return a
-    return a & b
-
-
-def union(a: Keys, b: Keys) -> Keys:
-    """Keys written when both of two parallel branches completed."""
-    if a is None or b is None:
-        return None
-    return a | b
+__all__ = ["Keys", "meet", "union", "check_flow", "check_key_types", "check_try_each", "check_resources",
+           "key_types", "key_uses"]
 
 
 @dataclass(frozen=True)
@@ -91,7 +75,7 @@ class Flow:
         for p in plan.walk():
             for port in p.cls.outputs if p.cls is not None else ():
                 self._writers.setdefault(p.wiring[port.name], []).append(p.path)
-            if p.type == "try_each":
+            if "item" in p.keys:  # try_each writes its item
                 self._writers.setdefault(p.keys.get("item", ""), []).append(p.path)
 
     def run(self, p: PlanNode, s: Keys) -> tuple[Keys, Keys]:
@@ -100,12 +84,11 @@ class Flow:
             self._unreachable(p)
             return None, None
         for key, mark in p.needs:
-            self._require(key, s, mark, f"include '{p.path}'")
+            self.require(key, s, mark, f"include '{p.path}'")
         s = s | {k for k, _ in p.needs}
         if p.cls is not None:
             return self._leaf(p, s)
-        handler = getattr(self, "_" + {"fallback": "selector"}.get(p.type, p.type))
-        return handler(p, s)
+        return NODE_TYPES.get(p.type).flow(self, p, s)
 
     def _unreachable(self, p: PlanNode) -> None:
         # Reported once per parent: the first sibling that can never start stands for those after it.
@@ -117,7 +100,8 @@ class Flow:
                                      "what runs before it never succeeds (e.g. force_failure in a sequence) "
                                      "or never fails (e.g. force_success in a selector)"))
 
-    def _require(self, key: str, s: frozenset[str], mark: SourceMark, who: str) -> None:
+    def require(self, key: str, s: frozenset[str], mark: SourceMark, who: str) -> None:
+        """Record a problem unless ``key`` is in ``s`` (written on every path to here)."""
         if key in s:
             return
         writers = self._writers.get(key, [])
@@ -130,71 +114,10 @@ class Flow:
         for port in p.cls.inputs:
             if port.required:
                 given = p.spec.inputs.get(port.name)
-                self._require(p.wiring[port.name], s, given.mark if given else p.spec.mark,
-                              f"'{p.path}' (input '{port.name}')")
+                self.require(p.wiring[port.name], s, given.mark if given else p.spec.mark,
+                             f"'{p.path}' (input '{port.name}')")
         written = {p.wiring[port.name] for port in p.cls.outputs if port.required}
         return s | written, s | {LF}
-
-    def _sequence(self, p: PlanNode, s: frozenset[str]) -> tuple[Keys, Keys]:
-        cur: Keys = s
-        fail: Keys = None
-        for c in p.children:
-            cur, f = self.run(c, cur)
-            fail = meet(fail, f)
-        return cur, fail
-
-    def _selector(self, p: PlanNode, s: frozenset[str]) -> tuple[Keys, Keys]:
-        cur: Keys = s
-        ok: Keys = None
-        for c in p.children:
-            o, cur = self.run(c, cur)
-            ok = meet(ok, o)
-        return ok, cur
-
-    def _parallel(self, p: PlanNode, s: frozenset[str]) -> tuple[Keys, Keys]:
-        outs = [self.run(c, s) for c in p.children]
-        ok: Keys = None
-        fail: Keys = None
-        for i, (o, f) in enumerate(outs):
-            fail = meet(fail, f)
-            if p.settings.get("policy") == "one":
-                ok = meet(ok, o)
-            else:
-                ok = o if i == 0 else union(ok, o)
-        return ok if outs else s, fail
-
-    def _retry(self, p: PlanNode, s: frozenset[str]) -> tuple[Keys, Keys]:
-        return self.run(p.children[0], s)
-
-    _repeat = _retry
-
-    def _timeout(self, p: PlanNode, s: frozenset[str]) -> tuple[Keys, Keys]:
-        ok, fail = self.run(p.children[0], s)
-        return ok, meet(fail, s | {LF})
-
-    def _invert(self, p: PlanNode, s: frozenset[str]) -> tuple[Keys, Keys]:
-        ok, fail = self.run(p.children[0], s)
-        return fail, ok
-
-    def _force_success(self, p: PlanNode, s: frozenset[str]) -> tuple[Keys, Keys]:
-        ok, fail = self.run(p.children[0], s)
-        return meet(ok, fail), None
-
-    def _force_failure(self, p: PlanNode, s: frozenset[str]) -> tuple[Keys, Keys]:
-        ok, fail = self.run(p.children[0], s)
-        return None, meet(ok, fail)
-
-    def _guard(self, p: PlanNode, s: frozenset[str]) -> tuple[Keys, Keys]:
-        when_ok, when_fail = self.run(p.children[0], s)
-        ok, fail = self.run(p.children[1], when_ok)
-        return ok, meet(None if when_fail is None else when_fail | {LF}, fail)
-
-    def _try_each(self, p: PlanNode, s: frozenset[str]) -> tuple[Keys, Keys]:
-        if "candidates" in p.keys:
-            self._require(p.keys["candidates"], s, p.spec.field_mark("candidates"), f"try_each '{p.path}'")
-        item = {p.keys["item"]} if "item" in p.keys else set()
-        ok, _ = self.run(p.children[0], s | item)
-        return ok, s | {LF}
 
 
 def check_flow(tree: TreeSpec, plan: PlanNode) -> list[Problem]:

@@ -1,8 +1,10 @@
 """YAML node -> :class:`NodeSpec`: the grammar's shape, stable names, includes.
 
 A node is a one-key mapping ``{type: fields}`` or a bare string for a leaf
-without params.  Composites take ``children`` (or the list directly),
-decorators one ``child`` (a guard also ``when``), an include its ``tree``.
+without params.  A node type's slots say what it takes (:mod:`nodetypes`):
+composites ``children`` (or the list directly), decorators one ``child``, a
+guard ``when`` and ``child``, an if ``if``, ``then`` and maybe ``else``; an
+include takes its ``tree``.
 Unnamed nodes are named after their type (an include after the tree it
 includes), de-duplicated among siblings with ``_2``, ``_3``: names never
 depend on anything but the file, so renders and traces snapshot cleanly.
@@ -18,13 +20,11 @@ import yaml
 
 from frida_bt.errors import Problem, SourceMark
 from frida_bt.trees.header import is_null, items
-from frida_bt.trees.spec import (
-    COMPOSITES, DECORATORS, INCLUDE, LEAF_WIRING, NODE_FIELDS, STRUCTURAL, FieldSpec, NodeSpec, TreeSpec,
-)
+from frida_bt.trees.nodetypes import CHILDREN, NodeType, node_type
+from frida_bt.trees.spec import INCLUDE, LEAF_WIRING, FieldSpec, NodeSpec, TreeSpec
 from frida_bt.trees.yamlsrc import mark_of, plain
 
 IncludeFn = Callable[[str, SourceMark], "TreeSpec | None"]
-_NODE_SLOTS = ("children", "child", "when")
 
 
 class NodeReader:
@@ -70,7 +70,8 @@ class NodeReader:
 
     # ------------------------------------------------------------------ one node
     def _build(self, ntype: str, mark: SourceMark, value: yaml.Node | None) -> NodeSpec | None:
-        entries = self._entries(ntype, mark, value)
+        kind = node_type(ntype)
+        entries = self._entries(ntype, kind, mark, value)
         if entries is None:
             return None
         name, explicit = ntype, False
@@ -85,9 +86,9 @@ class NodeReader:
                     name, explicit = given, True
             elif key == "doc":
                 continue  # for readers of the file; nothing checks it
-            elif key in _NODE_SLOTS and ntype in STRUCTURAL and key in NODE_FIELDS[ntype]:
+            elif kind is not None and key in kind.slots:
                 slots[key] = self._slot(key, vnode)
-            elif key in LEAF_WIRING and ntype not in STRUCTURAL:
+            elif key in LEAF_WIRING and kind is None and ntype != INCLUDE:
                 wiring[key] = self._mapping_of_names(vnode, f"'{key}' of '{ntype}'")
             elif ntype == INCLUDE and key in ("params", "remap"):
                 fields[key] = FieldSpec(key, self._include_map(key, vnode), mark_of(self.file, vnode.start_mark), kmark)
@@ -96,7 +97,7 @@ class NodeReader:
                          if isinstance(vnode, yaml.SequenceNode) else ())
                 value = plain(vnode, self.file)
                 fields[key] = FieldSpec(key, value, mark_of(self.file, vnode.start_mark), kmark, items)
-        children = self._children(ntype, mark, slots)
+        children = self._children(ntype, kind, mark, slots)
         if children is None:
             return None
         spec = NodeSpec(ntype, name, fields, children, mark, explicit, wiring["inputs"], wiring["outputs"])
@@ -104,39 +105,41 @@ class NodeReader:
             spec = self._resolve_include(spec)
         return spec
 
-    def _entries(self, ntype: str, mark: SourceMark,
+    def _entries(self, ntype: str, kind: NodeType | None, mark: SourceMark,
                  value: yaml.Node | None) -> list[tuple[str, yaml.Node | None, yaml.Node]] | None:
+        composite = kind is not None and kind.is_composite
         if value is None or is_null(value):
             return []
-        if ntype in COMPOSITES and isinstance(value, yaml.SequenceNode):
-            return [("children", None, value)]
+        if composite and isinstance(value, yaml.SequenceNode):
+            return [(CHILDREN, None, value)]
         if isinstance(value, yaml.MappingNode):
             return items(value, self.file, self.problems, f"'{ntype}'")
-        shape = "a list of children or a mapping" if ntype in COMPOSITES else "a mapping of fields"
+        shape = "a list of children or a mapping" if composite else "a mapping of fields"
         self._problem(mark_of(self.file, value.start_mark), f"the value of '{ntype}' must be {shape}",
-                      f"write '{ntype}: {{field: value}}'" if ntype not in COMPOSITES else "")
+                      f"write '{ntype}: {{field: value}}'" if not composite else "")
         return None
 
-    def _children(self, ntype: str, mark: SourceMark, slots: dict[str, Any]) -> tuple[NodeSpec, ...] | None:
-        if ntype in COMPOSITES:
-            if "children" not in slots:
+    def _children(self, ntype: str, kind: NodeType | None, mark: SourceMark,
+                  slots: dict[str, Any]) -> tuple[NodeSpec, ...] | None:
+        if kind is None:
+            return ()
+        if kind.is_composite:
+            if CHILDREN not in slots:
                 self._problem(mark, f"'{ntype}' needs children", f"write '{ntype}: [node, ...]'")
                 return None
-            kids = slots["children"]
+            kids = slots[CHILDREN]
             return None if kids is None else self._named(kids)
-        if ntype in DECORATORS:
-            wanted = ("when", "child") if ntype == "guard" else ("child",)
-            missing = [w for w in wanted if w not in slots]
-            for w in missing:
-                self._problem(mark, f"'{ntype}' needs a '{w}:' node")
-            got = [slots.get(w) for w in wanted]
-            if missing or any(g is None for g in got):
-                return None
-            return self._named(tuple(got))
-        return ()
+        wanted = [w for w in kind.slots if w not in kind.optional_slots or w in slots]
+        missing = [w for w in wanted if w not in slots]
+        for w in missing:
+            self._problem(mark, f"'{ntype}' needs a '{w}:' node")
+        got = [slots.get(w) for w in wanted]
+        if missing or any(g is None for g in got):
+            return None
+        return self._named(tuple(got))
 
     def _slot(self, key: str, vnode: yaml.Node) -> Any:
-        if key != "children":
+        if key != CHILDREN:
             return self.node(vnode)
         if not isinstance(vnode, yaml.SequenceNode):
             self._problem(mark_of(self.file, vnode.start_mark), "'children' must be a list of nodes")

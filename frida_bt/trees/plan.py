@@ -19,7 +19,8 @@ from frida_bt.trees.header import closest, unknown
 from frida_bt.trees.refs import REFERS_CODE, REFERS_NODE, NodeRef, code_problems
 from frida_bt.trees.scope import BAD, Scope, Unbound, check_value, params_hint, ref_mismatch
 from frida_bt.trees.settings import structural_settings
-from frida_bt.trees.spec import COMMON_FIELDS, INCLUDE, STRUCTURAL, NodeSpec, TreeSpec
+from frida_bt.trees.nodetypes import structural_names
+from frida_bt.trees.spec import COMMON_FIELDS, INCLUDE, INCLUDE_FIELDS, NodeSpec, TreeSpec
 from frida_bt.trees.values import (
     FieldInfo, Mismatch, coerce_field, coerce_param, params_fields, range_problem, type_name,
 )
@@ -101,8 +102,8 @@ class Planner:
         tree = spec.included
         assert tree is not None, "the loader resolves every include it keeps"
         for f in spec.fields.values():
-            if f.name not in ("tree", "params", "remap"):
-                message, hint = unknown("field", f.name, ("tree", "params", "remap") + COMMON_FIELDS, "'include'")
+            if f.name not in INCLUDE_FIELDS:
+                message, hint = unknown("field", f.name, INCLUDE_FIELDS + COMMON_FIELDS, "'include'")
                 self.problems.append(Problem(f.key_mark, message, hint))
         inner = Scope(tree, self._bind(spec, tree, scope), self._remap(spec), parent=scope)
         root = dataclasses.replace(tree.root, name=spec.name)
@@ -182,10 +183,11 @@ class Planner:
 
     def _unknown_behaviour(self, spec: NodeSpec) -> None:
         names = BEHAVIOURS.names()
-        guess = closest(spec.type, names + list(STRUCTURAL))
+        structural = structural_names()
+        guess = closest(spec.type, names + structural)
         message = f"unknown behaviour '{spec.type}'" + (f" (did you mean '{guess}'?)" if guess else "")
         hint = "known behaviours: " + (", ".join(names) or "(none registered)")
-        self.problems.append(Problem(spec.mark, message, hint + "; node types: " + ", ".join(STRUCTURAL)))
+        self.problems.append(Problem(spec.mark, message, hint + "; node types: " + ", ".join(structural)))
 
     def _leaf_values(self, spec: NodeSpec, info: dict[str, FieldInfo], scope: Scope) -> tuple[dict[str, Any], bool]:
         values: dict[str, Any] = {}

@@ -22,15 +22,16 @@ import py_trees
 
 from frida_bt.behaviours.base import BEHAVIOURS, Condition, Leaf
 from frida_bt.errors import UsageError
-from frida_bt.trees.decorators import ClockTimeout, Guard, TryEach
 from frida_bt.trees.build import build_tree, load_spec
+from frida_bt.trees.decorators import Guard
+from frida_bt.trees.nodetypes import NODE_TYPES, NodeType
 from frida_bt.trees.root import TreeRoot
 from frida_bt.trees.spec import TreeSpec
 
 FORMATS = ("unicode", "ascii", "dot", "mermaid", "svg", "png")
 Behaviour = py_trees.behaviour.Behaviour
 
-_COMPOSITE_SYMBOL = {"Sequence": "→", "Selector": "?", "Parallel": "⇉", "Guard": "⛨"}
+_COMPOSITE_SYMBOL = {"Sequence": "→", "Selector": "?", "Parallel": "⇉", "Guard": "⛨", "IfThenElse": "if"}
 _STYLES = (
     "classDef composite fill:#1e88e5,color:#fff,stroke:#0d47a1",
     "classDef decorator fill:#eceff1,color:#000,stroke:#607d8b",
@@ -132,9 +133,8 @@ def mermaid(top: Behaviour) -> str:
         for i, child in enumerate(node.children):
             child_path = f"{path}/{child.name}"
             child_id = _unique_id(_ident(child_path), ids, child_path)
-            edge = "-->"
-            if isinstance(node, Guard):
-                edge = "-->|when|" if i == 0 else "-->|child|"
+            slots = _slot_names(node)
+            edge = f"-->|{slots[i]}|" if i < len(slots) else "-->"
             edges.append(f"    {node_id} {edge} {child_id}")
             visit(child, child_path, child_id)
 
@@ -174,19 +174,24 @@ def _label(node: Behaviour) -> str:
 
 
 def _decorator_detail(node: Behaviour) -> str:
-    if isinstance(node, ClockTimeout):
-        return f"timeout {node.seconds:g} s"
-    if isinstance(node, TryEach):
-        limits = [f"max {node.max_tries}"] if node.max_tries else []
-        limits += [f"budget {node.budget:g} s"] if node.budget else []
-        text = f"try_each {node.ports.key_of('candidates').rsplit('/', 1)[-1]}"
-        return text + (f" ({', '.join(limits)})" if limits else "")
-    if isinstance(node, py_trees.decorators.Retry):
-        return f"retry ×{node.num_failures}"
-    if isinstance(node, py_trees.decorators.Repeat):
-        return f"repeat ×{node.num_success}"
-    names = {"Inverter": "invert", "FailureIsSuccess": "force_success", "SuccessIsFailure": "force_failure"}
-    return names.get(type(node).__name__, type(node).__name__)
+    kind = node_type_of(node)
+    if kind is None:
+        return type(node).__name__
+    return kind.label(node) if kind.label is not None else kind.name
+
+
+def node_type_of(node: Behaviour) -> NodeType | None:
+    """Return the node type that builds ``node``'s class (None for a leaf)."""
+    for _, kind in NODE_TYPES.items():
+        if type(node) in kind.classes:
+            return kind
+    return None
+
+
+def _slot_names(node: Behaviour) -> tuple[str, ...]:
+    """The slot each child of ``node`` fills, for edge labels: ('when', 'child'), ('if', 'then', 'else')."""
+    kind = node_type_of(node)
+    return () if kind is None or kind.is_composite or len(kind.slots) < 2 else kind.slots
 
 
 def _behaviour_name(node: Behaviour) -> str:

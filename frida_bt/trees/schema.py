@@ -16,8 +16,8 @@ from typing import Any
 
 from frida_bt.behaviours.base import BEHAVIOURS
 from frida_bt.trees.header import IDENTIFIER, PARAM_NAME
-from frida_bt.trees.settings import REQUIRED, RULES, Rule
-from frida_bt.trees.spec import COMPOSITES, PARAM_TYPES
+from frida_bt.trees.nodetypes import CHILDREN, NODE_TYPES, REQUIRED, NodeType, Rule
+from frida_bt.trees.spec import PARAM_TYPES
 from frida_bt.trees.validate import register_behaviours
 from frida_bt.trees.values import FieldInfo, params_fields
 
@@ -38,8 +38,8 @@ def json_schema() -> dict[str, Any]:
     }
     node_refs: list[dict[str, Any]] = []
     bare: list[str] = []
-    for name, rules in RULES.items():
-        defs[name] = _one_key(name, _structural(name, rules))
+    for name, kind in NODE_TYPES.items():
+        defs[name] = _one_key(name, _structural(kind))
         node_refs.append({"$ref": f"#/$defs/{name}"})
     defs["include"] = _one_key("include", {"type": "object", "required": ["tree"], "additionalProperties": False,
                                            "properties": {"tree": {"type": "string"}, "params": {"type": "object"},
@@ -83,20 +83,19 @@ def _param_schema() -> dict[str, Any]:
     }}
 
 
-def _structural(name: str, rules: dict[str, Rule]) -> dict[str, Any]:
+def _structural(kind: NodeType) -> dict[str, Any]:
     props: dict[str, Any] = dict(_COMMON)
-    required = [f for f, r in rules.items() if r.default is REQUIRED]
-    for field, rule in rules.items():
+    required = [f for f, r in kind.fields.items() if r.default is REQUIRED]
+    for field, rule in kind.fields.items():
         props[field] = {"anyOf": [_rule_type(rule), _REF]}
-    if name in COMPOSITES:
-        props["children"] = {"type": "array", "minItems": 1, "items": _NODE}
-        mapping = {"type": "object", "required": ["children", *required], "additionalProperties": False,
+    if kind.is_composite:
+        props[CHILDREN] = {"type": "array", "minItems": 1, "items": _NODE}
+        mapping = {"type": "object", "required": [CHILDREN, *required], "additionalProperties": False,
                    "properties": props}
-        return {"anyOf": [props["children"], mapping]}
-    props["child"] = _NODE
-    if name == "guard":
-        props["when"] = _NODE
-    slots = ["when", "child"] if name == "guard" else ["child"]
+        return {"anyOf": [props[CHILDREN], mapping]}
+    for slot in kind.slots:
+        props[slot] = _NODE
+    slots = [s for s in kind.slots if s not in kind.optional_slots]
     return {"type": "object", "required": [*slots, *required], "additionalProperties": False, "properties": props}
 
 

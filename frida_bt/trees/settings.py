@@ -1,67 +1,31 @@
 """The fields of composites and decorators: their types, defaults and ranges.
 
-One table, :data:`RULES`, drives checking (here), documentation
-(``docs/tree-format.md``) and building (``build.py`` reads the resolved
-settings).  Values may be ``$refs`` to tree params or constants.
+Each node type declares its fields as :class:`Rule` values (:mod:`frida_bt.trees.nodetypes`);
+they drive checking (here), the JSON Schema and documentation, and building
+(the builder reads the resolved settings).  Values may be ``$refs`` to tree
+params or constants.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any
 
 from frida_bt.errors import Problem
 from frida_bt.trees.header import unknown
+from frida_bt.trees.nodetypes import NODE_TYPES, REQUIRED, Rule
 from frida_bt.trees.refs import REFERS_CODE, code_problems
 from frida_bt.trees.scope import BAD, Scope, ref_mismatch
-from frida_bt.trees.spec import COMMON_FIELDS, NODE_FIELDS, NodeSpec
+from frida_bt.trees.spec import COMMON_FIELDS, NodeSpec
 from frida_bt.trees.values import Mismatch, check_range, coerce_field, type_name
-from frida_bt.types import Code
 
-REQUIRED: Any = object()
-
-
-@dataclass(frozen=True)
-class Rule:
-    """One structural field: Python type, default (REQUIRED if none), bounds, choices."""
-
-    type: type
-    default: Any = REQUIRED
-    min: float | None = None
-    choices: tuple[Any, ...] | None = None
-    positive: bool = False
-    """Strictly greater than zero (seconds, budgets)."""
-    refers: str = ""
-    """'code': the value must be a registered failure code (see :mod:`frida_bt.trees.refs`)."""
-
-
-_MEMORY = {"memory": Rule(bool, True)}
-RULES: dict[str, dict[str, Rule]] = {
-    "sequence": _MEMORY,
-    "selector": _MEMORY,
-    "fallback": _MEMORY,
-    "parallel": {"policy": Rule(str, "all", choices=("all", "one")), "synchronise": Rule(bool, True)},
-    "retry": {"attempts": Rule(int, min=1)},
-    "repeat": {"count": Rule(int, min=1)},
-    "timeout": {"seconds": Rule(float, positive=True)},
-    "invert": {},
-    "force_success": {},
-    "force_failure": {},
-    "guard": {},
-    "try_each": {
-        "candidates": Rule(str),
-        "item": Rule(str),
-        "max": Rule(int, None, min=1),
-        "budget": Rule(float, None, positive=True),
-        "exhausted_code": Rule(str, Code.CANDIDATES_EXHAUSTED, refers=REFERS_CODE),
-    },
-}
+__all__ = ["REQUIRED", "Rule", "structural_settings"]
 
 
 def structural_settings(spec: NodeSpec, scope: Scope, problems: list[Problem]) -> dict[str, Any]:
     """Return the resolved settings of a composite or decorator; record problems for bad fields."""
-    rules = RULES[spec.type]
-    allowed = NODE_FIELDS[spec.type] + COMMON_FIELDS
+    kind = NODE_TYPES.get(spec.type)
+    rules = kind.fields
+    allowed = kind.field_names + COMMON_FIELDS
     out: dict[str, Any] = {}
     for name, f in spec.fields.items():
         rule = rules.get(name)

@@ -16,30 +16,13 @@ from frida_bt.errors import SourceMark
 PARAM_TYPES = ("str", "int", "float", "bool", "list[str]", "list[float]")
 """The types a tree param may declare."""
 
-COMPOSITES = ("sequence", "selector", "fallback", "parallel")
-DECORATORS = ("retry", "repeat", "timeout", "invert", "force_success", "force_failure", "guard", "try_each")
 INCLUDE = "include"
-STRUCTURAL = COMPOSITES + DECORATORS + (INCLUDE,)
+INCLUDE_FIELDS = ("tree", "params", "remap")
+"""The fields of an include besides ``name`` and ``doc`` (composites and decorators are node types:
+:mod:`frida_bt.trees.nodetypes`)."""
 
 COMMON_FIELDS = ("name", "doc")
 """Fields every node may carry."""
-
-NODE_FIELDS: dict[str, tuple[str, ...]] = {
-    "sequence": ("memory", "children"),
-    "selector": ("memory", "children"),
-    "fallback": ("memory", "children"),
-    "parallel": ("policy", "synchronise", "children"),
-    "retry": ("attempts", "child"),
-    "repeat": ("count", "child"),
-    "timeout": ("seconds", "child"),
-    "invert": ("child",),
-    "force_success": ("child",),
-    "force_failure": ("child",),
-    "guard": ("when", "child"),
-    "try_each": ("candidates", "item", "max", "budget", "exhausted_code", "child"),
-    "include": ("tree", "params", "remap"),
-}
-"""The fields each structural node type accepts besides ``name`` and ``doc``."""
 
 LEAF_WIRING = ("inputs", "outputs")
 """Fields a leaf accepts besides its Params fields: port -> key rewiring."""
@@ -82,8 +65,9 @@ class FieldSpec:
 class NodeSpec:
     """One node of the tree.
 
-    ``children`` are the composite's children, or a decorator's one child; a
-    ``guard`` has ``(when, child)``; a resolved ``include`` has the included
+    ``children`` are the node's children in the order of its type's slots (a
+    composite's list, a decorator's one child, a guard's ``(when, child)``, an
+    if's ``(if, then[, else])``); a resolved ``include`` has the included
     tree's root as its one child and the included header in ``included``.
     ``fields`` are the node's own fields (a leaf's Params, a decorator's
     settings); ``inputs``/``outputs`` rewire a leaf's ports to keys.
@@ -111,8 +95,8 @@ class NodeSpec:
 
     @property
     def is_leaf(self) -> bool:
-        """Whether this node is a registered behaviour (not structural)."""
-        return self.type not in STRUCTURAL
+        """Whether this node is a registered behaviour (not a node type, not an include)."""
+        return not is_structural(self.type)
 
 
 @dataclass(frozen=True)
@@ -175,3 +159,10 @@ def walk(node: NodeSpec) -> list[NodeSpec]:
     for child in node.children:
         out.extend(walk(child))
     return out
+
+
+def is_structural(node_type: str) -> bool:
+    """Whether ``node_type`` is an include or a registered node type (else it names a behaviour)."""
+    from frida_bt.trees.nodetypes import NODE_TYPES  # the types build py_trees nodes: imported when first asked
+
+    return node_type == INCLUDE or node_type in NODE_TYPES
