@@ -29,9 +29,10 @@ test-serial:
 	$(MAKE) test XDIST=
 
 # Rewrite the golden renders and traces after an intended change to a tree, a leaf or the fakes;
-# review `git diff tests/snapshots/__goldens__` before committing them with the change.
+# review `git diff tests/snapshots/__goldens__ examples/my_robot/tests/__goldens__` before committing them.
 goldens: bootstrap
 	$(BIN)/python -m pytest tests/snapshots --update-goldens -q $(PYTEST_ARGS)
+	cd examples && ../$(BIN)/python -m pytest my_robot/tests --update-goldens -q -m "not sim"
 
 clean-venv:
 	rm -rf $(VENV)

@@ -4,7 +4,8 @@ description: >
   (detect_attempts tries), put a fresh planning scene from this cluster (the
   previous round's primitives are removed: a failed attempt may have moved the
   object or its neighbours), open, then try the ranked grasps of each approach
-  config, frontal first for tall objects (FRIDA's order), then top-down; or,
+  config (grasp_config.yaml, which gets max_grasps and grasp_budget by
+  inherit), frontal first for tall objects (FRIDA's order), then top-down; or,
   with first_config top, top-down first and then frontal.  An attempt that
   records OBJECT_DISTURBED (grasp_attempt.yaml) stops the walk: the guard fails
   with GUARD_FAILED, so pick can look again instead of trying stale candidates.
@@ -42,38 +43,14 @@ root:
                     name: top_first
                     children:
                       - is_one_of: {name: top_is_first, value: $first_config, options: [top]}
-                      - generate_grasps: {config: top, max_candidates: $max_grasps}
-                      - try_each:
-                          name: top_grasps_first
-                          candidates: grasps
-                          item: grasp
-                          max: $max_grasps
-                          budget: $grasp_budget
-                          child:
-                            include: {tree: grasp_attempt.yaml}
+                      - include: {name: top_grasps_first, tree: grasp_config.yaml, params: {config: top}, inherit: true}
                 - sequence:
                     name: frontal
                     children:
                       - is_tall: {min_height: 0.06}
-                      - generate_grasps: {config: frontal, max_candidates: $max_grasps}
-                      - try_each:
-                          name: frontal_grasps
-                          candidates: grasps
-                          item: grasp
-                          max: $max_grasps
-                          budget: $grasp_budget
-                          child:
-                            include: {tree: grasp_attempt.yaml}
+                      - include: {name: frontal_grasps, tree: grasp_config.yaml, params: {config: frontal}, inherit: true}
                 - sequence:
                     name: top
                     children:
                       - is_one_of: {name: top_is_second, value: $first_config, options: [frontal]}
-                      - generate_grasps: {config: top, max_candidates: $max_grasps}
-                      - try_each:
-                          name: top_grasps
-                          candidates: grasps
-                          item: grasp
-                          max: $max_grasps
-                          budget: $grasp_budget
-                          child:
-                            include: {tree: grasp_attempt.yaml}
+                      - include: {name: top_grasps, tree: grasp_config.yaml, params: {config: top}, inherit: true}

@@ -40,43 +40,36 @@ root:
       - selector:
           name: pick_or_recover
           children:
-            - guard:
-                name: cutlery
-                when: {is_one_of: {name: is_cutlery, value: $object, options: $CUTLERY_NAMES}}
-                child:
-                  include: {tree: cutlery.yaml, params: {object: $object}}
-            - sequence:
-                name: gpd_pick
-                children:
-                  - invert:
-                      name: not_cutlery
-                      child: {is_one_of: {value: $object, options: $CUTLERY_NAMES}}
-                  - selector:
-                      name: looks
-                      children:
-                        - include:
-                            name: first_look
-                            tree: look_and_grasp.yaml
-                            params: {object: $object, detect_attempts: $detect_attempts, max_grasps: $max_grasps, grasp_budget: $grasp_budget, first_config: $first_config}
-                        - sequence:
-                            name: re_perceive
-                            children:
-                              - failure_is: {name: grasping_failed, at: [frontal_grasps, top_grasps, top_grasps_first, generate_grasps, undisturbed]}
-                              - include:
-                                  name: second_look
-                                  tree: look_and_grasp.yaml
-                                  params: {object: $object, detect_attempts: $detect_attempts, max_grasps: $max_grasps, grasp_budget: $grasp_budget, first_config: $first_config}
-                  - make_pick_result
-                  - selector:
-                      name: stay_or_return
-                      children:
-                        - is_true: {name: stay_lifted, value: $stay_lifted}
-                        - retry:
-                            name: return
-                            attempts: $return_attempts
-                            child:
-                              move_joints: {name: nav_pose, pose: nav_pose, velocity: 0.5}
-                        - fail_with: {name: not_returned, code: NOT_RETURNED, message: "the arm did not reach nav_pose; the object is still held"}
+            - if:
+                name: cutlery_or_gpd
+                if: {is_one_of: {name: is_cutlery, value: $object, options: $CUTLERY_NAMES}}
+                then:
+                  include: {name: cutlery, tree: cutlery.yaml, params: {object: $object}}
+                else:
+                  sequence:
+                    name: gpd_pick
+                    children:
+                      - selector:
+                          name: looks
+                          children:
+                            - include: {name: first_look, tree: look_and_grasp.yaml, inherit: true}
+                            - sequence:
+                                name: re_perceive
+                                children:
+                                  # every candidate of the first look failed (or none was generated), or it was disturbed
+                                  - failure_is: {name: grasping_failed, at: [grasps, generate_grasps, undisturbed]}
+                                  - include: {name: second_look, tree: look_and_grasp.yaml, inherit: true}
+                      - make_pick_result
+                      - selector:
+                          name: stay_or_return
+                          children:
+                            - is_true: {name: stay_lifted, value: $stay_lifted}
+                            - retry:
+                                name: return
+                                attempts: $return_attempts
+                                child:
+                                  move_joints: {name: nav_pose, pose: nav_pose, velocity: 0.5}
+                            - fail_with: {name: not_returned, code: NOT_RETURNED, message: "the arm did not reach nav_pose; the object is still held"}
             - force_failure:
                 name: on_failure
                 child:

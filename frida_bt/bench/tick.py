@@ -26,6 +26,8 @@ from typing import Any
 import py_trees
 from py_trees.common import Status
 
+from frida_bt.trees.nodetypes.if_else import IfThenElse
+
 DEFAULT_TREE = Path("trees/pick.yaml")
 
 
@@ -83,6 +85,8 @@ def mirror(node: py_trees.behaviour.Behaviour, seen: dict[int, Status]) -> py_tr
         return py_trees.composites.Selector(node.name, memory=node.memory, children=copies)
     if isinstance(node, py_trees.composites.Sequence):
         return py_trees.composites.Sequence(node.name, memory=node.memory, children=copies)
+    if isinstance(node, IfThenElse):
+        return _mirror_if(node, seen, copies)
     if isinstance(node, py_trees.composites.Composite):
         # frida's guard ticks its condition, then its child, every tick: a reactive sequence (it was
         # mirrored as one leaf, dropping the 8 nodes of the pick's steady path beneath it).
@@ -91,6 +95,19 @@ def mirror(node: py_trees.behaviour.Behaviour, seen: dict[int, Status]) -> py_tr
         decorator = _TRANSFORM.get((seen[id(node.children[0])], status), py_trees.decorators.PassThrough)
         return decorator(name=node.name, child=copies[0])
     return _LEAF[status](node.name)
+
+
+def _mirror_if(node: py_trees.behaviour.Behaviour, seen: dict[int, Status],
+               copies: list[py_trees.behaviour.Behaviour]) -> py_trees.behaviour.Behaviour:
+    """An if that settled: a memory sequence (condition succeeded) or selector (it failed) of the
+    condition and the chosen branch, which the steady tick resumes at, then the other branch's filler."""
+    # The condition is not ticked again once settled, so the branch the steady tick visits tells the choice.
+    then_chosen = id(node.children[1]) in seen
+    chosen = 1 if then_chosen else 2
+    condition = _filler(node.children[0], Status.SUCCESS if then_chosen else Status.FAILURE)
+    kids = [condition, copies[chosen], *(c for i, c in enumerate(copies) if i not in (0, chosen))]
+    cls = py_trees.composites.Sequence if then_chosen else py_trees.composites.Selector
+    return cls(node.name, memory=True, children=kids)
 
 
 def _filler(node: py_trees.behaviour.Behaviour, status: Status) -> py_trees.behaviour.Behaviour:

@@ -20,7 +20,7 @@ from frida_bt.trees.refs import REFERS_CODE, REFERS_NODE, NodeRef, code_problems
 from frida_bt.trees.scope import BAD, Scope, Unbound, check_value, params_hint, ref_mismatch
 from frida_bt.trees.settings import structural_settings
 from frida_bt.trees.nodetypes import structural_names
-from frida_bt.trees.spec import COMMON_FIELDS, INCLUDE, INCLUDE_FIELDS, NodeSpec, TreeSpec
+from frida_bt.trees.spec import COMMON_FIELDS, INCLUDE, INCLUDE_FIELDS, FieldSpec, NodeSpec, Ref, TreeSpec
 from frida_bt.trees.values import (
     FieldInfo, Mismatch, coerce_field, coerce_param, params_fields, range_problem, type_name,
 )
@@ -113,7 +113,7 @@ class Planner:
         return plan
 
     def _bind(self, spec: NodeSpec, tree: TreeSpec, scope: Scope) -> dict[str, Any]:
-        bound = spec.value("params", {}) or {}
+        bound = {**self._inherited(spec, tree, scope), **(spec.value("params", {}) or {})}
         values: dict[str, Any] = {}
         for name, f in bound.items():
             pspec = tree.params.get(name)
@@ -143,6 +143,20 @@ class Planner:
                                                  f"param '{name}'", f"add params: {{{name}: ...}}"))
                 values[name] = Unbound(pspec.type) if pspec.required or not self.require else None
         return values
+
+    def _inherited(self, spec: NodeSpec, tree: TreeSpec, scope: Scope) -> dict[str, FieldSpec]:
+        """``inherit: true``: bind each param of ``tree`` that the including file also declares to ``$name``."""
+        inherit = spec.fields.get("inherit")
+        if inherit is None:
+            return {}
+        if not isinstance(inherit.value, bool):
+            self.problems.append(Problem(inherit.mark, f"'inherit' of 'include' must be true or false, "
+                                         f"got {inherit.value!r}"))
+            return {}
+        if not inherit.value:
+            return {}
+        shared = [name for name in tree.params if name in scope.tree.params]
+        return {name: FieldSpec(name, Ref(name, inherit.mark), inherit.mark, inherit.key_mark) for name in shared}
 
     def _remap(self, spec: NodeSpec) -> dict[str, str]:
         remap = spec.value("remap", {}) or {}

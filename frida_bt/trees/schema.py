@@ -43,7 +43,8 @@ def json_schema() -> dict[str, Any]:
         node_refs.append({"$ref": f"#/$defs/{name}"})
     defs["include"] = _one_key("include", {"type": "object", "required": ["tree"], "additionalProperties": False,
                                            "properties": {"tree": {"type": "string"}, "params": {"type": "object"},
-                                                          "remap": {"$ref": "#/$defs/keys"}, **_COMMON}})
+                                                          "remap": {"$ref": "#/$defs/keys"},
+                                                          "inherit": {"type": "boolean"}, **_COMMON}})
     node_refs.append({"$ref": "#/$defs/include"})
     for name, cls in BEHAVIOURS.items():
         fields = params_fields(cls.Params)

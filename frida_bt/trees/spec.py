@@ -17,7 +17,7 @@ PARAM_TYPES = ("str", "int", "float", "bool", "list[str]", "list[float]")
 """The types a tree param may declare."""
 
 INCLUDE = "include"
-INCLUDE_FIELDS = ("tree", "params", "remap")
+INCLUDE_FIELDS = ("tree", "params", "remap", "inherit")
 """The fields of an include besides ``name`` and ``doc`` (composites and decorators are node types:
 :mod:`frida_bt.trees.nodetypes`)."""
 

@@ -15,8 +15,8 @@ from frida_bt.types import Code, FailureKind, PickResult
 
 TREES = Path(__file__).resolve().parents[2] / "trees"
 DT = 0.02
-FIRST_LOOK = "pick/pick_or_recover/gpd_pick/looks/first_look"
-SECOND_LOOK = "pick/pick_or_recover/gpd_pick/looks/re_perceive/second_look"
+FIRST_LOOK = "pick/pick_or_recover/cutlery_or_gpd/gpd_pick/looks/first_look"
+SECOND_LOOK = "pick/pick_or_recover/cutlery_or_gpd/gpd_pick/looks/re_perceive/second_look"
 
 
 def _path(node: py_trees.behaviour.Behaviour) -> str:
@@ -110,8 +110,8 @@ def test_a_pick_that_will_place_tries_top_grasps_first_and_falls_back_to_frontal
 def test_pick_fork_takes_the_cutlery_path() -> None:
     root, status, visits, kw, _ = run_tree("pick.yaml", {"object": "fork"}, "guarded_descent=ok~0.5")
     assert status is Status.SUCCESS
-    assert ran(visits, "pick_or_recover/cutlery/cutlery/estimate/flat_grasp")
-    assert visits["pick/pick_or_recover/cutlery/cutlery/flat_attempts/as_estimated/flat_grasp/descent_limit/"
+    assert ran(visits, "pick_or_recover/cutlery_or_gpd/cutlery/estimate/flat_grasp")
+    assert visits["pick/pick_or_recover/cutlery_or_gpd/cutlery/flat_attempts/as_estimated/flat_grasp/descent_limit/"
                   "guarded_descent"] is Status.SUCCESS
     assert not ran(visits, "first_look/find_object")
     world = kw["motion"].world
@@ -122,7 +122,7 @@ def test_pick_fork_takes_the_cutlery_path() -> None:
 def test_cutlery_falls_back_to_the_turned_grasp() -> None:
     _, status, visits, kw, _ = run_tree("pick.yaml", {"object": "knife"}, "close=slip,ok")
     assert status is Status.SUCCESS
-    attempts = "pick/pick_or_recover/cutlery/cutlery/flat_attempts/{}/flat_grasp/holding"
+    attempts = "pick/pick_or_recover/cutlery_or_gpd/cutlery/flat_attempts/{}/flat_grasp/holding"
     # the first include failed at the check, the second (turned 180 deg) held
     assert visits[attempts.format("as_estimated")] is Status.FAILURE
     assert visits[attempts.format("turned_180")] is Status.SUCCESS
@@ -151,7 +151,7 @@ def test_exhausted_grasp_candidates_fail_with_a_code() -> None:
     root, status, visits, kw, _ = run_tree("pick.yaml", {"object": "bottle"}, "close=slip")
     assert status is Status.FAILURE
     assert root.last_failure().code == Code.CANDIDATES_EXHAUSTED
-    assert root.last_failure().node == f"{SECOND_LOOK}/undisturbed/grasp_configs/top/top_grasps"
+    assert root.last_failure().node == f"{SECOND_LOOK}/undisturbed/grasp_configs/top/top_grasps/grasps"
     world = kw["motion"].world
     # two looks, each 5 frontal + 5 top-down candidates, each recovered
     assert world.calls.count("close") == 20 and world.calls.count("pick_cloud") == 2
@@ -183,7 +183,7 @@ def test_a_collision_stops_the_walk_and_the_second_look_starts_from_a_fresh_clus
 def test_a_detection_failure_gets_no_second_look() -> None:
     _, status, visits, kw, _ = run_tree("pick.yaml", {"object": "banana"})
     assert status is Status.FAILURE
-    assert visits["pick/pick_or_recover/gpd_pick/looks/re_perceive/grasping_failed"] is Status.FAILURE
+    assert visits["pick/pick_or_recover/cutlery_or_gpd/gpd_pick/looks/re_perceive/grasping_failed"] is Status.FAILURE
     assert not ran(visits, "second_look") and kw["motion"].world.calls.count("detect") == 3
 
 
@@ -267,7 +267,7 @@ def test_place_without_a_reachable_point_fails_no_place_point() -> None:
 def test_pour_picks_then_pours_and_rights_the_container() -> None:
     root, status, visits, kw, ticks = run_tree("pour.yaml", {"object": "cup", "hold": 1.0})
     assert status is Status.SUCCESS, root.last_failure()
-    assert ran(visits, "get_container/pick/pick_or_recover/gpd_pick/make_pick_result")
+    assert ran(visits, "get_container/pick/pick_or_recover/cutlery_or_gpd/gpd_pick/make_pick_result")
     world = kw["motion"].world
     assert world.held == "cup" and world.joints == NAMED_POSES["table_stare"]
     assert ticks >= 50  # the 1 s hold on the sim clock

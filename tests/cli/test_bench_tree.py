@@ -11,7 +11,7 @@ from frida_bt.bench.tree import LAYOUT_FAILED, layout_problem, aggregate
 from frida_bt.cli import main
 
 PICK = Path(__file__).resolve().parents[2] / "trees" / "pick.yaml"
-RE_PERCEIVE = "pick/pick_or_recover/gpd_pick/looks/re_perceive"
+RE_PERCEIVE = "pick/pick_or_recover/cutlery_or_gpd/gpd_pick/looks/re_perceive"
 CROWD = ("name: crowd\narea: {x: 0.0, y: -0.45}\nobjects:\n  - {kind: bottle}\n"
          "distractors: {count: [0, 1], kinds: [plate]}\n")
 """A plate distractor has no room beside the bottle: seed 1 draws none and lays out, seeds 0, 2-5 draw one."""
@@ -38,7 +38,7 @@ def test_a_detection_failure_is_not_counted_as_a_second_look(capsys: pytest.Capt
 
 
 def test_the_plan_behind_a_declined_choice_is_not_a_fallback(capsys: pytest.CaptureFixture[str]) -> None:
-    configs = "pick/pick_or_recover/gpd_pick/looks/first_look/undisturbed/grasp_configs"
+    configs = "pick/pick_or_recover/cutlery_or_gpd/gpd_pick/looks/first_look/undisturbed/grasp_configs"
     # frontal first (top_first declines): frontal is the plan; its misses send two runs to top
     data = _bench(capsys, str(PICK), "object=bottle", "--scenes", "2", "--backend", "fake",
                   "--inject", "close=miss*5,ok")

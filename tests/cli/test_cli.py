@@ -139,7 +139,7 @@ def test_bench_tick_mirrors_a_guard_on_the_steady_path(capsys: pytest.CaptureFix
     assert main(["bench", "tick", "--tree", str(tree), "object=bottle", "--blocks", "2", "--ticks", "10",
                  "--json", "-"]) == 0
     data = json.loads(capsys.readouterr().out)
-    assert data["visited_per_tick"] == data["py_trees_visited_per_tick"] == 15
+    assert data["visited_per_tick"] == data["py_trees_visited_per_tick"] == 17  # the if and grasp_config levels
     assert data["nodes"] == data["py_trees_nodes"] and data["depth"] == data["py_trees_depth"]
 
 
