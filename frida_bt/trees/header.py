@@ -163,6 +163,9 @@ def _param(name: str, mark: SourceMark, node: yaml.Node, file: str, problems: li
     for key, knode, vnode in items(node, file, problems, f"param '{name}'"):
         if key not in PARAM_KEYS:
             message, hint = unknown("field", key, PARAM_KEYS, f"param '{name}'")
+            if node.flow_style and is_null(vnode):
+                # {type: float, doc: offset, m} reads 'm' as a key: the comma ended the doc.
+                hint = f"a comma ends a value in {{...}}: quote a doc that holds one, doc: \"..., {key}\""
             problems.append(Problem(mark_of(file, knode.start_mark), message, hint))
             continue
         raw[key], marks[key] = plain(vnode, file), mark_of(file, vnode.start_mark)

@@ -96,7 +96,13 @@ class TreeRoot(py_trees.decorators.Decorator):
         return out
 
     def last_failure(self) -> Failure | None:
-        """Return the most recent failure recorded in this run, or None."""
+        """Return why this tree failed: the most recent failure recorded in its run; None after a SUCCESS.
+
+        While the tree runs it is the latest failure so far (a candidate that failed and was
+        recovered from); once it has succeeded, the failures it recovered from are not an answer.
+        """
+        if self.status == Status.SUCCESS:
+            return None
         value = _STORE.storage.get(self._failure_key)
         return value if isinstance(value, Failure) else None
 

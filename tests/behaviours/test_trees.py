@@ -365,3 +365,10 @@ def test_the_attempt_subtrees_run_alone_with_their_inputs() -> None:
     kw["gripper"].open().poll()
     _, status, *_ = run_tree("flat_attempt.yaml", {"turn": 180.0}, kw=kw, inputs={"flat_pose": flat.result()})
     assert status is Status.SUCCESS and motion.world.held == "spoon"
+
+
+def test_last_failure_says_nothing_after_a_success() -> None:
+    # the first candidate slips and the second holds: a failure was recorded, then recovered from
+    root, status, visits, _, _ = run_tree("pick.yaml", {"object": "bottle"}, "close=slip,ok")
+    assert status is Status.SUCCESS and ran(visits, "back_off")
+    assert root.last_failure() is None

@@ -282,3 +282,14 @@ def test_errors_cross_a_process_boundary_intact() -> None:
     assert back.problems[0].mark == SourceMark("t.yaml", 3, 5)
     backend_error = BackendError(FailureKind.PERCEPTION, Code.NO_CLUSTER, "nothing near the point")
     assert pickle.loads(pickle.dumps(backend_error)).failure == backend_error.failure
+
+
+def test_a_comma_in_a_flow_style_doc_gets_a_quoting_hint(write) -> None:
+    path = write("tree: t\nparams:\n  hand: {type: float, default: 0.1, doc: offset, m}\nroot: t_script\n")
+    (p,) = validate_file(path)
+    assert f"{p.mark}: {p.message}" == f"{path}:3:{text_col(path, 3, 'm}')}: unknown field 'm' of param 'hand'"
+    assert p.hint == 'a comma ends a value in {...}: quote a doc that holds one, doc: "..., m"'
+
+
+def text_col(path, line: int, token: str) -> int:
+    return path.read_text().splitlines()[line - 1].index(token) + 1
