@@ -11,7 +11,7 @@ PYTEST_ARGS ?=
 # xdist halves the wall time of the sim-heavy default run on 2 cores.
 XDIST      ?= -n 2
 
-.PHONY: bootstrap run test test-serial goldens clean-venv
+.PHONY: bootstrap run test test-serial goldens images clean-venv
 
 bootstrap:
 	@VENV=$(VENV) bash tools/bootstrap.sh
@@ -33,6 +33,10 @@ test-serial:
 goldens: bootstrap
 	$(BIN)/python -m pytest tests/snapshots --update-goldens -q $(PYTEST_ARGS)
 	cd examples && ../$(BIN)/python -m pytest my_robot/tests --update-goldens -q -m "not sim"
+
+# Redraw docs/images/trees/*.png|svg after a change to a packaged tree.
+images: bootstrap
+	$(BIN)/python tools/tree_images.py
 
 clean-venv:
 	rm -rf $(VENV)

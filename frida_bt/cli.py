@@ -202,23 +202,29 @@ def validate(trees_: list[Path] = typer.Argument(..., metavar="TREE...", help="T
     _exit(EXIT_BAD_INPUT if bad else EXIT_OK)
 
 
-FORMATS = ("unicode", "ascii", "dot", "mermaid", "svg", "png")
+FORMATS = ("unicode", "ascii", "dot", "mermaid", "svg", "png", "dataflow")
 
 
 @app.command()
 def render(
     tree: Path = typer.Argument(..., help="Tree file, or a packaged tree: frida:pick.yaml."),
-    fmt: str = typer.Option("unicode", "--format", "-f", help="unicode | ascii | dot | mermaid | svg | png."),
+    fmt: str = typer.Option("unicode", "--format", "-f",
+                            help="unicode | ascii | dot | mermaid | svg | png | dataflow (who writes, who reads)."),
     out_file: Path = typer.Option(None, "--out", "-o", help="Write here instead of stdout (required for png)."),
     include_dirs: list[Path] = _include_dirs(),
+    depth: int = typer.Option(None, "--depth", min=1, help="Fold what lies deeper than N levels into one box."),
+    collapse: bool = typer.Option(False, "--collapse-includes", help="Draw each included tree as one box."),
+    details: bool = typer.Option(False, "--details", help="Leaves with their params and the keys they read/write."),
 ) -> None:
     """Draw a tree (no backends needed)."""
+    from frida_bt.trees.outline import View
     from frida_bt.trees.render import render as render_tree
 
     if fmt not in FORMATS:
         raise UsageError(f"unknown format '{fmt}'; known: {', '.join(FORMATS)}")
     _check_tree_file(tree)
-    drawn = render_tree(tree, fmt, search_path=include_dirs or [])
+    view = View(depth=depth, collapse_includes=collapse, details=details)
+    drawn = render_tree(tree, fmt, search_path=include_dirs or [], view=view)
     if out_file is not None:
         if isinstance(drawn, bytes):
             out_file.write_bytes(drawn)

@@ -46,10 +46,11 @@ class Builder:
 
     def build(self, p: PlanNode) -> Behaviour:
         """Return the py_trees node of plan node ``p`` and its subtree (its node type builds it)."""
-        if p.cls is not None:
-            return self._leaf(p)
-        kids = [self.build(c) for c in p.children]
-        return NODE_TYPES.get(p.type).build(self, p, kids)
+        node = self._leaf(p) if p.cls is not None else NODE_TYPES.get(p.type).build(self, p, [
+            self.build(c) for c in p.children])
+        if p.included:
+            node.frida_included = p.included  # what render --collapse-includes draws it as
+        return node
 
     def key(self, name: str, *, many: bool) -> Key:
         """Return the Key of run-level key ``name`` (for a node type that reads or writes keys itself)."""

@@ -45,6 +45,8 @@ class PlanNode:
     """try_each 'candidates' and 'item' -> run-level key names."""
     needs: tuple[tuple[str, SourceMark], ...] = ()
     """Keys an include declares as its inputs (run-level name, where included)."""
+    included: str = ""
+    """The tree file this node is the root of, when an include put it here (drawings can collapse it)."""
 
     @property
     def type(self) -> str:
@@ -110,6 +112,7 @@ class Planner:
         plan = self.node(root, inner, parent)
         if plan is not None:
             plan.needs = tuple((inner.key(k), spec.mark) for k in tree.input_keys)
+            plan.included = tree.path
         return plan
 
     def _bind(self, spec: NodeSpec, tree: TreeSpec, scope: Scope) -> dict[str, Any]:

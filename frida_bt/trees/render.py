@@ -10,11 +10,10 @@ labelled with its behaviour and its non-default params.
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import re
 import shutil
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -25,10 +24,12 @@ from frida_bt.errors import UsageError
 from frida_bt.trees.build import build_tree, load_spec
 from frida_bt.trees.decorators import Guard
 from frida_bt.trees.nodetypes import NODE_TYPES, NodeType
+from frida_bt.trees.outline import Folded, View, dataflow, prune
+from frida_bt.trees.outline import text as outline_text
 from frida_bt.trees.root import TreeRoot
 from frida_bt.trees.spec import TreeSpec
 
-FORMATS = ("unicode", "ascii", "dot", "mermaid", "svg", "png")
+FORMATS = ("unicode", "ascii", "dot", "mermaid", "svg", "png", "dataflow")
 Behaviour = py_trees.behaviour.Behaviour
 
 _COMPOSITE_SYMBOL = {"Sequence": "→", "Selector": "?", "Parallel": "⇉", "Guard": "⛨", "IfThenElse": "if"}
@@ -41,16 +42,25 @@ _STYLES = (
 
 
 def render(root: TreeRoot | Behaviour | Path | str, fmt: str, *,
-           search_path: Sequence[Path | str] = ()) -> str | bytes:
+           search_path: Sequence[Path | str] = (), view: View = View()) -> str | bytes:
     """Return ``root`` rendered as ``fmt`` (one of FORMATS); svg and png are bytes.
 
     ``root`` may be a tree file: it is loaded with :func:`placeholder_params`
     for the required params it has no value for (TreeConfigError on problems).
+    ``view`` folds subtrees (depth, includes) and adds params and keys to the text
+    outline (:mod:`frida_bt.trees.outline`); folding needs a file, since it reshapes
+    the built tree it draws.  ``dataflow`` lists each key's writers and readers.
     """
     if isinstance(root, (str, Path)):
         root = load_for_render(root, search_path=search_path)
+    elif view.depth is not None or view.collapse_includes:
+        raise UsageError("depth and collapse_includes need a tree file (they reshape the tree they draw)")
     name = root.spec.name if isinstance(root, TreeRoot) else root.name
-    top = root.decorated if isinstance(root, TreeRoot) else root
+    top = prune(root.decorated if isinstance(root, TreeRoot) else root, view)
+    if fmt == "dataflow":
+        return dataflow(top)
+    if fmt in ("unicode", "ascii") and not view.plain:
+        return outline_text(top, fmt, view)
     if fmt == "unicode":
         return py_trees.display.unicode_tree(top)
     if fmt == "ascii":
@@ -97,22 +107,40 @@ def load_for_render(path: Path | str, *, search_path: Sequence[Path | str] = ())
     return build_tree(spec, placeholder_params(spec), namespace=f"/frida/render/{spec.name}")
 
 
-@contextlib.contextmanager
-def _unicode_symbols() -> Iterator[None]:
-    # py_trees picks its dot label symbols from sys.stdout's encoding; pin the
-    # choice so that a render does not depend on the terminal it ran in.
-    original = py_trees.console.has_unicode
-    py_trees.console.has_unicode = lambda *args, **kwargs: True  # type: ignore[assignment]
-    try:
-        yield
-    finally:
-        py_trees.console.has_unicode = original  # type: ignore[assignment]
+_DOT_STYLE = {
+    "composite": {"shape": "box", "style": "filled", "fillcolor": "#1e88e5", "fontcolor": "white"},
+    "decorator": {"shape": "box", "style": "rounded,filled", "fillcolor": "#eceff1"},
+    "action": {"shape": "box", "style": "filled", "fillcolor": "#c8e6c9"},
+    "condition": {"shape": "ellipse", "style": "filled", "fillcolor": "#ffe0b2"},
+    "folded": {"shape": "box3d", "style": "filled", "fillcolor": "#fff9c4"},
+}
 
 
 def _dot_graph(top: Behaviour, name: str) -> Any:
-    with _unicode_symbols():
-        graph = py_trees.display.dot_tree(top)
-    graph.set_name(_ident(name) or "tree")
+    """A Graphviz graph whose node ids are node paths (no '*' suffixes for repeated names) and whose
+    labels are plain words (a PNG has no glyph for py_trees' composite symbols)."""
+    import pydot
+
+    graph = pydot.Dot(_ident(name) or "tree", graph_type="digraph", ordering="out", rankdir="TB",
+                      fontname="Helvetica", nodesep="0.12", ranksep="0.3")
+    graph.set_node_defaults(fontname="Helvetica", fontsize="10", margin="0.05,0.03")
+    ids: dict[str, str] = {}
+
+    def visit(node: Behaviour, path: str, node_id: str) -> None:
+        kind = "folded" if isinstance(node, Folded) else _kind(node)[0]
+        label = _label(node, words=True).replace("<br/>", "\\n").replace('"', "'")
+        graph.add_node(pydot.Node(f'"{node_id}"', label=f'"{label}"', **_DOT_STYLE[kind]))
+        slots = _slot_names(node)
+        for i, child in enumerate(node.children):
+            child_path = f"{path}/{child.name}"
+            child_id = _unique_id(_ident(child_path), ids, child_path)
+            edge = pydot.Edge(f'"{node_id}"', f'"{child_id}"')
+            if i < len(slots):
+                edge.set_label(slots[i])
+            graph.add_edge(edge)
+            visit(child, child_path, child_id)
+
+    visit(top, top.name, _unique_id(_ident(top.name), ids, top.name))
     return graph
 
 
@@ -155,8 +183,16 @@ def _kind(node: Behaviour) -> tuple[str, tuple[str, str]]:
     return "action", ("[", "]")
 
 
-def _label(node: Behaviour) -> str:
+_COMPOSITE_WORD = {"Sequence": "sequence", "Selector": "selector", "Parallel": "parallel", "Guard": "guard",
+                   "IfThenElse": "if"}
+
+
+def _label(node: Behaviour, *, words: bool = False) -> str:
     cls = type(node).__name__
+    if isinstance(node, Folded):
+        return f"{node.name}<br/>{node.note}"
+    if isinstance(node, py_trees.composites.Composite) and words:
+        return f"{_COMPOSITE_WORD.get(cls, cls)}: {node.name}"
     if isinstance(node, py_trees.composites.Composite):
         memory = getattr(node, "memory", None)
         extra = "" if memory is not False or isinstance(node, Guard) else "<br/>reactive"
@@ -168,7 +204,7 @@ def _label(node: Behaviour) -> str:
         detail = _decorator_detail(node)
         return detail if detail.split(" ")[0] == node.name else f"{node.name}<br/>{detail}"
     kind = _behaviour_name(node)
-    params = _key_params(node)
+    params = _key_params(node, sep="<br/>" if words else ", ")
     head = node.name if node.name == kind else f"{node.name}<br/>{kind}"
     return head + (f"<br/>{params}" if params else "")
 
@@ -201,7 +237,7 @@ def _behaviour_name(node: Behaviour) -> str:
     return type(node).__name__
 
 
-def _key_params(node: Behaviour) -> str:
+def _key_params(node: Behaviour, sep: str = ", ") -> str:
     params = getattr(node, "params", None) if isinstance(node, Leaf) else None
     if params is None or not dataclasses.is_dataclass(params):
         return ""
@@ -212,7 +248,7 @@ def _key_params(node: Behaviour) -> str:
             continue
         text = value if isinstance(value, str) and value else repr(value)
         shown.append(f"{f.name}: {text if len(text) <= 24 else text[:21] + '...'}")
-    return ", ".join(shown[:3]) + (", ..." if len(shown) > 3 else "")
+    return sep.join(shown[:3]) + (f"{sep}..." if len(shown) > 3 else "")
 
 
 def _ident(text: str) -> str:

@@ -95,7 +95,9 @@ def test_text_and_dot_renders_show_the_file_names(write) -> None:
     assert render(root, "ascii").splitlines()[0] == "{-} demo"  # {-}: a sequence with memory
     dot = render(root, "dot")
     assert dot.startswith("digraph demo {")
-    assert 'try_each -> t_use;' in dot and '"say \\"hi\\""' in dot
+    # node ids are paths (a repeated name gets no '*'), labels plain words that every PNG font has
+    assert '"demo_try_each" -> "demo_try_each_t_use";' in dot and "say 'hi'" in dot
+    assert '"demo_selector" [label="selector: selector"' in dot and "*" not in dot
 
 
 def test_a_file_renders_with_placeholders_for_required_params(write) -> None:
