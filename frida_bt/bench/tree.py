@@ -156,6 +156,41 @@ def one_run(tree: str, params: dict[str, Any], backend: str, seed: int, inject: 
             "compute_ms": sum(ms for name, ms in result.phases.items() if name != PHYSICS_PHASE)}
 
 
+def scene_labels(scene: str | None) -> set[str]:
+    """Return the detection labels a sim scene can hold: its objects' and its distractors' kinds."""
+    from frida_bt.backends.sim.objects import LIBRARY
+    from frida_bt.backends.sim.scenes import load_spec
+
+    spec = load_spec(scene or "default")
+    kinds = [o.get("kind") for o in spec.get("objects") or [] if isinstance(o, dict)]
+    kinds += list((spec.get("distractors") or {}).get("kinds") or [])
+    return {LIBRARY[k].label for k in kinds if k in LIBRARY}
+
+
+def missing_object_problem(backend: str, scene: str | None, params: dict[str, Any]) -> str | None:
+    """Return why no run could find the tree's ``object`` in the scene (and which scenes have one), or None.
+
+    Every seed lays out the same kinds, so a bench for an object the scene never holds would run
+    N times to N OBJECT_NOT_FOUND; it is refused at once instead.
+    """
+    from frida_bt.constants import CUTLERY_NAMES
+
+    wanted = params.get("object")
+    if backend != "sim" or not isinstance(wanted, str) or not wanted:
+        return None
+    from frida_bt.backends.sim.scenes import scene_names
+
+    def holds(labels: set[str]) -> bool:
+        return wanted in labels or (wanted == "cutlery" and bool(labels & set(CUTLERY_NAMES)))
+
+    if holds(scene_labels(scene)):
+        return None
+    having = [name for name in scene_names() if holds(scene_labels(name))]
+    return (f"no object of scene '{scene or 'default'}' is a {wanted}, so every run would fail OBJECT_NOT_FOUND; "
+            + (f"scenes with one: {', '.join(having)} (--scene NAME)" if having
+               else "no packaged scene has one: give --scene FILE with it"))
+
+
 def layout_problem(backend: str, scene: str | None, seed: int) -> str | None:
     """Return why the sim cannot lay out ``scene`` for ``seed``, or None (also off the sim).
 
@@ -255,6 +290,11 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     backend, note = resolve_backend(args.backend)
     if note:
         Console(stderr=True).print(note, markup=False)
+    problem = missing_object_problem(backend, args.scene, params)
+    if problem is not None:
+        from frida_bt.errors import UsageError
+
+        raise UsageError(problem)
     jobs = [(str(args.tree), params, backend, args.seed + i, args.inject, args.max_sim_time, args.scene, search_path)
             for i in range(args.scenes)]
     runs: list[dict[str, Any]] = []

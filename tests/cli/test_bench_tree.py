@@ -97,3 +97,18 @@ def test_pool_sums_the_parts_and_keeps_each_parts_seeds(tmp_path: Path, capsys: 
     assert (data["wilson_low"], data["wilson_high"]) == (0.8752, 0.9722)
     assert data["sim_per_wall"] == round(200 / 30, 3)  # 10 wall s for the can, 20 for the mug
     assert [p["failed_seeds"] for p in data["by_part"]] == [[2007], [2001]]
+
+
+def test_a_bench_for_an_object_no_scene_object_is_refused_at_once(capsys: pytest.CaptureFixture[str]) -> None:
+    from frida_bt.bench.tree import missing_object_problem
+    from frida_bt.cli import main
+
+    assert missing_object_problem("sim", None, {"object": "bottle"}) is None
+    assert missing_object_problem("sim", "cutlery", {"object": "cutlery"}) is None  # any fork, knife or spoon
+    assert missing_object_problem("fake", None, {"object": "fork"}) is None  # the fakes' scene is scripted
+    kitchen = str(Path(__file__).resolve().parents[2] / "examples/my_robot/scenes/kitchen.yaml")
+    assert missing_object_problem("sim", kitchen, {"object": "cup"}) is None
+    pick = str(Path(__file__).resolve().parents[2] / "trees/pick.yaml")
+    assert main(["bench", pick, "object=fork", "--backend", "sim", "--scenes", "20"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: no object of scene 'default' is a fork") and "scenes with one: cutlery" in err
