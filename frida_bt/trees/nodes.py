@@ -20,7 +20,7 @@ import yaml
 
 from frida_bt.errors import Problem, SourceMark
 from frida_bt.trees.header import is_null, items
-from frida_bt.trees.nodetypes import CHILDREN, NodeType, node_type
+from frida_bt.trees.nodetypes import CASES, CHILDREN, NodeType, node_type
 from frida_bt.trees.spec import INCLUDE, LEAF_WIRING, FieldSpec, NodeSpec, TreeSpec
 from frida_bt.trees.yamlsrc import mark_of, plain
 
@@ -100,7 +100,9 @@ class NodeReader:
         children = self._children(ntype, kind, mark, slots)
         if children is None:
             return None
-        spec = NodeSpec(ntype, name, fields, children, mark, explicit, wiring["inputs"], wiring["outputs"])
+        labels = slots.get(CASES, ((), ()))[1] if CASES in slots and slots[CASES] is not None else ()
+        spec = NodeSpec(ntype, name, fields, children, mark, explicit, wiring["inputs"], wiring["outputs"],
+                        labels=labels)
         if ntype == INCLUDE:
             spec = self._resolve_include(spec)
         return spec
@@ -136,9 +138,14 @@ class NodeReader:
         got = [slots.get(w) for w in wanted]
         if missing or any(g is None for g in got):
             return None
-        return self._named(tuple(got))
+        flat: list[NodeSpec] = []
+        for slot, value in zip(wanted, got):
+            flat.extend(value[0] if slot == CASES else (value,))
+        return self._named(tuple(flat))
 
     def _slot(self, key: str, vnode: yaml.Node) -> Any:
+        if key == CASES:
+            return self._cases(vnode)
         if key != CHILDREN:
             return self.node(vnode)
         if not isinstance(vnode, yaml.SequenceNode):
@@ -150,6 +157,23 @@ class NodeReader:
         # A bad child is dropped (its problem is recorded) so that its siblings are still checked.
         kids = [self.node(n) for n in vnode.value]
         return tuple(k for k in kids if k is not None)
+
+    def _cases(self, vnode: yaml.Node) -> tuple[tuple[NodeSpec, ...], tuple[FieldSpec, ...]] | None:
+        """Read ``{label: node, ...}``: the case nodes and their labels, in file order."""
+        entries = items(vnode, self.file, self.problems, "'cases'")
+        if not entries:
+            if isinstance(vnode, yaml.MappingNode):
+                self._problem(mark_of(self.file, vnode.start_mark), "'cases' needs at least one 'label: node'")
+            return None
+        nodes, labels = [], []
+        for label, knode, value in entries:
+            case = self.node(value)
+            if case is None:
+                continue
+            kmark = mark_of(self.file, knode.start_mark)
+            nodes.append(case)
+            labels.append(FieldSpec("case", label, kmark, kmark))
+        return tuple(nodes), tuple(labels)
 
     def _named(self, kids: tuple[NodeSpec, ...]) -> tuple[NodeSpec, ...]:
         taken = {k.name for k in kids if k.explicit_name}

@@ -19,7 +19,7 @@ from frida_bt.trees.header import closest, unknown
 from frida_bt.trees.refs import REFERS_CODE, REFERS_NODE, NodeRef, code_problems
 from frida_bt.trees.scope import BAD, Scope, Unbound, check_value, params_hint, ref_mismatch
 from frida_bt.trees.settings import structural_settings
-from frida_bt.trees.nodetypes import structural_names
+from frida_bt.trees.nodetypes import NODE_TYPES, structural_names
 from frida_bt.trees.spec import COMMON_FIELDS, INCLUDE, INCLUDE_FIELDS, FieldSpec, NodeSpec, Ref, TreeSpec
 from frida_bt.trees.values import (
     FieldInfo, Mismatch, coerce_field, coerce_param, params_fields, range_problem, type_name,
@@ -89,6 +89,9 @@ class Planner:
             self.complete = False
             return None
         plan.settings = structural_settings(spec, scope, self.problems)
+        kind = NODE_TYPES.get(spec.type)
+        if kind.check is not None:
+            self.problems += kind.check(spec, plan.settings)
         for key in ("candidates", "item"):
             if isinstance(plan.settings.get(key), str):
                 plan.keys[key] = scope.key(plan.settings[key])

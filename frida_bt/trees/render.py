@@ -23,7 +23,7 @@ from frida_bt.behaviours.base import BEHAVIOURS, Condition, Leaf
 from frida_bt.errors import UsageError
 from frida_bt.trees.build import build_tree, load_spec
 from frida_bt.trees.decorators import Guard
-from frida_bt.trees.nodetypes import NODE_TYPES, NodeType
+from frida_bt.trees.nodetypes import CASES, NODE_TYPES, NodeType
 from frida_bt.trees.outline import Folded, View, dataflow, prune
 from frida_bt.trees.outline import text as outline_text
 from frida_bt.trees.root import TreeRoot
@@ -191,6 +191,9 @@ def _label(node: Behaviour, *, words: bool = False) -> str:
     cls = type(node).__name__
     if isinstance(node, Folded):
         return f"{node.name}<br/>{node.note}"
+    kind = node_type_of(node)
+    if isinstance(node, py_trees.composites.Composite) and kind is not None and kind.label is not None:
+        return f"{kind.label(node)}: {node.name}"  # a composite type that says more than its name (switch)
     if isinstance(node, py_trees.composites.Composite) and words:
         return f"{_COMPOSITE_WORD.get(cls, cls)}: {node.name}"
     if isinstance(node, py_trees.composites.Composite):
@@ -227,6 +230,8 @@ def node_type_of(node: Behaviour) -> NodeType | None:
 def _slot_names(node: Behaviour) -> tuple[str, ...]:
     """The slot each child of ``node`` fills, for edge labels: ('when', 'child'), ('if', 'then', 'else')."""
     kind = node_type_of(node)
+    if kind is not None and CASES in kind.slots:  # a switch: its case labels, then 'default'
+        return (*getattr(node, "labels", ()), "default")
     return () if kind is None or kind.is_composite or len(kind.slots) < 2 else kind.slots
 
 

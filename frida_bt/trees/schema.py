@@ -16,7 +16,7 @@ from typing import Any
 
 from frida_bt.behaviours.base import BEHAVIOURS
 from frida_bt.trees.header import IDENTIFIER, PARAM_NAME
-from frida_bt.trees.nodetypes import CHILDREN, NODE_TYPES, REQUIRED, NodeType, Rule
+from frida_bt.trees.nodetypes import CASES, CHILDREN, NODE_TYPES, REQUIRED, NodeType, Rule
 from frida_bt.trees.spec import PARAM_TYPES
 from frida_bt.trees.validate import register_behaviours
 from frida_bt.trees.values import FieldInfo, params_fields
@@ -95,7 +95,7 @@ def _structural(kind: NodeType) -> dict[str, Any]:
                    "properties": props}
         return {"anyOf": [props[CHILDREN], mapping]}
     for slot in kind.slots:
-        props[slot] = _NODE
+        props[slot] = {"type": "object", "minProperties": 1, "additionalProperties": _NODE} if slot == CASES else _NODE
     slots = [s for s in kind.slots if s not in kind.optional_slots]
     return {"type": "object", "required": [*slots, *required], "additionalProperties": False, "properties": props}
 

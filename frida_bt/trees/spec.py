@@ -82,6 +82,8 @@ class NodeSpec:
     inputs: dict[str, FieldSpec] = field(default_factory=dict)
     outputs: dict[str, FieldSpec] = field(default_factory=dict)
     included: TreeSpec | None = None
+    labels: tuple[FieldSpec, ...] = ()
+    """A switch's case labels, one per case child in order (the value is the label text)."""
 
     def value(self, name: str, default: Any = None) -> Any:
         """Return the raw value of field ``name`` (maybe a Ref), or ``default``."""

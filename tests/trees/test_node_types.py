@@ -108,3 +108,50 @@ def test_a_plugin_adds_a_node_type_in_one_registration(write) -> None:
     assert "twice!" in render(root, "mermaid")
     bad = write("tree: t\nroot:\n  twice: {child: t_script, times: 3}\n", "bad.yaml")
     assert [p.message for p in validate_file(bad)] == ["unknown field 'times' of 'twice'"]
+
+
+SWITCH = """\
+tree: t
+params:
+  mode: {type: str, default: top}
+root:
+  switch:
+    value: $mode
+    cases:
+      top: {t_script: {name: on_top, ticks: [R, S]}}
+      side: {t_script: {name: on_side}}
+    default: {t_script: {name: other, ticks: [F]}}
+"""
+
+
+@pytest.mark.parametrize("mode,ran,statuses", [("top", "on_top", [R, S]), ("side", "on_side", [S]),
+                                               ("nope", "other", [F])])
+def test_switch_runs_the_case_of_its_value(write, mode: str, ran: str, statuses: list) -> None:
+    root = load_tree(write(SWITCH), {"mode": mode})
+    assert tick(root, len(statuses)) == statuses
+    assert [n.name for n in root.iterate() if getattr(n, "log", None)] == [ran]
+
+
+def test_switch_without_a_matching_case_or_default_fails(write) -> None:
+    root = load_tree(write(SWITCH.replace("    default: {t_script: {name: other, ticks: [F]}}\n", "")),
+                     {"mode": "nope"})
+    assert tick(root, 1) == [F]
+
+
+def test_switch_on_the_last_failures_code(write) -> None:
+    path = write("tree: t\nroot:\n  selector:\n    - t_script: {name: first, ticks: [F]}\n"
+                 "    - switch:\n        match: failure\n        cases:\n"
+                 "          GRASP_SLIPPED: {t_script: {name: slipped}}\n"
+                 "          INJECTED: {t_script: {name: injected}}\n")
+    root = load_tree(path)
+    assert tick(root, 1) == [S]
+    assert find(root, "injected").log == ["init", "term:SUCCESS"] and find(root, "slipped").log == []
+    assert 'switch on failure' in render(path, "mermaid") and "-->|INJECTED|" in render(path, "mermaid")
+
+
+def test_switch_case_codes_are_checked(write) -> None:
+    path = write("tree: t\nroot:\n  switch:\n    match: failure\n    cases:\n      GRASP_SLIPED: t_script\n")
+    (p,) = validate_file(path)
+    assert (p.mark.line, p.mark.column) == (6, 7)
+    assert p.message == ("field 'case' of 'switch': unknown failure code 'GRASP_SLIPED' "
+                         "(did you mean 'GRASP_SLIPPED'?)")

@@ -8,12 +8,12 @@ group ``frida_bt.node_types``.
 from __future__ import annotations
 
 from frida_bt.trees.nodetypes import (  # noqa: F401 - each module registers its type
-    force_failure, force_success, guard, if_else, invert, parallel, repeat, retry, selector, sequence, timeout,
-    try_each,
+    force_failure, force_success, guard, if_else, invert, parallel, repeat, retry, selector, sequence, switch,
+    timeout, try_each,
 )
-from frida_bt.trees.nodetypes.base import CHILDREN, NODE_TYPES, REQUIRED, NodeType, Rule
+from frida_bt.trees.nodetypes.base import CASES, CHILDREN, NODE_TYPES, REQUIRED, NodeType, Rule
 
-__all__ = ["CHILDREN", "NODE_TYPES", "REQUIRED", "NodeType", "Rule", "node_type", "structural_names"]
+__all__ = ["CASES", "CHILDREN", "NODE_TYPES", "REQUIRED", "NodeType", "Rule", "node_type", "structural_names"]
 
 
 def node_type(name: str) -> NodeType | None:

@@ -26,7 +26,9 @@ Keys = frozenset[str] | None
 LF = LAST_FAILURE.name
 
 CHILDREN = "children"
-"""The slot of a list of children (composites); every other slot holds one node."""
+"""The slot of a list of children (composites); every other slot holds one node, except CASES."""
+CASES = "cases"
+"""The slot of a mapping ``label: node`` (a switch's cases): children in order, labels in ``spec.labels``."""
 
 
 @dataclass(frozen=True)
@@ -66,6 +68,8 @@ class NodeType:
     """The py_trees classes it builds, so a built tree is drawn by its node types."""
     label: Callable[[Any], str] | None = None
     """A built node's label in drawings (default: the type's name)."""
+    check: Callable[[Any, dict[str, Any]], list[Any]] | None = None
+    """``check(spec, settings) -> problems``: what its fields' Rules cannot say (a switch's case labels)."""
 
     @property
     def is_composite(self) -> bool:
