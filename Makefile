@@ -12,7 +12,7 @@ PYTEST_ARGS ?=
 # xdist halves the wall time of the sim-heavy default run on 2 cores.
 XDIST      ?= -n 2
 
-.PHONY: bootstrap ros2 run test test-serial goldens clean-venv
+.PHONY: bootstrap ros2 run test test-serial goldens images clean-venv
 
 bootstrap:
 	@VENV=$(VENV) bash tools/bootstrap.sh
@@ -35,9 +35,14 @@ test-serial:
 	$(MAKE) test XDIST=
 
 # Rewrite the golden renders and traces after an intended change to a tree, a leaf or the fakes;
-# review `git diff tests/snapshots/__goldens__` before committing them with the change.
+# review `git diff tests/snapshots/__goldens__ examples/my_robot/tests/__goldens__` before committing them.
 goldens: bootstrap
 	$(BIN)/python -m pytest tests/snapshots --update-goldens -q $(PYTEST_ARGS)
+	cd examples && ../$(BIN)/python -m pytest my_robot/tests --update-goldens -q -m "not sim"
+
+# Redraw docs/images/trees/*.png|svg after a change to a packaged tree.
+images: bootstrap
+	$(BIN)/python tools/tree_images.py
 
 clean-venv:
 	rm -rf $(VENV)

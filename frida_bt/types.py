@@ -71,6 +71,8 @@ class Code:
     """A guard's condition failed without recording a failure of its own."""
     INTERNAL_ERROR = "INTERNAL_ERROR"
     """A bug in frida_bt's own code (an exception that is not a backend's typed fault): the run ends, unretried."""
+    NOT_RETURNED = "NOT_RETURNED"
+    """The task's work is done (its result is kept) but the arm did not reach its return pose."""
 
 
 @dataclass(frozen=True)

@@ -47,6 +47,8 @@ grasps, planning and the tree itself."""
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Flags of ``frida-bt bench TREE``."""
     parser.add_argument("params", nargs="*", help="tree params k=v")
+    parser.add_argument("-I", "--include-dir", dest="include_dirs", action="append", default=[], metavar="DIR",
+                        help="also search DIR for included trees (repeatable)")
     parser.add_argument("--scenes", type=int, default=20, help="number of seeded scenes (runs)")
     parser.add_argument("--seed", type=int, default=0, help="scene i uses seed SEED + i")
     parser.add_argument("--workers", type=int, default=1, help="worker processes")
@@ -132,7 +134,7 @@ def _is_retry(node: Any) -> bool:
 
 
 def one_run(tree: str, params: dict[str, Any], backend: str, seed: int, inject: str | None,
-            max_sim_time: float, scene: str | None = None) -> dict[str, Any]:
+            max_sim_time: float, scene: str | None = None, search_path: tuple[str, ...] = ()) -> dict[str, Any]:
     """Run the tree once (in a worker) and return what the aggregate needs."""
     from frida_bt.runtime import load_tree, run
     from frida_bt.trace import Trace
@@ -141,7 +143,7 @@ def one_run(tree: str, params: dict[str, Any], backend: str, seed: int, inject: 
     if problem is not None:
         return {"seed": seed, "status": LAYOUT_FAILED, "code": None, "layout_error": problem}
 
-    root = load_tree(tree, **params)
+    root = load_tree(tree, search_path=search_path, **params)
     trace = Trace(timings=False)
     result = run(root, backends=backend, seed=seed, inject=inject, max_sim_time=max_sim_time, trace=trace,
                  scene=scene)
@@ -159,6 +161,41 @@ def run_summary(seed: int, result: Any, root: Any, records: list[dict[str, Any]]
             "oracle": oracle, "branches": branches_used(root, history),
             "attempts": attempts_made(history),
             "compute_ms": sum(ms for name, ms in result.phases.items() if name != PHYSICS_PHASE)}
+
+
+def scene_labels(scene: str | None) -> set[str]:
+    """Return the detection labels a sim scene can hold: its objects' and its distractors' kinds."""
+    from frida_bt.backends.sim.objects import LIBRARY
+    from frida_bt.backends.sim.scenes import load_spec
+
+    spec = load_spec(scene or "default")
+    kinds = [o.get("kind") for o in spec.get("objects") or [] if isinstance(o, dict)]
+    kinds += list((spec.get("distractors") or {}).get("kinds") or [])
+    return {LIBRARY[k].label for k in kinds if k in LIBRARY}
+
+
+def missing_object_problem(backend: str, scene: str | None, params: dict[str, Any]) -> str | None:
+    """Return why no run could find the tree's ``object`` in the scene (and which scenes have one), or None.
+
+    Every seed lays out the same kinds, so a bench for an object the scene never holds would run
+    N times to N OBJECT_NOT_FOUND; it is refused at once instead.
+    """
+    from frida_bt.constants import CUTLERY_NAMES
+
+    wanted = params.get("object")
+    if backend != "sim" or not isinstance(wanted, str) or not wanted:
+        return None
+    from frida_bt.backends.sim.scenes import scene_names
+
+    def holds(labels: set[str]) -> bool:
+        return wanted in labels or (wanted == "cutlery" and bool(labels & set(CUTLERY_NAMES)))
+
+    if holds(scene_labels(scene)):
+        return None
+    having = [name for name in scene_names() if holds(scene_labels(name))]
+    return (f"no object of scene '{scene or 'default'}' is a {wanted}, so every run would fail OBJECT_NOT_FOUND; "
+            + (f"scenes with one: {', '.join(having)} (--scene NAME)" if having
+               else "no packaged scene has one: give --scene FILE with it"))
 
 
 def layout_problem(backend: str, scene: str | None, seed: int) -> str | None:
@@ -255,11 +292,17 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     from frida_bt import trees
     from frida_bt.backends import resolve_backend
 
-    params = trees.parse_cli_params(trees.load_spec(args.tree), args.params)
+    search_path = tuple(args.include_dirs)
+    params = trees.parse_cli_params(trees.load_spec(args.tree, search_path=search_path), args.params)
     backend, note = resolve_backend(args.backend)
     if note:
         Console(stderr=True).print(note, markup=False)
-    jobs = [(str(args.tree), params, backend, args.seed + i, args.inject, args.max_sim_time, args.scene)
+    problem = missing_object_problem(backend, args.scene, params)
+    if problem is not None:
+        from frida_bt.errors import UsageError
+
+        raise UsageError(problem)
+    jobs = [(str(args.tree), params, backend, args.seed + i, args.inject, args.max_sim_time, args.scene, search_path)
             for i in range(args.scenes)]
     runs: list[dict[str, Any]] = []
     t0 = time.perf_counter()

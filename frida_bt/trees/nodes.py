@@ -1,8 +1,10 @@
 """YAML node -> :class:`NodeSpec`: the grammar's shape, stable names, includes.
 
 A node is a one-key mapping ``{type: fields}`` or a bare string for a leaf
-without params.  Composites take ``children`` (or the list directly),
-decorators one ``child`` (a guard also ``when``), an include its ``tree``.
+without params.  A node type's slots say what it takes (:mod:`nodetypes`):
+composites ``children`` (or the list directly), decorators one ``child``, a
+guard ``when`` and ``child``, an if ``if``, ``then`` and maybe ``else``; an
+include takes its ``tree``.
 Unnamed nodes are named after their type (an include after the tree it
 includes), de-duplicated among siblings with ``_2``, ``_3``: names never
 depend on anything but the file, so renders and traces snapshot cleanly.
@@ -18,13 +20,11 @@ import yaml
 
 from frida_bt.errors import Problem, SourceMark
 from frida_bt.trees.header import is_null, items
-from frida_bt.trees.spec import (
-    COMPOSITES, DECORATORS, INCLUDE, LEAF_WIRING, NODE_FIELDS, STRUCTURAL, FieldSpec, NodeSpec, TreeSpec,
-)
+from frida_bt.trees.nodetypes import CASES, CHILDREN, NodeType, node_type
+from frida_bt.trees.spec import INCLUDE, LEAF_WIRING, FieldSpec, NodeSpec, TreeSpec
 from frida_bt.trees.yamlsrc import mark_of, plain
 
 IncludeFn = Callable[[str, SourceMark], "TreeSpec | None"]
-_NODE_SLOTS = ("children", "child", "when")
 
 
 class NodeReader:
@@ -70,7 +70,8 @@ class NodeReader:
 
     # ------------------------------------------------------------------ one node
     def _build(self, ntype: str, mark: SourceMark, value: yaml.Node | None) -> NodeSpec | None:
-        entries = self._entries(ntype, mark, value)
+        kind = node_type(ntype)
+        entries = self._entries(ntype, kind, mark, value)
         if entries is None:
             return None
         name, explicit = ntype, False
@@ -85,9 +86,9 @@ class NodeReader:
                     name, explicit = given, True
             elif key == "doc":
                 continue  # for readers of the file; nothing checks it
-            elif key in _NODE_SLOTS and ntype in STRUCTURAL and key in NODE_FIELDS[ntype]:
+            elif kind is not None and key in kind.slots:
                 slots[key] = self._slot(key, vnode)
-            elif key in LEAF_WIRING and ntype not in STRUCTURAL:
+            elif key in LEAF_WIRING and kind is None and ntype != INCLUDE:
                 wiring[key] = self._mapping_of_names(vnode, f"'{key}' of '{ntype}'")
             elif ntype == INCLUDE and key in ("params", "remap"):
                 fields[key] = FieldSpec(key, self._include_map(key, vnode), mark_of(self.file, vnode.start_mark), kmark)
@@ -96,47 +97,56 @@ class NodeReader:
                          if isinstance(vnode, yaml.SequenceNode) else ())
                 value = plain(vnode, self.file)
                 fields[key] = FieldSpec(key, value, mark_of(self.file, vnode.start_mark), kmark, items)
-        children = self._children(ntype, mark, slots)
+        children = self._children(ntype, kind, mark, slots)
         if children is None:
             return None
-        spec = NodeSpec(ntype, name, fields, children, mark, explicit, wiring["inputs"], wiring["outputs"])
+        labels = slots.get(CASES, ((), ()))[1] if CASES in slots and slots[CASES] is not None else ()
+        spec = NodeSpec(ntype, name, fields, children, mark, explicit, wiring["inputs"], wiring["outputs"],
+                        labels=labels)
         if ntype == INCLUDE:
             spec = self._resolve_include(spec)
         return spec
 
-    def _entries(self, ntype: str, mark: SourceMark,
+    def _entries(self, ntype: str, kind: NodeType | None, mark: SourceMark,
                  value: yaml.Node | None) -> list[tuple[str, yaml.Node | None, yaml.Node]] | None:
+        composite = kind is not None and kind.is_composite
         if value is None or is_null(value):
             return []
-        if ntype in COMPOSITES and isinstance(value, yaml.SequenceNode):
-            return [("children", None, value)]
+        if composite and isinstance(value, yaml.SequenceNode):
+            return [(CHILDREN, None, value)]
         if isinstance(value, yaml.MappingNode):
             return items(value, self.file, self.problems, f"'{ntype}'")
-        shape = "a list of children or a mapping" if ntype in COMPOSITES else "a mapping of fields"
+        shape = "a list of children or a mapping" if composite else "a mapping of fields"
         self._problem(mark_of(self.file, value.start_mark), f"the value of '{ntype}' must be {shape}",
-                      f"write '{ntype}: {{field: value}}'" if ntype not in COMPOSITES else "")
+                      f"write '{ntype}: {{field: value}}'" if not composite else "")
         return None
 
-    def _children(self, ntype: str, mark: SourceMark, slots: dict[str, Any]) -> tuple[NodeSpec, ...] | None:
-        if ntype in COMPOSITES:
-            if "children" not in slots:
+    def _children(self, ntype: str, kind: NodeType | None, mark: SourceMark,
+                  slots: dict[str, Any]) -> tuple[NodeSpec, ...] | None:
+        if kind is None:
+            return ()
+        if kind.is_composite:
+            if CHILDREN not in slots:
                 self._problem(mark, f"'{ntype}' needs children", f"write '{ntype}: [node, ...]'")
                 return None
-            kids = slots["children"]
+            kids = slots[CHILDREN]
             return None if kids is None else self._named(kids)
-        if ntype in DECORATORS:
-            wanted = ("when", "child") if ntype == "guard" else ("child",)
-            missing = [w for w in wanted if w not in slots]
-            for w in missing:
-                self._problem(mark, f"'{ntype}' needs a '{w}:' node")
-            got = [slots.get(w) for w in wanted]
-            if missing or any(g is None for g in got):
-                return None
-            return self._named(tuple(got))
-        return ()
+        wanted = [w for w in kind.slots if w not in kind.optional_slots or w in slots]
+        missing = [w for w in wanted if w not in slots]
+        for w in missing:
+            self._problem(mark, f"'{ntype}' needs a '{w}:' node")
+        got = [slots.get(w) for w in wanted]
+        if missing or any(g is None for g in got):
+            return None
+        flat: list[NodeSpec] = []
+        for slot, value in zip(wanted, got):
+            flat.extend(value[0] if slot == CASES else (value,))
+        return self._named(tuple(flat))
 
     def _slot(self, key: str, vnode: yaml.Node) -> Any:
-        if key != "children":
+        if key == CASES:
+            return self._cases(vnode)
+        if key != CHILDREN:
             return self.node(vnode)
         if not isinstance(vnode, yaml.SequenceNode):
             self._problem(mark_of(self.file, vnode.start_mark), "'children' must be a list of nodes")
@@ -148,17 +158,40 @@ class NodeReader:
         kids = [self.node(n) for n in vnode.value]
         return tuple(k for k in kids if k is not None)
 
+    def _cases(self, vnode: yaml.Node) -> tuple[tuple[NodeSpec, ...], tuple[FieldSpec, ...]] | None:
+        """Read ``{label: node, ...}``: the case nodes and their labels, in file order."""
+        entries = items(vnode, self.file, self.problems, "'cases'")
+        if not entries:
+            if isinstance(vnode, yaml.MappingNode):
+                self._problem(mark_of(self.file, vnode.start_mark), "'cases' needs at least one 'label: node'")
+            return None
+        nodes, labels = [], []
+        for label, knode, value in entries:
+            case = self.node(value)
+            if case is None:
+                continue
+            kmark = mark_of(self.file, knode.start_mark)
+            nodes.append(case)
+            labels.append(FieldSpec("case", label, kmark, kmark))
+        return tuple(nodes), tuple(labels)
+
     def _named(self, kids: tuple[NodeSpec, ...]) -> tuple[NodeSpec, ...]:
         taken = {k.name for k in kids if k.explicit_name}
+        # The next suffix to try per base name: counting up from 1 for every sibling made
+        # 10,000 same-typed siblings quadratic (81 s to validate).
+        next_n: dict[str, int] = {}
         out = []
         for kid in kids:
             if kid.explicit_name:
                 out.append(kid)
                 continue
-            name, n = kid.name, 1
+            name, n = kid.name, next_n.get(kid.name, 1)
+            if n > 1:
+                name = f"{kid.name}_{n}"
             while name in taken:
                 n += 1
                 name = f"{kid.name}_{n}"
+            next_n[kid.name] = n + 1
             taken.add(name)
             out.append(kid if name == kid.name else _renamed(kid, name))
         return tuple(out)

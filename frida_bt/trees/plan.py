@@ -16,9 +16,11 @@ from typing import Any
 from frida_bt.behaviours.base import BEHAVIOURS
 from frida_bt.errors import Problem, SourceMark
 from frida_bt.trees.header import closest, unknown
+from frida_bt.trees.refs import REFERS_CODE, REFERS_NODE, NodeRef, code_problems
 from frida_bt.trees.scope import BAD, Scope, Unbound, check_value, params_hint, ref_mismatch
 from frida_bt.trees.settings import structural_settings
-from frida_bt.trees.spec import COMMON_FIELDS, INCLUDE, STRUCTURAL, NodeSpec, TreeSpec
+from frida_bt.trees.nodetypes import NODE_TYPES, structural_names
+from frida_bt.trees.spec import COMMON_FIELDS, INCLUDE, INCLUDE_FIELDS, FieldSpec, NodeSpec, Ref, TreeSpec
 from frida_bt.trees.values import (
     FieldInfo, Mismatch, coerce_field, coerce_param, params_fields, range_problem, type_name,
 )
@@ -43,6 +45,8 @@ class PlanNode:
     """try_each 'candidates' and 'item' -> run-level key names."""
     needs: tuple[tuple[str, SourceMark], ...] = ()
     """Keys an include declares as its inputs (run-level name, where included)."""
+    included: str = ""
+    """The tree file this node is the root of, when an include put it here (drawings can collapse it)."""
 
     @property
     def type(self) -> str:
@@ -66,6 +70,8 @@ class Planner:
         self.require = require
         self.complete = True
         """False when a node could not be planned (unknown behaviour, ...): dataflow checks would mislead."""
+        self.node_refs: list[NodeRef] = []
+        """Fields naming nodes, checked against the whole planned tree (:func:`refs.node_ref_problems`)."""
 
     def tree(self, tree: TreeSpec, values: dict[str, Any]) -> PlanNode | None:
         """Plan ``tree`` with its params' ``values`` (Unbound where not yet known)."""
@@ -83,6 +89,9 @@ class Planner:
             self.complete = False
             return None
         plan.settings = structural_settings(spec, scope, self.problems)
+        kind = NODE_TYPES.get(spec.type)
+        if kind.check is not None:
+            self.problems += kind.check(spec, plan.settings)
         for key in ("candidates", "item"):
             if isinstance(plan.settings.get(key), str):
                 plan.keys[key] = scope.key(plan.settings[key])
@@ -98,18 +107,19 @@ class Planner:
         tree = spec.included
         assert tree is not None, "the loader resolves every include it keeps"
         for f in spec.fields.values():
-            if f.name not in ("tree", "params", "remap"):
-                message, hint = unknown("field", f.name, ("tree", "params", "remap") + COMMON_FIELDS, "'include'")
+            if f.name not in INCLUDE_FIELDS:
+                message, hint = unknown("field", f.name, INCLUDE_FIELDS + COMMON_FIELDS, "'include'")
                 self.problems.append(Problem(f.key_mark, message, hint))
         inner = Scope(tree, self._bind(spec, tree, scope), self._remap(spec), parent=scope)
         root = dataclasses.replace(tree.root, name=spec.name)
         plan = self.node(root, inner, parent)
         if plan is not None:
             plan.needs = tuple((inner.key(k), spec.mark) for k in tree.input_keys)
+            plan.included = tree.path
         return plan
 
     def _bind(self, spec: NodeSpec, tree: TreeSpec, scope: Scope) -> dict[str, Any]:
-        bound = spec.value("params", {}) or {}
+        bound = {**self._inherited(spec, tree, scope), **(spec.value("params", {}) or {})}
         values: dict[str, Any] = {}
         for name, f in bound.items():
             pspec = tree.params.get(name)
@@ -139,6 +149,20 @@ class Planner:
                                                  f"param '{name}'", f"add params: {{{name}: ...}}"))
                 values[name] = Unbound(pspec.type) if pspec.required or not self.require else None
         return values
+
+    def _inherited(self, spec: NodeSpec, tree: TreeSpec, scope: Scope) -> dict[str, FieldSpec]:
+        """``inherit: true``: bind each param of ``tree`` that the including file also declares to ``$name``."""
+        inherit = spec.fields.get("inherit")
+        if inherit is None:
+            return {}
+        if not isinstance(inherit.value, bool):
+            self.problems.append(Problem(inherit.mark, f"'inherit' of 'include' must be true or false, "
+                                         f"got {inherit.value!r}"))
+            return {}
+        if not inherit.value:
+            return {}
+        shared = [name for name in tree.params if name in scope.tree.params]
+        return {name: FieldSpec(name, Ref(name, inherit.mark), inherit.mark, inherit.key_mark) for name in shared}
 
     def _remap(self, spec: NodeSpec) -> dict[str, str]:
         remap = spec.value("remap", {}) or {}
@@ -179,10 +203,11 @@ class Planner:
 
     def _unknown_behaviour(self, spec: NodeSpec) -> None:
         names = BEHAVIOURS.names()
-        guess = closest(spec.type, names + list(STRUCTURAL))
+        structural = structural_names()
+        guess = closest(spec.type, names + structural)
         message = f"unknown behaviour '{spec.type}'" + (f" (did you mean '{guess}'?)" if guess else "")
         hint = "known behaviours: " + (", ".join(names) or "(none registered)")
-        self.problems.append(Problem(spec.mark, message, hint + "; node types: " + ", ".join(STRUCTURAL)))
+        self.problems.append(Problem(spec.mark, message, hint + "; node types: " + ", ".join(structural)))
 
     def _leaf_values(self, spec: NodeSpec, info: dict[str, FieldInfo], scope: Scope) -> tuple[dict[str, Any], bool]:
         values: dict[str, Any] = {}
@@ -207,6 +232,10 @@ class Planner:
             if why:
                 self.problems.append(Problem(f.item_mark(index), f"field '{name}' of '{spec.type}': {why}", hint))
                 continue
+            if ok and fi.refers == REFERS_CODE:
+                self.problems += code_problems(f, spec.type, value)
+            elif ok and fi.refers == REFERS_NODE:
+                self.node_refs.append(NodeRef(f, spec.type, tuple(value) if not isinstance(value, str) else (value,)))
             values[name], exact = value, exact and ok
         for name, fi in info.items():
             if fi.required and name not in spec.fields:
