@@ -40,6 +40,10 @@ _BUILT_IN_DOCS = {
     Code.INJECTED: "a scripted fault (fake backends, --inject)",
     Code.GUARD_FAILED: "a guard's condition failed without a failure of its own",
     Code.NOT_RETURNED: "the task's work is done but the arm did not reach its return pose",
+    Code.BACKEND_UNAVAILABLE: "a server was not found in time; nothing was sent",
+    Code.SERVER_LOST: "the server left while a call to it was open",
+    Code.GOAL_REJECTED: "an action server rejected the goal",
+    Code.INTERNAL_ERROR: "a bug in frida_bt's own code; the run ends, unretried",
 }
 
 

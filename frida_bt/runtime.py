@@ -36,7 +36,7 @@ import py_trees
 from py_trees.common import Status
 
 from frida_bt.clock import Clock, SimClock
-from frida_bt.errors import UsageError
+from frida_bt.errors import BackendError, UsageError
 from frida_bt.failures import FailureChain
 from frida_bt.result import CANCELED, RunResult
 from frida_bt.types import Code, Failure, FailureKind
@@ -359,7 +359,10 @@ def robot_state(backends: Mapping[str, Any]) -> dict[str, Any] | None:
 def _read_robot_state(motion: Any, gripper: Any) -> dict[str, Any]:
     from frida_bt.constants import NAMED_POSES
 
-    joints = tuple(float(q) for q in motion.joints())
+    try:
+        joints = tuple(float(q) for q in motion.joints())
+    except BackendError as e:  # a robot that cannot be read (a lost server): say so, keep the result
+        return {"joints": None, "at_pose": None, "unknown": f"{e.failure.code}: {e.failure.message}"}
     errors = {name: max(abs(a - b) for a, b in zip(joints, pose, strict=False)) for name, pose in NAMED_POSES.items()
               if len(pose) == len(joints)}
     nearest = min(errors, key=errors.__getitem__) if errors else None
@@ -369,8 +372,13 @@ def _read_robot_state(motion: Any, gripper: Any) -> dict[str, Any]:
         "nearest_pose": nearest, "nearest_pose_error_rad": round(errors[nearest], 4) if nearest else None,
     }
     if gripper is not None and hasattr(gripper, "state"):
-        g = gripper.state()
-        state["gripper"] = {"width_m": round(float(g.width), 4), "contact": bool(g.contact), "closed": bool(g.closed)}
+        try:
+            g = gripper.state()
+        except BackendError as e:
+            state["gripper"] = {"unknown": f"{e.failure.code}: {e.failure.message}"}
+        else:
+            state["gripper"] = {"width_m": round(float(g.width), 4), "contact": bool(g.contact),
+                                "closed": bool(g.closed)}
     return state
 
 

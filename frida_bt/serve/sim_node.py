@@ -216,10 +216,12 @@ class SimNode:
     def _move_to_pose(self, goal: Any) -> Task:
         from frida_bt.backends.ros2 import convert
 
+        wire = convert.from_wire
+        attempts = wire(goal.planning_attempts)
         options = MotionOptions(
-            velocity=float(goal.velocity), acceleration=float(goal.acceleration),
-            planning_time=float(goal.planning_time), planning_attempts=int(goal.planning_attempts),
-            tolerance_position=float(goal.tolerance_position), tolerance_orientation=float(goal.tolerance_orientation),
+            velocity=wire(goal.velocity), acceleration=wire(goal.acceleration),
+            planning_time=wire(goal.planning_time), planning_attempts=None if attempts is None else int(attempts),
+            tolerance_position=wire(goal.tolerance_position), tolerance_orientation=wire(goal.tolerance_orientation),
             planner_id=goal.planner_id, target_link=goal.target_link or "gripper_grasp_frame",
             **self._extras())
         return self.servant.move_to_pose(convert.pose_from_msg(goal.pose), options)
@@ -233,17 +235,22 @@ class SimNode:
                              f"{len(goal.joint_positions)} positions)")
         by_name = dict(zip(order, goal.joint_positions, strict=True))
         target = [float(by_name[n]) for n in C.JOINT_NAMES]
-        options = MotionOptions(velocity=float(goal.velocity), acceleration=float(goal.acceleration),
-                                planning_time=float(goal.planning_time), planning_attempts=int(goal.planning_attempts),
+        wire = convert.from_wire
+        attempts = wire(goal.planning_attempts)
+        options = MotionOptions(velocity=wire(goal.velocity), acceleration=wire(goal.acceleration),
+                                planning_time=wire(goal.planning_time),
+                                planning_attempts=None if attempts is None else int(attempts),
                                 planner_id=goal.planner_id, **self._extras())
         return self.servant.move_joints(target, options)
 
     def _extras(self) -> dict[str, Any]:
         """The MotionOptions FRIDA's goals have no field for, from the motion-options node's parameters."""
+        from frida_bt.backends.ros2 import convert
+
         get = self.options.get_parameter
         contacts = tuple(c for c in (get("allowed_contacts").value or ()) if c)
         return {"allowed_contacts": contacts, "min_fraction": float(get("min_fraction").value),
-                "max_tilt": float(get("max_tilt").value)}
+                "max_tilt": convert.from_wire(float(get("max_tilt").value))}
 
     # ------------------------------------------------------------------ services
 

@@ -14,7 +14,7 @@ from frida_bt.cli import main
 from frida_bt.replay import first_difference
 from frida_bt.timeline import read_trace
 
-DETECT = "pick/pick_or_recover/gpd_pick/looks/first_look/find_object/detect_and_cluster/detect"
+DETECT = "pick/pick_or_recover/cutlery_or_gpd/gpd_pick/looks/first_look/find_object/detect_and_cluster/detect"
 
 
 @pytest.fixture
@@ -39,8 +39,8 @@ def test_replay_of_a_failed_run_reproduces_it(trees: Path, tmp_path: Path, capsy
     start = records[0]
     assert (start["backend"], start["seed"], start["inject"], start["params"]) == ("fake", 0, "detect=miss",
                                                                                   {"object": "bottle"})
-    assert set(start["tree_files"]) == {"pick.yaml", "look_and_grasp.yaml", "grasp_attempt.yaml", "cutlery.yaml",
-                                        "flat_attempt.yaml"}  # the tree and every file it includes
+    assert set(start["tree_files"]) == {"pick.yaml", "look_and_grasp.yaml", "grasp_config.yaml", "grasp_attempt.yaml",
+                                        "cutlery.yaml", "flat_attempt.yaml"}  # the tree and every file it includes
     capsys.readouterr()
     assert main(["replay", str(trace)]) == 0
     out = capsys.readouterr().out.splitlines()

@@ -72,7 +72,7 @@ def test_failed_lists_the_recoveries_that_failed_too(trees_dir: Path, tmp_path: 
     capsys.readouterr()
     lines = _show(capsys, str(trace), "--failed").splitlines()
     chain = [line.split()[0] for line in lines[3:lines.index(next(x for x in lines if x.startswith("evidence")))]]
-    assert chain == ["pick", "pick_or_recover", "gpd_pick", "looks", "first_look", "find_object",
+    assert chain == ["pick", "pick_or_recover", "cutlery_or_gpd", "gpd_pick", "looks", "first_look", "find_object",
                      "detect_and_cluster", "detect", "+", "+"]
     assert any(line.strip().startswith("+ re_perceive") and line.endswith("(also failed)") for line in lines)
     assert any(line.strip().startswith("+ on_failure") and "'success is failure'" in line for line in lines)
@@ -136,10 +136,10 @@ def test_failed_at_a_decorator_shows_the_leaves_that_failed_under_it(trees_dir: 
                  "move_to_pose=fail:PLAN_FAILED", "-q", "--trace", str(trace)]) == 1
     capsys.readouterr()
     lines = _show(capsys, str(trace), "--failed").splitlines()
-    frontal = "pick/pick_or_recover/gpd_pick/looks/first_look/undisturbed/grasp_configs/frontal/frontal_grasps"
-    leaf = f"{frontal}/grasp_attempt/grasp/pre_grasp"
+    frontal = "pick/pick_or_recover/cutlery_or_gpd/gpd_pick/looks/first_look/undisturbed/grasp_configs/frontal"
+    leaf = f"{frontal}/frontal_grasps/grasps/grasp_attempt/grasp/pre_grasp"
     assert lines[1] == f"failure: PLANNING/PLAN_FAILED at {leaf}: fake move_to_pose: scripted PLAN_FAILED"
-    assert any(line.split()[:3] == ["frontal_grasps", "TryEach", "F@5"] for line in lines)
+    assert any(line.split()[:3] == ["grasps", "TryEach", "F@5"] for line in lines)
     evidence = [line for line in lines if line.startswith("evidence")]
     # the leaf whose failure the try_each passed on; not the branch choices under it that answered "no"
     assert evidence == [f"evidence at {leaf} (tick 5):"]

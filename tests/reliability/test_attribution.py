@@ -12,8 +12,8 @@ from frida_bt.cli import main
 from frida_bt.types import Code
 
 PICK = Path(__file__).resolve().parents[2] / "trees" / "pick.yaml"
-LOOK = "pick/pick_or_recover/gpd_pick/looks/first_look"
-ATTEMPT = f"{LOOK}/undisturbed/grasp_configs/frontal/frontal_grasps/grasp_attempt"
+LOOK = "pick/pick_or_recover/cutlery_or_gpd/gpd_pick/looks/first_look"
+ATTEMPT = f"{LOOK}/undisturbed/grasp_configs/frontal/frontal_grasps/grasps/grasp_attempt"
 
 
 def test_a_failing_move_reports_the_first_move_not_the_way_back() -> None:

@@ -16,7 +16,7 @@ from frida_bt.errors import BackendError
 from frida_bt.types import Code, GripperState
 
 PICK = Path(__file__).resolve().parents[2] / "trees" / "pick.yaml"
-FRONTAL = "frontal_grasps/grasp_attempt/grasp"
+FRONTAL = "frontal_grasps/grasps/grasp_attempt/grasp"
 
 
 def _failing(result: Any, code: str) -> set[str]:

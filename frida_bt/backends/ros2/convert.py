@@ -83,6 +83,17 @@ def _to_link_base(m: np.ndarray, frame: str, what: str) -> np.ndarray:
 # --------------------------------------------------------------------------- poses and points
 
 
+def to_wire(value: float | None) -> float:
+    """A MotionOptions field for a FRIDA goal: absent (None) goes out as 0, which FRIDA's
+    motion_planning_server reads as "use my default" (and max_tilt 0 as "no limit")."""
+    return 0.0 if value is None else float(value)
+
+
+def from_wire(value: float) -> float | None:
+    """A FRIDA goal's field as a MotionOptions field: 0 ("the server's default") is None."""
+    return None if value == 0 else float(value)
+
+
 def pose_to_msg(pose: Pose) -> PoseStamped:
     """Return ``pose`` as a PoseStamped in its own frame (stamp 0: TF's 'latest')."""
     msg = PoseStamped()

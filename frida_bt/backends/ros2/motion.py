@@ -121,20 +121,23 @@ class RosMotion:
     def move_joints(self, target: Sequence[float], options: MotionOptions) -> Job[Trajectory]:
         """Send a MoveJoints goal (after the options FRIDA has no field for)."""
         goal = MoveJoints.Goal(joint_positions=[float(v) for v in target], joint_names=list(JOINT_NAMES),
-                               velocity=float(options.velocity), acceleration=float(options.acceleration),
-                               planning_time=float(options.planning_time),
-                               planning_attempts=int(options.planning_attempts), planner_id=options.planner_id,
+                               velocity=convert.to_wire(options.velocity),
+                               acceleration=convert.to_wire(options.acceleration),
+                               planning_time=convert.to_wire(options.planning_time),
+                               planning_attempts=int(convert.to_wire(options.planning_attempts)),
+                               planner_id=options.planner_id,
                                apply_constraint=False)
         return self._with_extras("move_joints", options,
                                  lambda: self._goal("move_joints", MoveJoints, MOVE_JOINTS_ACTION_SERVER, goal))
 
     def move_to_pose(self, pose: Pose, options: MotionOptions) -> Job[Trajectory]:
         """Send a MoveToPose goal of ``options.target_link`` (planner_id 'cartesian': a straight line)."""
-        goal = MoveToPose.Goal(pose=convert.pose_to_msg(pose), velocity=float(options.velocity),
-                               acceleration=float(options.acceleration), planning_time=float(options.planning_time),
-                               planning_attempts=int(options.planning_attempts),
-                               tolerance_position=float(options.tolerance_position),
-                               tolerance_orientation=float(options.tolerance_orientation),
+        goal = MoveToPose.Goal(pose=convert.pose_to_msg(pose), velocity=convert.to_wire(options.velocity),
+                               acceleration=convert.to_wire(options.acceleration),
+                               planning_time=convert.to_wire(options.planning_time),
+                               planning_attempts=int(convert.to_wire(options.planning_attempts)),
+                               tolerance_position=convert.to_wire(options.tolerance_position),
+                               tolerance_orientation=convert.to_wire(options.tolerance_orientation),
                                planner_id=options.planner_id, target_link=options.target_link,
                                apply_constraint=False)
         return self._with_extras("move_to_pose", options,
@@ -149,7 +152,7 @@ class RosMotion:
     def _with_extras(self, name: str, options: MotionOptions, start: Callable[[], Job[Any]]) -> Job[Any]:
         """Run ``start`` after setting the options FRIDA's goals lack, when they changed."""
         extras = {"allowed_contacts": tuple(options.allowed_contacts), "min_fraction": options.min_fraction,
-                  "max_tilt": options.max_tilt}
+                  "max_tilt": convert.to_wire(options.max_tilt)}
         if not self.extensions or extras == self._sent_extras:
             return start()
 
