@@ -7,6 +7,8 @@ None raises ImportError, and find_spec refuses it), so these tests run the same 
 from __future__ import annotations
 
 import importlib
+import importlib.machinery
+import importlib.util
 import sys
 
 import pytest
@@ -27,6 +29,16 @@ def _block(monkeypatch: pytest.MonkeyPatch, package: str) -> None:
         monkeypatch.setitem(sys.modules, name, None)
 
 
+def _pretend_installed(monkeypatch: pytest.MonkeyPatch, package: str) -> None:
+    """Make find_spec find ``package`` where it is not installed (the guard looks, it does not import)."""
+    real = importlib.util.find_spec
+
+    def find_spec(name: str, package_: str | None = None) -> importlib.machinery.ModuleSpec | None:
+        return importlib.machinery.ModuleSpec(name, None) if name == package else real(name, package_)
+
+    monkeypatch.setattr(importlib.util, "find_spec", find_spec)
+
+
 @pytest.mark.parametrize(("blocked", "what"), [
     (("rclpy",), "ROS 2 (rclpy) is not installed"),
     (("frida_interfaces",), "frida_interfaces package is not built"),
@@ -34,6 +46,8 @@ def _block(monkeypatch: pytest.MonkeyPatch, package: str) -> None:
 ])
 def test_import_without_ros_names_what_is_missing_and_the_install_command(monkeypatch, blocked, what):
     _forget_backend(monkeypatch)
+    if "rclpy" not in blocked:
+        _pretend_installed(monkeypatch, "rclpy")  # so the test runs the same where ROS is absent
     for name in blocked:
         _block(monkeypatch, name)
     with pytest.raises(BackendUnavailable) as caught:
