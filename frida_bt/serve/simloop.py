@@ -6,15 +6,19 @@ handed to :class:`SimLoop`, whose single thread starts it, polls its Job and
 steps physics, exactly as :func:`frida_bt.runtime.run` does in one process:
 poll the running Jobs, then advance the world one control period.
 
-**The stepping rule.**  Physics never stops while the server runs, so
-``/clock`` always moves, as Gazebo's does:
+**The stepping rule.**  ``/clock`` is the world's physics time:
 
 * while a Task's Job is running (an arm motion, a gripper stroke, a descent,
   a flat-grasp average), the world steps as fast as it can (unpaced), so a pick
   served over ROS runs faster than real time, as it does in one process;
-* while nothing runs, the world steps at real time (the arm holds, objects
-  rest), so an idle server costs little and a client's waits on sim time
-  pass as they would on the robot;
+* between two requests of a client the world **holds still** for up to
+  ``CLIENT_GRACE`` (1 s of wall time after the last request ended), so the
+  time a client spends between its calls -- DDS round trips, its own ticks
+  and compute, a loaded machine -- does not become physics: an object in the
+  simulated fingers does not slowly pivot there because the machine is busy;
+* once nothing has run for longer than that, the world steps at real time (the
+  arm holds, objects rest), so an idle server costs little and a client's
+  waits on sim time (a pour's hold) pass as they would on the robot;
 * ``realtime=True`` paces every step to the wall clock (for watching).
 
 **Compute waits for nobody and the world waits for compute.**  A Task's first
@@ -40,6 +44,8 @@ from frida_bt.types import Code, Failure, FailureKind
 
 log = logging.getLogger("frida_bt.serve.sim")
 
+CLIENT_GRACE = 1.0
+"""After a request ends, the world holds still this long for the client's next one, wall seconds."""
 IDLE_RESYNC = 0.1
 """If paced stepping falls this far behind the wall clock, seconds, it restarts its reference."""
 
@@ -144,6 +150,7 @@ class SimLoop:
         self._error: BaseException | None = None
         self._thread = threading.Thread(target=self._main, name="sim", daemon=True)
         self._anchor = (0.0, 0.0)
+        self._last_active = -CLIENT_GRACE
 
     # ------------------------------------------------------------------ life
 
@@ -221,25 +228,42 @@ class SimLoop:
             self._close()
 
     def _cycle(self) -> None:
-        self._take(block=not self._active)
-        for task in list(self._active):
-            task._advance()
-        self._active = [t for t in self._active if not t.done.is_set()]
-        paced = self.realtime or not self._active
+        self._take(self._wait_for())
+        if self._active:
+            for task in list(self._active):
+                task._advance()
+            self._active = [t for t in self._active if not t.done.is_set()]
+            self._last_active = time.perf_counter()
+        if not self._active and self._waiting_for_client():
+            self._anchor = (time.perf_counter(), float(self.world.now))  # real time restarts from here
+            if self.on_step is not None:
+                self._notify()  # the state does not change, but a client may wait for the next message
+            return
         try:
             self.world.step(self.world.control_period)
         except Exception:  # noqa: BLE001 - keep serving; the fault shows in the next requests
             log.exception("world.step failed")
         if self.on_step is not None:
             self._notify()
-        if paced:
+        if self.realtime or not self._active:
             self._pace()
         else:
             self._anchor = (time.perf_counter(), float(self.world.now))
 
-    def _take(self, block: bool) -> None:
-        """Start queued Tasks; when idle, wait for one at most until the next paced step is due."""
-        timeout = max(0.0, self._ahead()) if block else 0.0
+    def _waiting_for_client(self) -> bool:
+        """Whether the world holds still for a client's next call (within CLIENT_GRACE of the last Task)."""
+        return not self._active and time.perf_counter() - self._last_active < CLIENT_GRACE
+
+    def _wait_for(self) -> float:
+        """How long to wait for a request before the next cycle, seconds (0 while a Task runs)."""
+        if self._active:
+            return 0.0
+        if self._waiting_for_client():
+            return min(self.world.control_period, CLIENT_GRACE - (time.perf_counter() - self._last_active))
+        return max(0.0, self._ahead())
+
+    def _take(self, timeout: float) -> None:
+        """Start queued Tasks, waiting up to ``timeout`` seconds for the first."""
         while True:
             try:
                 task = self._queue.get(timeout=timeout) if timeout > 0 else self._queue.get_nowait()
@@ -247,7 +271,9 @@ class SimLoop:
                 return
             timeout = 0.0
             task._begin()
-            if not task.done.is_set():
+            if task.done.is_set():
+                self._last_active = time.perf_counter()
+            else:
                 self._active.append(task)
 
     def _ahead(self) -> float:

@@ -95,3 +95,15 @@ def _steps(world, n):
         left[0] -= 1
         return True if left[0] <= 0 else StepJob.PENDING
     return StepJob("steps", step)
+
+
+def test_between_a_clients_calls_the_world_holds_still(served) -> None:
+    world = served.loop.world
+    before = served.loop.call("now", lambda: float(world.now)).value
+    after = served.loop.call("now", lambda: float(world.now)).value  # the next call, well within CLIENT_GRACE
+    assert after == before
+    q = served.loop.call("q", lambda: world.arm.joints()).value
+    far = max(("nav_pose", "table_stare"), key=lambda n: float(np.abs(np.subtract(NAMED_POSES[n], q)).max()))
+    moved = served.move_joints(NAMED_POSES[far], MotionOptions())
+    assert moved.wait(120) and moved.ok
+    assert served.loop.call("now", lambda: float(world.now)).value > after + 0.5  # a motion is physics time
