@@ -11,7 +11,8 @@
 # Needs the venv of tools/bootstrap.sh, a C/C++ compiler and cmake >= 3.16 (the system's, else one
 # from the registry into the venv); ninja comes with the ros2-build extra.
 #
-# Environment: VENV (default .venv), JOBS (build jobs, default: the cores).
+# Environment: VENV (default .venv), JOBS (build jobs, default: the cores),
+#              FRIDA_SKIP_APT=1 (never call apt-get for a missing compiler).
 set -euo pipefail
 
 cd "$(dirname "$0")/.."
@@ -59,6 +60,15 @@ if [[ -z "$CMAKE" ]] || ! cmake_ok "$CMAKE"; then
     if [[ ! -x "$CMAKE" ]]; then
         say "no cmake >= 3.16 on this system; installing $CMAKE_FROM_REGISTRY into $VENV"
         "$PY" -m pip install -q "$CMAKE_FROM_REGISTRY" >"$log" 2>&1 || fail "pip install cmake"
+    fi
+fi
+if ! command -v c++ >/dev/null || ! command -v cc >/dev/null; then
+    if [[ "${FRIDA_SKIP_APT:-0}" != 1 && "$(id -u)" == 0 ]] && command -v apt-get >/dev/null; then
+        say "installing a C/C++ compiler (Debian: g++)"
+        { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends g++; } \
+            >"$log" 2>&1 || fail "apt-get install g++"
+    else
+        say "no C/C++ compiler; run:  sudo apt-get install -y g++"; exit 1
     fi
 fi
 if [[ -x "$VENV/bin/ninja" ]]; then
@@ -110,9 +120,13 @@ if ! configure; then
     configure || fail "cmake configure"
 fi
 "$CMAKE" --build "$BUILD" -j "$JOBS" >"$log" 2>&1 || fail "cmake build"
-# Files a previous build installed go first, so a definition removed since is not left behind.
-[[ -f "$BUILD/install_manifest.txt" ]] && xargs -d '\n' rm -f <"$BUILD/install_manifest.txt"
+# Install over the previous install (unchanged files are left alone, so running processes keep
+# theirs), then remove what only the previous one had: a definition removed since, or the C++ parts.
+previous="$BUILD/install_manifest.previous.txt"
+if [[ -f "$BUILD/install_manifest.txt" ]]; then cp "$BUILD/install_manifest.txt" "$previous"; else : >"$previous"; fi
 "$CMAKE" --install "$BUILD" >"$log" 2>&1 || fail "cmake install"
+LC_ALL=C comm -23 <(LC_ALL=C sort -u "$previous") <(LC_ALL=C sort -u "$BUILD/install_manifest.txt") \
+    | xargs -r -d '\n' rm -f
 
 "$PY" -c 'import rclpy; from frida_interfaces.action import ManipulationAction; from frida_interfaces.srv import DetectionHandler' \
     >"$log" 2>&1 || fail "importing the built frida_interfaces"
