@@ -52,6 +52,7 @@ class SimNode:
         self.node.declare_parameter("scene", scene)
         self.node.declare_parameter("seed", seed)
         self.options = _options_node(process)
+        self._epoch = 0.0  # sim time before the last reset: /clock = this + world time, never backwards
         self.group = ReentrantCallbackGroup()
         self._publishers()
         self.loop = SimLoop(self._build, realtime=realtime, on_step=self._on_step)
@@ -92,7 +93,7 @@ class SimNode:
     def _on_step(self, info: StepInfo) -> None:
         """On the sim thread after each step: /clock, /joint_states and the grasp bit."""
         Clock, JointState, GripperGraspState = self._msgs
-        stamp = _stamp(info.now)
+        stamp = _stamp(self._epoch + info.now)
         clock = Clock()
         clock.clock = stamp
         self._clock.publish(clock)
@@ -400,6 +401,7 @@ class SimNode:
         seed = int(self.node.get_parameter("seed").value)
 
         def rebuild() -> None:
+            self._epoch += float(self.loop.world.now)  # a reset starts the world at 0, not ROS time
             self.loop.reset(lambda: make_sim_backends(seed=seed, scene=scene))
             self.servant.forget()
             self.scene, self.seed = scene, seed

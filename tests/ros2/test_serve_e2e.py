@@ -106,3 +106,37 @@ def test_serve_manipulation_on_the_embedded_sim_refuses_pick_closest_then_picks(
     # the first goal's only feedback may go out before the client's feedback topic matched: the log says it
     assert "goal refused: FAILURE MISSING_INPUT at manipulation_action_server" in server.output()
     assert "goal succeeded: manipulation.yaml task_type=pick object=bottle" in server.output()
+
+
+RESET_SCRIPT = """
+import json, time
+from rosgraph_msgs.msg import Clock
+from frida_bt.bench.ros2 import SimControl
+
+control = SimControl()
+seen = []
+control.ros.subscribe(Clock, "/clock", lambda m: seen.append(m.clock.sec + m.clock.nanosec * 1e-9))
+deadline = time.monotonic() + 60
+while not seen and time.monotonic() < deadline:
+    time.sleep(0.05)
+before = max(seen)
+first = control.oracle()
+control.reset("default", 2)
+n = len(seen)
+while len(seen) < n + 5 and time.monotonic() < deadline:
+    time.sleep(0.05)
+print("RESET " + json.dumps({"before": before, "after": seen[n:], "first": first, "second": control.oracle()}))
+control.close()
+"""
+
+
+def test_reset_rebuilds_the_world_and_clock_goes_on(ros_processes) -> None:
+    sim = ros_processes.frida_bt("serve", "sim", "--seed", "1", name="serve_sim", timeout=300.0)
+    assert sim.wait_for_output("serve sim: ready", START_S), sim.describe()
+    child = ros_processes.python(RESET_SCRIPT, name="reset", timeout=180.0)
+    assert child.wait(180.0) == 0, child.describe()
+    line = [x for x in child.output().splitlines() if x.startswith("RESET ")][-1]
+    got = json.loads(line[len("RESET "):])
+    assert got["after"] and min(got["after"]) >= got["before"]  # ROS time never runs backwards
+    assert got["second"]["target"] and not got["second"]["held"]
+    assert "reset to scene default seed 2" in sim.output()
