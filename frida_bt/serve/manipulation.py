@@ -32,6 +32,7 @@ from typing import Any
 
 from frida_bt import constants as C
 from frida_bt.result import RunResult
+from frida_bt.serve.owner import BackendThread
 from frida_bt.serve.tasks import Goal, TaskPlanner, TreeCall, UnsupportedGoal
 from frida_bt.types import Code, Failure, FailureKind
 
@@ -73,24 +74,13 @@ class Run:
     error: BaseException | None = None
 
 
-class TreeWorker:
+class TreeWorker(BackendThread):
     """Runs tree calls one at a time on its own thread, over backends built once on that thread."""
 
     def __init__(self, build: Callable[[], dict[str, Any]], seed: int) -> None:
-        self._build, self.seed = build, seed
-        self.backends: dict[str, Any] = {}
+        super().__init__("trees", build)
+        self.seed = seed
         self._queue: queue.Queue[Run | None] = queue.Queue()
-        self._ready = threading.Event()
-        self._error: BaseException | None = None
-        self._thread = threading.Thread(target=self._main, name="trees", daemon=True)
-
-    def start(self, timeout: float = 120.0) -> None:
-        """Build the backends on the worker thread; raise what building raised."""
-        self._thread.start()
-        if not self._ready.wait(timeout):
-            raise TimeoutError(f"backends not built within {timeout:g} s")
-        if self._error is not None:
-            raise self._error
 
     def submit(self, call: TreeCall) -> Run:
         """Queue a run."""
@@ -103,14 +93,7 @@ class TreeWorker:
         self._queue.put(None)
         self._thread.join(timeout=30.0)
 
-    def _main(self) -> None:
-        try:
-            self.backends = self._build()
-        except BaseException as e:  # noqa: BLE001 - reported to start()
-            self._error = e
-            self._ready.set()
-            return
-        self._ready.set()
+    def _serve(self) -> None:
         try:
             while (run := self._queue.get()) is not None:
                 self._run(run)

@@ -40,6 +40,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from frida_bt.backends.base import JobStatus
+from frida_bt.serve.owner import BackendThread
 from frida_bt.types import Code, Failure, FailureKind
 
 log = logging.getLogger("frida_bt.serve.sim")
@@ -128,7 +129,7 @@ class StepInfo:
     efforts: tuple[float, ...]
 
 
-class SimLoop:
+class SimLoop(BackendThread):
     """Owns the sim backends on one thread; serves :class:`Task` requests between physics steps.
 
     Args:
@@ -139,28 +140,16 @@ class SimLoop:
 
     def __init__(self, build: Callable[[], dict[str, Any]], *, realtime: bool = False,
                  on_step: Callable[[StepInfo], None] | None = None) -> None:
-        self._build = build
+        super().__init__("sim", build)
         self.realtime = realtime
         self.on_step = on_step
-        self.backends: dict[str, Any] = {}
         self._queue: queue.Queue[Task] = queue.Queue()
         self._active: list[Task] = []
         self._stop = threading.Event()
-        self._ready = threading.Event()
-        self._error: BaseException | None = None
-        self._thread = threading.Thread(target=self._main, name="sim", daemon=True)
         self._anchor = (0.0, 0.0)
         self._last_active = -CLIENT_GRACE
 
     # ------------------------------------------------------------------ life
-
-    def start(self, timeout: float = 120.0) -> None:
-        """Start the thread and wait until the world is built (raises what building raised)."""
-        self._thread.start()
-        if not self._ready.wait(timeout):
-            raise TimeoutError(f"the sim world was not built within {timeout:g} s")
-        if self._error is not None:
-            raise self._error
 
     def stop(self) -> None:
         """Cancel what runs, stop the arm, close the world and join the thread."""
@@ -211,15 +200,10 @@ class SimLoop:
 
     # ------------------------------------------------------------------ the thread
 
-    def _main(self) -> None:
-        try:
-            self.backends = self._build()
-        except BaseException as e:  # noqa: BLE001 - reported to start()
-            self._error = e
-            self._ready.set()
-            return
+    def _built(self) -> None:
         self._anchor = (time.perf_counter(), float(self.world.now))
-        self._ready.set()
+
+    def _serve(self) -> None:
         try:
             while not self._stop.is_set():
                 self._cycle()
