@@ -63,6 +63,10 @@ leaves running at the limit fail with TIMEOUT and the tree goes on; a move to na
 AT_POSE_RAD = 0.02
 """An arm within this of a named pose in every joint is at that pose (the sim tracks to ~1 mrad)."""
 
+HOLD, SAFE_POSE = "hold", "safe_pose"
+"""What a canceled run does (``run(after_cancel=...)``): stop the arm where it is at once, or let the
+tree's own failure handling take it to its safe pose (within SAFE_STOP_S), as at the time limit."""
+
 Cancel = threading.Event | Callable[[], bool] | None
 
 
@@ -138,7 +142,7 @@ def run(tree: str | Path | Any, params: Mapping[str, Any] | None = None, *,
         cancel: Cancel = None, inputs: Mapping[str, Any] | None = None, max_sim_time: float = MAX_SIM_TIME,
         trace: Any = None, record: Any = None, realtime: bool = False, scene: str | None = None,
         gui: bool = False, inject: str | None = None, search_path: Sequence[str | Path] = (),
-        on_tick: Callable[[TickView], None] | None = None) -> RunResult:
+        on_tick: Callable[[TickView], None] | None = None, after_cancel: str = HOLD) -> RunResult:
     """Run a tree to completion and return its result.
 
     Args:
@@ -158,6 +162,9 @@ def run(tree: str | Path | Any, params: Mapping[str, Any] | None = None, *,
         inject: a failure-injection script (fake).
         search_path: extra include directories.
         on_tick: called after every tick with a :class:`TickView`.
+        after_cancel: ``'hold'`` (default): a cancel stops the arm where it is at the next tick;
+            ``'safe_pose'``: the running calls fail and the tree's failure handling takes the arm to
+            its safe pose first (the result is CANCELED either way).
 
     Returns:
         The :class:`RunResult`.
@@ -170,6 +177,8 @@ def run(tree: str | Path | Any, params: Mapping[str, Any] | None = None, *,
     from frida_bt.recording import NullRecorder
     from frida_bt.trace import Trace
 
+    if after_cancel not in (HOLD, SAFE_POSE):
+        raise UsageError(f"after_cancel must be '{HOLD}' or '{SAFE_POSE}', got {after_cancel!r}")
     root = tree if not isinstance(tree, (str, Path)) else load_tree(tree, search_path=search_path, **dict(params or {}))
     if root is tree and params:
         raise UsageError("params go to load_tree() when run() is given a loaded tree")
@@ -184,8 +193,8 @@ def run(tree: str | Path | Any, params: Mapping[str, Any] | None = None, *,
     if tracer is None and record is not None:
         tracer = Trace(None, timings=False)  # the recording's tree status comes from the trace's visitor
     try:
-        result = _run_loop(root, kwargs, tracer, cancel=cancel, inputs=inputs, max_sim_time=max_sim_time,
-                           realtime=realtime, seed=seed, on_tick=on_tick,
+        result = _run_loop(root, kwargs, tracer, cancel=cancel, after_cancel=after_cancel, inputs=inputs,
+                           max_sim_time=max_sim_time, realtime=realtime, seed=seed, on_tick=on_tick,
                            header={"backend": backends if owned else "custom", "params": _params_json(params)})
     finally:
         if tracer is not None and tracer is not trace:
@@ -201,10 +210,11 @@ def run(tree: str | Path | Any, params: Mapping[str, Any] | None = None, *,
     return result
 
 
-def _run_loop(root: Any, kwargs: dict[str, Any], tracer: Any, *, cancel: Cancel, inputs: Mapping[str, Any] | None,
-              max_sim_time: float, realtime: bool, seed: int, on_tick: Callable[[TickView], None] | None,
+def _run_loop(root: Any, kwargs: dict[str, Any], tracer: Any, *, cancel: Cancel, after_cancel: str,
+              inputs: Mapping[str, Any] | None, max_sim_time: float, realtime: bool, seed: int, on_tick: Callable[[TickView], None] | None,
               header: dict[str, Any]) -> RunResult:
     loop = _Loop(root, tracer.wrap_backends(kwargs) if tracer is not None else kwargs, tracer, raw=kwargs)
+    loop.after_cancel = after_cancel
     loop.start(inputs, header={"tree": root.name, "seed": seed, **header})
     try:
         failure = loop.spin(cancel, max_sim_time, realtime, on_tick)
@@ -227,6 +237,7 @@ class _Loop:
         self.bt.add_visitor(self.phases)
         self.failures = FailureChain()
         self.bt.add_visitor(self.failures)
+        self.after_cancel = HOLD
         self.view = TickView(self.bt, root)
         self.wall0 = self.t0 = self.world_ms = 0.0
 
@@ -252,8 +263,13 @@ class _Loop:
         limit: Failure | None = None
         end = max_sim_time
         while True:
-            if _canceled(cancel):
-                return Failure(FailureKind.CANCELED, "CANCELED", "the run was canceled", name)
+            if limit is None and _canceled(cancel):
+                canceled = Failure(FailureKind.CANCELED, "CANCELED", "the run was canceled", name)
+                if self.after_cancel == HOLD:
+                    return canceled  # the arm stops where it is
+                limit = canceled
+                self._expire_running(limit)  # the tree's own way to its safe pose, as at the time limit
+                end = self.clock.now() - self.t0 + SAFE_STOP_S
             now = self.clock.now() - self.t0
             try:
                 self._tick(now)
@@ -275,7 +291,7 @@ class _Loop:
 
     def _expire_running(self, limit: Failure) -> None:
         """Put every leaf in the safe stop (see :class:`frida_bt.behaviours.base.Action`)."""
-        reason = Failure(FailureKind.TIMEOUT, Code.TIMEOUT, f"{limit.message}: the run's safe stop")
+        reason = Failure(limit.kind, limit.code, f"{limit.message}: the run's safe stop")
         for node in _actions(self.root):
             node.safe_stop(reason)
 
