@@ -163,8 +163,9 @@ def _with_deadline(params_cls: type) -> type:
     """Return ``params_cls`` extended by a ``deadline`` param (or as it is when it has one)."""
     if "deadline" in {f.name for f in dataclasses.fields(params_cls)}:
         return params_cls
-    field = param(0.0, doc="seconds on the run's clock before the call fails TIMEOUT; 0: the default for its "
-                           "backend (perception 30, grasping 120, placing 60, motion 120, gripper 15)", min=0.0)
+    defaults = ", ".join(f"{name} {seconds:g}" for name, seconds in DEADLINE_S.items())
+    field = param(0.0, doc=f"seconds on the run's clock before the call fails TIMEOUT; 0: the default for its "
+                           f"backend ({defaults})", min=0.0)
     return dataclasses.make_dataclass(params_cls.__name__, [("deadline", float, field)], bases=(params_cls,),
                                       frozen=True, namespace={"__module__": params_cls.__module__,
                                                               "__doc__": params_cls.__doc__})
@@ -180,7 +181,8 @@ class Action(Leaf):
     fails with TIMEOUT.
 
     Past the run's own time limit the runtime puts the tree in its safe stop
-    (:meth:`safe_stop`): the running call fails with TIMEOUT, and from then on
+    (:meth:`safe_stop`; also on a cancel with ``after_cancel='safe_pose'``):
+    the running call fails with the stop's reason (TIMEOUT, CANCELED), and from then on
     only leaves that make the robot safe (``safe_stop_step``: a move to a
     named pose, clearing the planning scene) start; any other fails at once, so
     the tree falls through to its own failure handling.
