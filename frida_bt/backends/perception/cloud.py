@@ -11,7 +11,7 @@ float32 ``Vector3dVector`` is a hundred times slower.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -153,8 +153,7 @@ def fit_horizontal_plane(points: np.ndarray, *, distance: float, max_tilt: float
     for attempt in range(attempts):
         if len(remaining) < 3:
             break
-        o3d.utility.random.seed(int(seed) + attempt)
-        model, inliers = to_o3d(remaining).segment_plane(distance, 3, iterations)
+        model, inliers = _segment_plane(o3d, remaining, distance, iterations, int(seed) + attempt)
         inliers = np.asarray(inliers, dtype=np.int64)
         plane = normalise_plane(np.asarray(model))
         centre = remaining[inliers].mean(axis=0)
@@ -168,6 +167,18 @@ def fit_horizontal_plane(points: np.ndarray, *, distance: float, max_tilt: float
     raise BackendError(FailureKind.PERCEPTION, Code.NO_PLANE,
                        f"no plane within {math.degrees(max_tilt):.0f} deg of horizontal "
                        f"in {len(points)} points after {attempts} tries")
+
+
+def _segment_plane(o3d: Any, points: np.ndarray, distance: float, iterations: int, seed: int) -> tuple[Any, Any]:
+    """open3d's RANSAC on one thread: with several, the seeded trials draw in the order the threads are
+    scheduled, and two processes at once (a loaded machine) fitted planes differing in the 4th digit."""
+    threads = o3d.utility.get_max_threads()
+    o3d.utility.set_max_threads(1)
+    try:
+        o3d.utility.random.seed(seed)
+        return to_o3d(points).segment_plane(distance, 3, iterations)
+    finally:
+        o3d.utility.set_max_threads(threads)
 
 
 def dbscan(points: np.ndarray, eps: float, min_points: int) -> np.ndarray:
