@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from frida_bt.backends.jobs import poll_settled
 from frida_bt.constants import APPROACH_DISTANCE
 from frida_bt.errors import BackendError
 from frida_bt.types import Cluster, Grasp, Trajectory
@@ -253,7 +254,7 @@ def _run(world: Any, job: Any, limit: float = 30.0) -> Any:
     """Poll ``job`` once per control period while stepping the world; return its value or raise."""
     waited = 0.0
     while True:
-        status = job.poll()
+        status = poll_settled(job)  # a compute Job (detect, cluster) finishes without spinning
         if status.value == "SUCCEEDED":
             return job.result()
         if status.value in ("FAILED", "CANCELED"):
