@@ -1,4 +1,4 @@
-"""Path smoothing within a time budget, and validation of the result.
+"""Path smoothing within a budget of collision checks, and validation of the result.
 
 RRTConnect paths zig-zag; OMPL's ``simplifySolution()`` without a duration
 runs until it converges (~200 ms measured) and, with a short one, returned
@@ -19,7 +19,6 @@ Two passes:
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
 
 import numpy as np
@@ -47,11 +46,14 @@ def reduce_vertices(path: np.ndarray, free: Callable[[np.ndarray, np.ndarray], b
 
 
 def shortcut(path: np.ndarray, checker: CollisionChecker, *, rng: np.random.Generator, resolution: float,
-             check_budget: int = 400, time_cap: float = 0.1, max_tries: int = 60) -> np.ndarray:
+             check_budget: int = 400, max_tries: int = 60) -> np.ndarray:
     """Shorten ``path`` within a budget of collision checks; every accepted segment is checked.
 
     The budget counts states checked, not seconds, so that the same seed gives the same path
-    on any machine; ``time_cap`` is only a safety net for an overloaded one.
+    on any machine.  No clock cuts it short, not even as a safety net: a wall-clock cap fired
+    on a loaded machine (the plan bench's path length p50 moved from 3.61 to 3.59 rad at load
+    20), so paths, and the sim traces that follow them, depended on the load.  The budget bounds
+    the work: once it is spent no segment is checked, and at most ``max_tries`` shortcuts run.
 
     Args:
         path: (M, 6) valid path, rad.
@@ -59,17 +61,15 @@ def shortcut(path: np.ndarray, checker: CollisionChecker, *, rng: np.random.Gene
         rng: picks the shortcut points.
         resolution: edge-check resolution, rad.
         check_budget: states the smoothing may check.
-        time_cap: wall-clock limit, seconds.
         max_tries: random shortcut attempts at most.
 
     Returns:
         A path with the same ends, no longer than the input.
     """
-    deadline = time.perf_counter() + time_cap
     spent = [0]
 
     def out_of_budget() -> bool:
-        return spent[0] >= check_budget or time.perf_counter() > deadline
+        return spent[0] >= check_budget
 
     def free(qa: np.ndarray, qb: np.ndarray) -> bool:
         # Charge the segment's full state count whatever the checker does (early exit,
