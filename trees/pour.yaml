@@ -15,7 +15,7 @@ params:
   bowl: {type: str, default: bowl, doc: label of the bowl to pour into}
   object_already_grasped: {type: bool, default: false, doc: the container is already in the gripper}
   hold: {type: float, default: 2.0, min: 0.0, max: 30.0, doc: seconds tilted}
-  tilt: {type: float, default: 2.2, min: 0.3, max: 3.1, doc: "tilt about the lip, rad"}
+  tilt: {type: float, default: 126.05071492878112, min: 17.2, max: 177.6, doc: "tilt about the lip, deg (the default is 2.2 rad)"}
   tilt_velocity: {type: float, default: 0.3, min: 0.01, max: 1.0, doc: "velocity scaling of the tilt, 0..1"}
   clearance: {type: float, default: 0.04, min: 0.0, max: 0.3, doc: "upright container's bottom above the bowl rim, m"}
   lip_offset: {type: float, default: 0.0, min: -0.1, max: 0.1, doc: "lip past the bowl centre toward the pour, m"}

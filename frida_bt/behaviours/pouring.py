@@ -139,13 +139,15 @@ class Pour(Action):
 
     Each way is ``steps`` straight cartesian segments: a straight segment turns
     about the grasp frame, so one segment would swing the lip off the bowl by
-    the chord's sagitta (about 3 cm for a 2.2 rad tilt); three keep it within
+    the chord's sagitta (about 3 cm for a 126 deg tilt); three keep it within
     3 mm.  ``velocity`` sets how fast the mouth turns.
     """
 
     @dataclass(frozen=True)
     class Params:
-        tilt: float = param(2.2, doc="tilt about the lip, rad (FRIDA turned joint6 by POUR_TILT)", min=0.3, max=math.pi)
+        # Degrees, as every angle a tree writes (turn, max_tilt, angle); the default is 2.2 rad exactly.
+        tilt: float = param(math.degrees(2.2), doc="tilt about the lip, deg (FRIDA turned joint6 by POUR_TILT)",
+                            min=math.degrees(0.3), max=180.0)
         steps: int = param(3, doc="straight segments each way", min=1, max=12)
         hold: float = param(2.0, doc="time tilted, s (injected clock)", min=0.0)
         velocity: float = param(0.3, doc="velocity scaling 0..1", min=0.0, max=1.0)
@@ -160,8 +162,9 @@ class Pour(Action):
         plan: PourPlan = self.ports.get("plan")  # type: ignore[assignment]
         p = self.params
         options = MotionOptions(velocity=p.velocity, planner_id="cartesian")
-        angles = [p.tilt * k / p.steps for k in range(1, p.steps + 1)]
-        angles += [p.tilt * k / p.steps for k in range(p.steps - 1, -1, -1)]
+        tilt = math.radians(p.tilt)
+        angles = [tilt * k / p.steps for k in range(1, p.steps + 1)]
+        angles += [tilt * k / p.steps for k in range(p.steps - 1, -1, -1)]
         poses = [pg.tilted(plan, a) for a in angles]
         moves = [lambda pose=pose: motion.move_to_pose(pose, options) for pose in poses]
         hold = lambda: WaitJob("pour_hold", self.clock, p.hold)  # noqa: E731

@@ -248,14 +248,14 @@ def test_pour_tilts_about_the_lip_holds_and_rights_again(kit, values) -> None:
     poses = []
     real = kw["motion"].move_to_pose
     kw["motion"].move_to_pose = lambda pose, options: poses.append((pose, options.planner_id)) or real(pose, options)
-    status, ticks = kit.tick(kit.leaf("pour", hold=1.0, tilt=2.1, steps=3), kw)
+    status, ticks = kit.tick(kit.leaf("pour", hold=1.0, tilt=120.0, steps=3), kw)  # degrees
     assert status is Status.SUCCESS and ticks >= 51  # the 1.0 s hold at 0.02 s per tick
     assert [planner for _, planner in poses] == ["cartesian"] * 6
     up = geo.rotate(plan.upright.orientation, (0.0, 0.0, 1.0))
     for (pose, _), k in zip(poses, (1, 2, 3, 2, 1, 0)):
         # each segment end is the upright pose turned by k/3 of the tilt about the lip: the lip stays put
         turn = math.acos(max(-1.0, min(1.0, geo.dot(up, geo.rotate(pose.orientation, (0.0, 0.0, 1.0))))))
-        assert turn == pytest.approx(0.7 * k, abs=1e-9)
+        assert turn == pytest.approx(math.radians(40.0) * k, abs=1e-9)
         lever = math.dist(pose.position, plan.lip)
         assert lever == pytest.approx(math.dist(plan.upright.position, plan.lip), abs=1e-9)
     assert poses[-1][0] == plan.upright
