@@ -129,17 +129,18 @@ def _suffix(node: Behaviour, view: View) -> str:
     return ""
 
 
+def non_default_params(node: Behaviour) -> list[tuple[str, object]]:
+    """(name, value) of each param of a leaf that differs from its default, in declaration order."""
+    params = getattr(node, "params", None) if isinstance(node, Leaf) else None
+    if params is None or not dataclasses.is_dataclass(params):
+        return []
+    return [(f.name, getattr(params, f.name)) for f in dataclasses.fields(params)
+            if f.default is dataclasses.MISSING or getattr(params, f.name) != f.default]
+
+
 def leaf_params(node: Leaf) -> str:
     """Every non-default param of a leaf, ``{k: v, ...}`` ('' when all are defaults)."""
-    params = getattr(node, "params", None)
-    if params is None or not dataclasses.is_dataclass(params):
-        return ""
-    shown = []
-    for f in dataclasses.fields(params):
-        value = getattr(params, f.name)
-        if f.default is not dataclasses.MISSING and value == f.default:
-            continue
-        shown.append(f"{f.name}: {_value(value)}")
+    shown = [f"{name}: {_value(value)}" for name, value in non_default_params(node)]
     return "{" + ", ".join(shown) + "}" if shown else ""
 
 

@@ -10,7 +10,6 @@ labelled with its behaviour and its non-default params.
 
 from __future__ import annotations
 
-import dataclasses
 import re
 import shutil
 from collections.abc import Sequence
@@ -19,12 +18,12 @@ from typing import Any
 
 import py_trees
 
-from frida_bt.behaviours.base import BEHAVIOURS, Condition, Leaf
+from frida_bt.behaviours.base import BEHAVIOURS, Condition
 from frida_bt.errors import UsageError
 from frida_bt.trees.build import build_tree, load_spec
 from frida_bt.trees.decorators import Guard
 from frida_bt.trees.nodetypes import CASES, NODE_TYPES, NodeType
-from frida_bt.trees.outline import Folded, View, dataflow, prune
+from frida_bt.trees.outline import Folded, View, dataflow, non_default_params, prune
 from frida_bt.trees.outline import text as outline_text
 from frida_bt.trees.root import TreeRoot
 from frida_bt.trees.spec import TreeSpec
@@ -243,16 +242,11 @@ def _behaviour_name(node: Behaviour) -> str:
 
 
 def _key_params(node: Behaviour, sep: str = ", ") -> str:
-    params = getattr(node, "params", None) if isinstance(node, Leaf) else None
-    if params is None or not dataclasses.is_dataclass(params):
-        return ""
+    """The first three non-default params, each cut to 24 characters (a box label, not a listing)."""
     shown = []
-    for f in dataclasses.fields(params):
-        value = getattr(params, f.name)
-        if f.default is not dataclasses.MISSING and value == f.default:
-            continue
+    for name, value in non_default_params(node):
         text = value if isinstance(value, str) and value else repr(value)
-        shown.append(f"{f.name}: {text if len(text) <= 24 else text[:21] + '...'}")
+        shown.append(f"{name}: {text if len(text) <= 24 else text[:21] + '...'}")
     return sep.join(shown[:3]) + (f"{sep}..." if len(shown) > 3 else "")
 
 
