@@ -212,6 +212,7 @@ class _Loop:
         self.bt.add_visitor(self.phases)
         self.view = TickView(self.bt, root)
         self.wall0 = self.t0 = self.world_ms = 0.0
+        self.params: dict[str, Any] = {}
 
     def start(self, inputs: Mapping[str, Any] | None, header: dict[str, Any]) -> None:
         """Set the tree up with the backends, write the inputs, start the clocks."""
@@ -220,6 +221,7 @@ class _Loop:
         self.bt.setup(**self.kwargs)
         if inputs:
             self.root.set_inputs(dict(inputs))
+        self.params = header.get("params") or {}
         if self.tracer is not None:
             self.tracer.begin(**header)
         self.wall0, self.t0 = time.perf_counter(), self.clock.now()
@@ -269,7 +271,7 @@ class _Loop:
         result = RunResult(
             status=name, failure=failure,
             outputs=dict(root.outputs()), ticks=self.view.tick, sim_time_s=self.clock.now() - self.t0,
-            wall_time_s=time.perf_counter() - self.wall0, phases=ms, seed=seed, oracle=_oracle(self.world),
+            wall_time_s=time.perf_counter() - self.wall0, phases=ms, seed=seed, oracle=_oracle(self.world, name, self.params),
         )
         if self.tracer is not None:
             self.tracer.end(**result.to_json(timings=self.tracer.timings))
@@ -364,10 +366,10 @@ def _canceled(cancel: Cancel) -> bool:
     return bool(cancel())
 
 
-def _oracle(world: Any) -> dict[str, Any] | None:
+def _oracle(world: Any, status: str, params: dict[str, Any]) -> dict[str, Any] | None:
     if world is None or not hasattr(world, "oracle"):
         return None
-    return dict(world.oracle())
+    return dict(world.oracle(status=status, params=params))
 
 
 def _params_json(params: Mapping[str, Any] | None) -> dict[str, Any]:

@@ -10,7 +10,7 @@ ROS action or service returns a :class:`Job`, which behaviours poll from
 from __future__ import annotations
 
 import enum
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any, Protocol, TypeVar, runtime_checkable
 
 from frida_bt.types import (
@@ -235,8 +235,9 @@ class World(Protocol):
         """Advance physics by about ``dt`` seconds; return the exact time advanced."""
         ...
 
-    def oracle(self) -> dict[str, Any]:
-        """Ground-truth evaluation of the task so far (lifted, held, placed_upright, ...)."""
+    def oracle(self, *, status: str | None = None, params: Mapping[str, Any] | None = None) -> dict[str, Any]:
+        """Ground-truth evaluation of the task so far (lifted, held, placed_upright, ...) of the run's
+        objects (``params``), knowing how the run ended (``status``)."""
         ...
 
     def close(self) -> None:

@@ -190,7 +190,7 @@ def aggregate(runs: list[dict[str, Any]], wall_s: float) -> dict[str, Any]:
             phases.setdefault(name, []).append(ms)
     out: dict[str, Any] = {
         "scenes": n, "successes": ok, "success_rate": round(ok / n, 4) if n else 0.0,
-        "wilson_low": round(low, 4), "wilson_high": round(high, 4),
+        "wilson_low": round(low, 4), "wilson_high": round(high, 4), **clean_rate(runs),
         "failures": dict(sorted(Counter(r["code"] for r in runs if r["code"]).items())),
         "failed_seeds": sorted(r["seed"] for r in runs if r["status"] != "SUCCESS"),
         "layout_failed": len(skipped), "layout_failed_seeds": skipped,
@@ -215,6 +215,14 @@ def aggregate(runs: list[dict[str, Any]], wall_s: float) -> dict[str, Any]:
     if oracle:
         out["oracle"] = oracle
     return out
+
+
+def clean_rate(runs: list[dict[str, Any]]) -> dict[str, float]:
+    """Return ``clean_rate``: the share of successful runs whose oracle judged the pick clean (the arm
+    touched nothing but its target, nothing knocked over); empty when no run reports it."""
+    judged = [bool(r["oracle"]["clean"]) for r in runs
+              if r["status"] == "SUCCESS" and r.get("oracle") and "clean" in r["oracle"]]
+    return {"clean_rate": round(sum(judged) / len(judged), 4)} if judged else {}
 
 
 def _oracle_aggregate(oracles: list[dict[str, Any]]) -> dict[str, float]:

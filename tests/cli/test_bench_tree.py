@@ -83,6 +83,16 @@ def test_skipped_scenes_stay_out_of_the_success_rate() -> None:
     assert (out["compute_p50_ms"], out["compute_per_attempt_p50_ms"], out["sim_per_wall"]) == (2.0, 1.0, 10.0)
 
 
+def test_the_clean_rate_is_over_the_successful_runs() -> None:
+    def one(seed: int, status: str, clean: bool) -> dict[str, object]:
+        return {"seed": seed, "status": status, "code": None if status == "SUCCESS" else "X", "phases": {},
+                "sim_s": 1.0, "wall_s": 1.0, "oracle": {"clean": clean}, "branches": []}
+
+    out = aggregate([one(0, "SUCCESS", True), one(1, "SUCCESS", False), one(2, "FAILURE", True),
+                     one(3, "SUCCESS", True)], 1.0)
+    assert (out["success_rate"], out["clean_rate"]) == (0.75, 0.6667)
+
+
 def test_pool_sums_the_parts_and_keeps_each_parts_seeds(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     def line(obj: str, ok: int, held: float, failed: list[int]) -> str:
         return json.dumps({"bench": "tree", "tree": "trees/pick.yaml", "params": {"object": obj}, "scene": obj,

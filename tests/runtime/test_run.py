@@ -75,8 +75,8 @@ class FakeWorld:
         self.steps += 1
         return dt
 
-    def oracle(self) -> dict[str, Any]:
-        return {"lifted": True, "steps": self.steps}
+    def oracle(self, **run: Any) -> dict[str, Any]:
+        return {"lifted": True, "steps": self.steps, **run}
 
     def close(self) -> None:
         self.closed = True
@@ -88,7 +88,7 @@ def test_world_is_stepped_each_period_and_reports_an_oracle(make_tree: Any, moti
     assert result.ticks == 4
     assert world.steps == 3
     assert abs(result.sim_time_s - 0.15) < 1e-12
-    assert result.oracle == {"lifted": True, "steps": 3}
+    assert result.oracle == {"lifted": True, "steps": 3, "status": "SUCCESS", "params": {}}
     assert "world.step" in result.phases
     assert not world.closed  # the caller's backends stay the caller's
 

@@ -78,12 +78,13 @@ def test_a_pushed_bottle_is_reported_knocked_over(scripted) -> None:
         assert not verdict["placed_upright"]
 
 
-def test_an_untouched_object_is_placed_upright_on_the_table() -> None:
+def test_an_untouched_object_rests_upright_on_the_table_and_was_not_placed() -> None:
     with one_object("cup") as world:
         world.step(0.5)
         verdict = world.oracle("cup")
-        assert verdict["placed_upright"] and verdict["placed_on"] == "table"
-        assert verdict["knocked_over"] == [] and not verdict["lifted"]
+        assert verdict["rests_on"] == "table"
+        assert verdict["placed_upright"] is None and verdict["placed_on"] is None and verdict["placed_ok"] is None
+        assert verdict["knocked_over"] == [] and not verdict["lifted"] and verdict["clean"]
 
 
 def test_a_scripted_place_reads_as_placed_upright_on_the_table(scripted) -> None:
@@ -111,7 +112,7 @@ def test_a_scripted_place_reads_as_placed_upright_on_the_table(scripted) -> None
 
 def test_a_bottle_on_the_shelf_board_is_picked_frontally(scripted) -> None:
     with SimWorld(SimConfig(scene="shelf", seed=1, camera_width=32, camera_height=24)) as world:
-        assert world.shelf is not None and world.oracle("bottle")["placed_on"] == "shelf:1"
+        assert world.shelf is not None and world.oracle("bottle")["rests_on"] == "shelf:1"
         arm = scripted(world)
         grasp = arm.grasp_pose("bottle")
         grasp[2, 3] = world.shelf.levels[1] + 0.09

@@ -24,6 +24,7 @@ def two_cans(gap: float) -> SimWorld:
 def test_clearance_is_the_gap_between_the_objects_surfaces(gap: float) -> None:
     with two_cans(gap) as world:
         world.step(0.2)
+        world.monitor.carried.add("can")  # as if the arm had carried it there
         verdict = world.oracle("can")
         assert verdict["placed_upright"] and verdict["placed_on"] == "table"
         assert verdict["place_clearance"] == pytest.approx(gap, abs=0.002)
@@ -34,7 +35,11 @@ def test_clearance_is_the_gap_between_the_objects_surfaces(gap: float) -> None:
 def test_an_object_alone_is_clear_and_a_touched_one_is_not_placed() -> None:
     spec = {"name": "one_can", "target": "can", "objects": [{"kind": "can", "x": 0.0, "y": -0.45}]}
     with SimWorld(SimConfig(scene=spec, seed=0, camera_width=32, camera_height=24)) as world:
+        untouched = world.oracle("can")
+        assert untouched["rests_on"] == "table" and untouched["placed_ok"] is None  # nothing was placed
+        world.monitor.carried.add("can")  # as if the arm had carried it there
         verdict = world.oracle("can")
         assert verdict["place_clearance"] is None and verdict["placed_clear"] and verdict["placed_ok"]
-        world.monitor.arm_collisions.add("link6:can")  # as if the arm had hit it on the way
+        assert not world.oracle("can", status="CANCELED")["placed_ok"]
+        world.monitor.contacts.add(("link6", "can"))  # as if the arm had hit it on the way
         assert not world.oracle("can")["placed_ok"]

@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 import os
 import sys
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -265,9 +266,14 @@ class SimWorld:
         return {"particles": total, "in_bowl": in_bowl, "in_source": in_source, "spilled": spilled,
                 "pour_ratio": round(in_bowl / total, 4) if total else 0.0}
 
-    def oracle(self, target: str | None = None) -> dict[str, Any]:
-        """Return the ground-truth judgement of the task so far (see :mod:`.oracles`)."""
-        return oracles.evaluate(self, self.monitor, target or self.target)
+    def oracle(self, target: str | None = None, *, status: str | None = None,
+               params: Mapping[str, Any] | None = None) -> dict[str, Any]:
+        """Return the ground-truth judgement of the task so far (see :mod:`.oracles`).
+
+        ``target`` names the object to judge; otherwise the run's ``params`` do (their ``object``),
+        else what the tree picked.  ``status`` is the run's: a run that did not succeed placed nothing well.
+        """
+        return oracles.evaluate(self, self.monitor, target, status=status, params=params)
 
     def close(self) -> None:
         """Disconnect the physics client; idempotent."""
