@@ -11,8 +11,10 @@ the gripper holds (Bullet multiplies coefficients, 0.3 x 0.3 drops objects).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 from frida_bt.types import Pose
@@ -26,6 +28,27 @@ class Part:
     size: tuple[float, ...]
     position: tuple[float, float, float] = (0.0, 0.0, 0.0)
     yaw: float = 0.0
+
+
+@dataclass(frozen=True)
+class FileSource:
+    """A mesh or URDF file an object is made from, and how it is scaled.
+
+    ``offset`` is the file frame's origin seen from the object's centre (the
+    centre of its box), metres, so the body's origin is that centre as for the
+    library's objects.
+    """
+
+    kind: str
+    """'mesh' (an OBJ: a convex decomposition collides, the mesh is seen) or 'urdf'."""
+    path: str
+    scale: tuple[float, float, float]
+    offset: tuple[float, float, float]
+
+
+FILE_KINDS = ("mesh", "urdf")
+DEFAULT_FILE_MASS = 0.1
+"""kg, for a mesh without ``mass`` (a URDF has its root link's unless the scene gives one)."""
 
 
 @dataclass(frozen=True)
@@ -49,6 +72,8 @@ class ObjectSpec:
     container: bool = False
     grasp: str = "top"
     """How a scripted grasp takes it: 'top', 'side' or 'rim' (tests and docs)."""
+    source: FileSource | None = None
+    """Where a team's own object comes from (a mesh or URDF file); None for the library's compounds."""
 
     @property
     def height(self) -> float:
@@ -135,6 +160,48 @@ LIBRARY: dict[str, ObjectSpec] = {
 DISTRACTORS = ("apple", "juice_box", "sponge")
 
 
+def object_spec(entry: dict[str, Any]) -> ObjectSpec:
+    """Return the spec of a scene's object entry: a library kind, or a mesh or URDF file.
+
+    Raises:
+        KeyError: an unknown kind; MeshError: a file that cannot be used (the scene checker
+            reports both with their place before this runs).
+    """
+    kind = str(entry.get("kind"))
+    if kind not in FILE_KINDS:
+        return LIBRARY[kind]
+    return _file_spec(kind, str(entry["path"]), _scale(entry.get("scale", 1.0)), entry.get("mass"),
+                      entry.get("friction"), str(entry.get("label") or Path(str(entry["path"])).stem))
+
+
+def name_base(entry: dict[str, Any]) -> str:
+    """Return what an unnamed object is called: its kind, or a file object's label (bottle, bottle_2, ...)."""
+    kind = str(entry.get("kind"))
+    return kind if kind not in FILE_KINDS else str(entry.get("label") or Path(str(entry.get("path"))).stem)
+
+
+def _scale(value: Any) -> tuple[float, float, float]:
+    if isinstance(value, (int, float)):
+        return float(value), float(value), float(value)
+    return tuple(float(v) for v in value)  # type: ignore[return-value]
+
+
+@functools.lru_cache(maxsize=256)
+def _file_spec(kind: str, path: str, scale: tuple[float, float, float], mass: float | None,
+               friction: float | None, label: str) -> ObjectSpec:
+    from .meshes import bounds, mesh_points, urdf_mass, urdf_points
+
+    points = mesh_points(path, scale) if kind == "mesh" else urdf_points(path, scale[0])
+    if mass is None:
+        mass = DEFAULT_FILE_MASS if kind == "mesh" else urdf_mass(path)
+    lo, hi = bounds(points)
+    centre = (lo + hi) / 2
+    source = FileSource(kind, path, scale, tuple(float(c) for c in -centre))  # type: ignore[arg-type]
+    return ObjectSpec(kind, label, "box", tuple(float(d) for d in hi - lo), (),  # type: ignore[arg-type]
+                      float(mass),
+                      friction=1.0 if friction is None else float(friction), source=source)
+
+
 @dataclass
 class SimObject:
     """An object in the world: its spec, pybullet body, and ground-truth pose."""
@@ -175,24 +242,73 @@ class SimObject:
         lin, ang = self._p.getBaseVelocity(self.body_id, physicsClientId=self._client)
         return math.dist(lin, (0, 0, 0)), math.dist(ang, (0, 0, 0))
 
+    points: Any = field(default=None, repr=False)
+    """A file object's collision points in its body frame: Bullet's box of a turned mesh hull is loose
+    by centimetres, so its bottom is found from these (None for the library's compounds)."""
+
     def bottom_z(self) -> float:
-        """Return the lowest z of the object's bounding box, metres."""
-        return float(self._p.getAABB(self.body_id, physicsClientId=self._client)[0][2])
+        """Return the lowest z of the object, metres (of its bounding box for the library's objects)."""
+        if self.points is None:
+            return float(self._p.getAABB(self.body_id, physicsClientId=self._client)[0][2])
+        pos, orn = self._p.getBasePositionAndOrientation(self.body_id, physicsClientId=self._client)
+        rot = self._p.getMatrixFromQuaternion(orn)
+        return float(pos[2] + min(rot[6] * x + rot[7] * y + rot[8] * z for x, y, z in self.points))
 
 
 def spawn(p: Any, client: int, name: str, spec: ObjectSpec, pose: Pose) -> SimObject:
-    """Create ``spec`` as a dynamic pybullet body at ``pose`` and return it."""
-    body = p.createMultiBody(
-        baseMass=spec.mass,
-        baseCollisionShapeIndex=_shape(p, client, spec.parts, collision=True),
-        baseVisualShapeIndex=_shape(p, client, spec.parts, collision=False),
-        basePosition=pose.position, baseOrientation=pose.orientation, physicsClientId=client)
-    p.changeVisualShape(body, -1, rgbaColor=list(spec.rgba), physicsClientId=client)
+    """Create ``spec`` as a dynamic pybullet body whose centre is at ``pose`` and return it."""
+    if spec.source is None:
+        body = p.createMultiBody(
+            baseMass=spec.mass,
+            baseCollisionShapeIndex=_shape(p, client, spec.parts, collision=True),
+            baseVisualShapeIndex=_shape(p, client, spec.parts, collision=False),
+            basePosition=pose.position, baseOrientation=pose.orientation, physicsClientId=client)
+        p.changeVisualShape(body, -1, rgbaColor=list(spec.rgba), physicsClientId=client)
+    else:
+        body = (_spawn_mesh if spec.source.kind == "mesh" else _spawn_urdf)(p, client, spec, pose)
     # Sleeping lets objects at rest drop out of the solver (halves the step time
     # of a resting scene); anything active that touches them wakes them.
     p.changeDynamics(body, -1, lateralFriction=spec.friction, spinningFriction=0.001, rollingFriction=0.0005,
                      restitution=0.0, activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING, physicsClientId=client)
-    return SimObject(name, spec, body, p, client)
+    return SimObject(name, spec, body, p, client, _body_points(p, client, spec, body))
+
+
+def _body_points(p: Any, client: int, spec: ObjectSpec, body: int) -> list[tuple[float, float, float]] | None:
+    # The points of the file's hull, from the file frame to the body's (centre of mass) frame.
+    if spec.source is None:
+        return None
+    from .meshes import hull_points
+
+    src = spec.source
+    inertial = p.getDynamicsInfo(body, -1, physicsClientId=client)[3] if src.kind == "urdf" else (0.0, 0.0, 0.0)
+    shift = src.offset if src.kind == "mesh" else tuple(-c for c in inertial)
+    return [(x + shift[0], y + shift[1], z + shift[2]) for x, y, z in hull_points(src.kind, src.path, src.scale)]
+
+
+def _spawn_mesh(p: Any, client: int, spec: ObjectSpec, pose: Pose) -> int:
+    from .meshes import decomposition
+
+    src = spec.source
+    assert src is not None
+    frame = [o * 1.0 for o in src.offset]
+    collision = p.createCollisionShape(p.GEOM_MESH, fileName=str(decomposition(src.path)), meshScale=list(src.scale),
+                                       collisionFramePosition=frame, physicsClientId=client)
+    visual = p.createVisualShape(p.GEOM_MESH, fileName=src.path, meshScale=list(src.scale),
+                                 visualFramePosition=frame, physicsClientId=client)
+    return int(p.createMultiBody(baseMass=spec.mass, baseCollisionShapeIndex=collision,
+                                 baseVisualShapeIndex=visual, basePosition=pose.position,
+                                 baseOrientation=pose.orientation, physicsClientId=client))
+
+
+def _spawn_urdf(p: Any, client: int, spec: ObjectSpec, pose: Pose) -> int:
+    src = spec.source
+    assert src is not None
+    # The URDF's frame sits at ``offset`` from the object's centre, turned with the object.
+    origin, _ = p.multiplyTransforms(pose.position, pose.orientation, src.offset, (0.0, 0.0, 0.0, 1.0))
+    body = int(p.loadURDF(src.path, list(origin), list(pose.orientation), globalScaling=src.scale[0],
+                          physicsClientId=client))
+    p.changeDynamics(body, -1, mass=spec.mass, physicsClientId=client)
+    return body
 
 
 MAX_PARTS = 16

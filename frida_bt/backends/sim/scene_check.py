@@ -21,11 +21,13 @@ from frida_bt.constants import NAMED_POSES
 from frida_bt.errors import Problem, SourceMark, UsageError
 from frida_bt.registry import suggest
 
-from .objects import LIBRARY
+from .objects import FILE_KINDS, LIBRARY, ObjectSpec, name_base, object_spec
 
 TOP_KEYS = ("name", "description", "table", "shelf", "area", "objects", "distractors", "clutter", "particles",
             "target", "robot")
-OBJECT_KEYS = ("kind", "name", "x", "y", "yaw", "support", "level", "distractor")
+FILE_KEYS = ("path", "scale", "mass", "friction", "label")
+"""Keys only an object made from a file (kind mesh or urdf) takes."""
+OBJECT_KEYS = ("kind", "name", "x", "y", "yaw", "support", "level", "distractor", *FILE_KEYS)
 CLUTTER_LEVELS = ("low", "medium", "high")
 ROBOT_KEEP_OUT = (-0.17, 0.17, -0.12, 0.30)
 """x0, x1, y0, y1 in link_base, metres: FRIDA's base column (0.30 x 0.36 m, centred 0.10 m behind
@@ -69,8 +71,17 @@ def read_spec(path: Path) -> dict[str, Any]:
         raise SceneError(tags)
     spec = yaml.safe_load(text)
     spec.setdefault("name", path.stem)
+    _resolve_paths(spec, path.parent)
     check_spec(spec, lambda at: _nearest(marks, at, file))
     return spec
+
+
+def _resolve_paths(spec: dict[str, Any], base: Path) -> None:
+    """Make file objects' relative paths relative to the scene file's directory."""
+    objects = spec.get("objects")
+    for entry in objects if isinstance(objects, list) else []:
+        if isinstance(entry, dict) and isinstance(entry.get("path"), str) and not Path(entry["path"]).is_absolute():
+            entry["path"] = str(base / entry["path"])
 
 
 def check_spec(spec: dict[str, Any], where: Callable[[Path_], SourceMark] | None = None) -> None:
@@ -92,7 +103,7 @@ def check_spec(spec: dict[str, Any], where: Callable[[Path_], SourceMark] | None
                     _range_of(area[axis], ("area", axis), bad)
         else:
             bad(("area",), "area must be a mapping", "area: {x: [-0.22, 0.22], y: [-0.58, -0.32]}")
-    _check_objects(spec.get("objects"), table, shelf, bad)
+    _check_objects(spec.get("objects"), table, shelf, area, bad)
     _check_distractors(spec.get("distractors"), bad)
     clutter = spec.get("clutter", "low")
     if clutter not in CLUTTER_LEVELS:
@@ -180,7 +191,8 @@ def _check_shelf(shelf: Any, bad: Bad) -> dict[str, Any] | None:
     return {"centre": centre, "size": size, "levels": levels}
 
 
-def _check_objects(objects: Any, table: dict[str, Any] | None, shelf: dict[str, Any] | None, bad: Bad) -> None:
+def _check_objects(objects: Any, table: dict[str, Any] | None, shelf: dict[str, Any] | None,
+                   spec_area: Any, bad: Bad) -> None:
     if objects is None:
         return
     if not isinstance(objects, list):
@@ -195,16 +207,82 @@ def _check_objects(objects: Any, table: dict[str, Any] | None, shelf: dict[str, 
             continue
         _check_keys(entry, at, OBJECT_KEYS, bad)
         kind = entry.get("kind")
-        if kind not in LIBRARY:
-            hint = suggest(str(kind), list(LIBRARY))
-            bad((*at, "kind"), f"unknown object kind {kind!r}", hint or f"known: {', '.join(LIBRARY)}")
+        if kind not in LIBRARY and kind not in FILE_KINDS:
+            hint = suggest(str(kind), [*LIBRARY, *FILE_KINDS])
+            bad((*at, "kind"), f"unknown object kind {kind!r}",
+                hint or f"known: {', '.join(LIBRARY)}, or mesh / urdf for a file")
             continue
-        name = entry.get("name") or _auto_name(str(kind), counts)
+        obj = _check_file_object(entry, at, bad) if kind in FILE_KINDS else _library_object(entry, at, bad)
+        if obj is None:
+            continue
+        name = entry.get("name") or _auto_name(name_base(entry), counts)
         if str(name) in names:
             bad((*at, "name") if "name" in entry else at, f"two objects are named '{name}'",
                 "give each object its own name: one of them would replace the other")
         names[str(name)] = at
-        _check_place(entry, at, str(name), table, shelf, bad)
+        _check_place(entry, at, str(name), obj, table, shelf, spec_area, bad)
+
+
+def _library_object(entry: dict[str, Any], at: Path_, bad: Bad) -> ObjectSpec | None:
+    extra = [k for k in FILE_KEYS if k in entry]
+    for key in extra:
+        bad((*at, key), f"only an object made from a file takes {key!r}",
+            f"kind mesh or urdf with a path; '{entry['kind']}' is a library object")
+    return None if extra else LIBRARY[entry["kind"]]
+
+
+def _check_file_object(entry: dict[str, Any], at: Path_, bad: Bad) -> ObjectSpec | None:
+    """Check a mesh or URDF object's keys and read its file; its spec, or None after reporting why not."""
+    from .meshes import MeshError
+
+    kind, path = entry["kind"], entry.get("path")
+    hint = ("kind: mesh, path: cup.obj, scale: 0.001, mass: 0.2, label: cup" if kind == "mesh"
+            else "kind: urdf, path: cup.urdf, label: cup")
+    if not isinstance(path, str) or not path:
+        bad(at if "path" not in entry else (*at, "path"), f"a {kind} object needs a path to its file", hint)
+        return None
+    ok = _check_scale(entry, at, kind, bad)
+    for key in ("mass", "friction"):
+        if key in entry:
+            value = _number(entry[key], (*at, key), bad)
+            if value is not None and (value <= 0 if key == "mass" else value < 0):
+                bad((*at, key), f"{key} must be {'positive' if key == 'mass' else 'zero or more'}, got {value:g}",
+                    "mass in kg (0.2 for a cup)" if key == "mass" else "friction 1.0 holds in the fingers")
+                ok = False
+            ok = ok and value is not None
+    if "label" in entry and (not isinstance(entry["label"], str) or not entry["label"]):
+        bad((*at, "label"), f"label must be a name, got {entry['label']!r}", "the label the detector reports it by")
+        ok = False
+    file = Path(path)
+    want = ".obj" if kind == "mesh" else ".urdf"
+    if not file.is_file():
+        bad((*at, "path"), f"no such file: {path}", "a relative path is relative to the scene file")
+        return None
+    if file.suffix.lower() != want:
+        bad((*at, "path"), f"a {kind} object is read from a {want} file, got {file.name}",
+            "convert the mesh to Wavefront OBJ" if kind == "mesh" else "or use kind: mesh for an .obj")
+        return None
+    if not ok:
+        return None
+    try:
+        return object_spec(entry)
+    except MeshError as e:
+        bad((*at, "path"), str(e), "export the mesh again as a closed triangle mesh in metres (or give a scale)")
+        return None
+
+
+def _check_scale(entry: dict[str, Any], at: Path_, kind: str, bad: Bad) -> bool:
+    if "scale" not in entry:
+        return True
+    value, where = entry["scale"], (*at, "scale")
+    values = value if isinstance(value, list) and kind == "mesh" and len(value) == 3 else [value]
+    numbers = [_number(v, where, bad, "a scale factor") for v in values]
+    if any(n is None for n in numbers):
+        return False
+    if any(n <= 0 for n in numbers):  # type: ignore[operator]
+        bad(where, f"scale must be positive, got {value!r}", "1.0 for a mesh in metres, 0.001 for millimetres")
+        return False
+    return True
 
 
 def _auto_name(kind: str, counts: dict[str, int]) -> str:
@@ -213,10 +291,16 @@ def _auto_name(kind: str, counts: dict[str, int]) -> str:
     return kind if counts[kind] == 1 else f"{kind}_{counts[kind]}"
 
 
-def _check_place(entry: dict[str, Any], at: Path_, name: str, table: dict[str, Any] | None,
-                 shelf: dict[str, Any] | None, bad: Bad) -> None:
+def _check_place(entry: dict[str, Any], at: Path_, name: str, obj: ObjectSpec, table: dict[str, Any] | None,
+                 shelf: dict[str, Any] | None, spec_area: Any, bad: Bad) -> None:
     support = entry.get("support", "table")
     ranges = {axis: _range_of(entry[axis], (*at, axis), bad) for axis in ("x", "y", "yaw") if axis in entry}
+    if support == "table" and obj.source is not None and not _fits_area(obj, table, spec_area):
+        area = _area_ranges(spec_area)
+        bad(at, f"'{name}' is too large for the table area: {2 * _footprint(obj):.3g} m across its footprint",
+            f"objects stand with their centre in x {area['x'][0]:g}..{area['x'][1]:g},"
+            f" y {area['y'][0]:g}..{area['y'][1]:g}; scale it down (a mesh in millimetres wants scale: 0.001)")
+        return
     if support == "table":
         bounds = table
     elif support == "shelf":
@@ -235,7 +319,7 @@ def _check_place(entry: dict[str, Any], at: Path_, name: str, table: dict[str, A
     if bounds is None or x is None or y is None:
         return
     (cx, cy), (sx, sy) = bounds["centre"], bounds["size"]
-    radius = _footprint(entry["kind"])
+    radius = _footprint(obj)
     for px in x:
         for py in y:
             if ROBOT_KEEP_OUT[0] <= px <= ROBOT_KEEP_OUT[1] and ROBOT_KEEP_OUT[2] <= py <= ROBOT_KEEP_OUT[3]:
@@ -249,10 +333,35 @@ def _check_place(entry: dict[str, Any], at: Path_, name: str, table: dict[str, A
                 return
 
 
-def _footprint(kind: str) -> float:
+def _footprint(obj: ObjectSpec) -> float:
     from .scenes import footprint_radius
 
-    return footprint_radius(LIBRARY[kind])
+    return footprint_radius(obj)
+
+
+def _fits_area(obj: ObjectSpec, table: dict[str, Any] | None, spec_area: Any) -> bool:
+    """Whether the object fits on the table centred in the area, and is no wider than the area's longer side."""
+    area = _area_ranges(spec_area)
+    diameter = 2 * _footprint(obj)
+    if diameter > max(hi - lo for lo, hi in area.values()):
+        return False
+    if table is None:
+        return True
+    (cx, cy), (sx, sy) = table["centre"], table["size"]
+    ax, ay = (sum(area["x"]) / 2, sum(area["y"]) / 2)
+    return abs(ax - cx) <= sx / 2 - diameter / 2 and abs(ay - cy) <= sy / 2 - diameter / 2
+
+
+def _area_ranges(area: Any) -> dict[str, tuple[float, float]]:
+    from .scenes import DEFAULT_AREA
+
+    out = {}
+    for axis in ("x", "y"):
+        value = area.get(axis) if isinstance(area, dict) else None
+        ok = isinstance(value, list) and len(value) == 2 and all(isinstance(v, (int, float)) for v in value)
+        lo, hi = value if ok else DEFAULT_AREA[axis]
+        out[axis] = (float(lo), float(hi))
+    return out
 
 
 def _check_distractors(value: Any, bad: Bad) -> None:

@@ -13,13 +13,17 @@ from an already parsed mapping.  A spec::
     objects:
       - {kind: bottle, x: [-0.1, 0.1], y: [-0.5, -0.4], yaw: [0, 6.28]}
       - {kind: cup, name: my_cup, support: shelf, level: 1}   # not 'on': YAML reads it as true
+      - {kind: mesh, path: meshes/jug.obj, scale: 0.001, mass: 0.3, label: jug}   # a team's own object
+      - {kind: urdf, path: robots/box.urdf, label: box, friction: 0.8}
     distractors: {count: [0, 2], kinds: [apple, juice_box, sponge]}
     clutter: low                     # low | medium | high: free gap between objects
     particles: {count: 20, container: cup, radius: 0.006}
     target: bottle                   # what the oracle judges by default
     robot: table_stare               # a named pose or six joint values (rad)
 
-A number where a range is expected means exactly that value.
+A number where a range is expected means exactly that value.  A file
+object's relative ``path`` is relative to the scene file (to the working
+directory for a parsed mapping); see :mod:`.meshes`.
 """
 
 from __future__ import annotations
@@ -34,7 +38,7 @@ import numpy as np
 from frida_bt.constants import NAMED_POSES
 from frida_bt.errors import UsageError
 
-from .objects import LIBRARY, ObjectSpec
+from .objects import FILE_KINDS, LIBRARY, ObjectSpec, name_base, object_spec
 
 SCENE_DIR = Path(__file__).with_name("scenes")
 CLUTTER_GAP = {"low": 0.05, "medium": 0.03, "high": 0.012}
@@ -158,10 +162,10 @@ def _distractors(spec: dict[str, Any] | None, rng: np.random.Generator) -> list[
 def _place(spec: dict[str, Any], entry: dict[str, Any], table: dict[str, Any], shelf: dict[str, Any] | None,
            placed: list[Placed], used: dict[str, int], gap: float, rng: np.random.Generator, seed: int) -> Placed:
     kind = entry.get("kind")
-    if kind not in LIBRARY:
+    if kind not in LIBRARY and kind not in FILE_KINDS:
         raise UsageError(f"scene '{spec.get('name')}': unknown object kind '{kind}'; known: {', '.join(LIBRARY)}")
-    obj = LIBRARY[str(kind)]
-    name = str(entry.get("name") or _unique(str(kind), used))
+    obj = object_spec(entry)
+    name = str(entry.get("name") or _unique(name_base(entry), used))
     support, base_z, area = _support(spec, entry, table, shelf)
     xr, yr = _range(entry.get("x", area["x"])), _range(entry.get("y", area["y"]))
     yaw_r = _range(entry.get("yaw", [0.0, 2.0 * math.pi]))
