@@ -56,6 +56,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--scene", default=None, help="sim scene name or YAML file; each run lays it out with its seed")
     parser.add_argument("--runs-out", default=None, metavar="PATH",
                         help="also write one JSON line per run (seed, status, failure, oracle, branches) to PATH")
+    from .objects import add_arguments as object_set_arguments
+
+    object_set_arguments(parser)
 
 
 def wilson(successes: int, n: int, z: float = WILSON_Z) -> tuple[float, float]:
@@ -260,6 +263,10 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     backend, note = resolve_backend(args.backend)
     if note:
         Console(stderr=True).print(note, markup=False)
+    if args.objects:
+        from .objects import run_objects
+
+        return run_objects(args, params, backend)
     jobs = [(str(args.tree), params, backend, args.seed + i, args.inject, args.max_sim_time, args.scene)
             for i in range(args.scenes)]
     runs: list[dict[str, Any]] = []

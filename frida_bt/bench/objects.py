@@ -1,0 +1,154 @@
+"""A tree over a set of object files: each object alone on the table, N seeded scenes each.
+
+``frida-bt bench trees/pick.yaml --objects 'pybullet_data:random_urdfs/00?/*.urdf' --scenes-per-object 5
+--seed 0 --workers 2 --json -`` lays each object (a ``.urdf`` or ``.obj`` file; a
+``pybullet_data:`` prefix is pybullet's data directory) out alone with
+``--scene``'s table and area (default: the empty scene), in scenes with seeds
+S .. S+N-1, runs the tree with ``object=<its label>`` in each, and writes one
+JSON line: per object the success rate with its Wilson interval, the clean
+rate over its successes and its failure taxonomy; the same pooled over the
+objects this gripper can hold; and apart, never dropped, the objects wider
+than the gripper's opening at every orientation (``ungraspable``: they run,
+and count on their own) and the files the scene checker refuses
+(``unusable``, with the reason).
+"""
+
+from __future__ import annotations
+
+import argparse
+import glob
+import tempfile
+import time
+from collections import Counter
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from frida_bt.errors import UsageError
+
+from .tree import LAYOUT_FAILED, clean_rate, one_run, wilson
+
+DATA_PREFIX = "pybullet_data:"
+OPENING = 0.086
+"""Metres: the sim gripper's widest pad-to-pad opening (OPENING is 85 mm, measured 84-87 mm).
+An object wider than this at every orientation cannot be held between the pads."""
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The object-set flags of ``frida-bt bench TREE`` (beside the tree bench's own)."""
+    parser.add_argument("--objects", default=None, metavar="GLOB",
+                        help="object files (.urdf, .obj) to bench one at a time; 'pybullet_data:' = pybullet's data")
+    parser.add_argument("--scenes-per-object", type=int, default=5, metavar="N", help="seeded scenes per object")
+
+
+def object_files(pattern: str) -> list[Path]:
+    """Return the files ``pattern`` matches, sorted; UsageError when there are none."""
+    if pattern.startswith(DATA_PREFIX):
+        from frida_bt.backends.sim.robot import pybullet_data_path
+
+        pattern = str(Path(pybullet_data_path()) / pattern[len(DATA_PREFIX):])
+    files = sorted(Path(p) for p in glob.glob(pattern) if p.lower().endswith((".urdf", ".obj")))
+    if not files:
+        raise UsageError(f"--objects {pattern}: no .urdf or .obj file matches",
+                         "quote the glob so the shell leaves it to the bench: --objects 'dir/*/*.urdf'")
+    return files
+
+
+def width(spec: Any) -> float:
+    """Return the object's least width over all orientations, metres (see :func:`meshes.min_width`)."""
+    import numpy as np
+
+    from frida_bt.backends.sim.meshes import hull_points, min_width
+
+    src = spec.source
+    return min_width(np.asarray(hull_points(src.kind, src.path, src.scale)))
+
+
+def _scene_for(file: Path, label: str, base: dict[str, Any], out_dir: Path) -> Path:
+    kind = "urdf" if file.suffix.lower() == ".urdf" else "mesh"
+    spec = {k: v for k, v in base.items() if k not in ("objects", "target", "particles")}
+    spec.update(name=label, objects=[{"kind": kind, "path": str(file.resolve()), "label": label}], target=label)
+    path = out_dir / f"{label}.yaml"
+    path.write_text(yaml.safe_dump(spec, sort_keys=False))
+    return path
+
+
+def labels(files: list[Path]) -> list[str]:
+    """Return a detector label per file: ``obj_<stem>``, with the folder too where stems repeat."""
+    stems = Counter(f.stem for f in files)
+    return [f"obj_{f.stem}" if stems[f.stem] == 1 else f"obj_{f.parent.name}_{f.stem}" for f in files]
+
+
+def prepare(files: list[Path], base: dict[str, Any],
+            out_dir: Path) -> tuple[dict[str, Path], dict[str, float], dict[str, str]]:
+    """Write one scene per object; return {label: scene} of the usable ones, their least widths, and
+    {label: why} of the files the scene checker refuses."""
+    from frida_bt.backends.sim.objects import object_spec
+    from frida_bt.backends.sim.scenes import load_spec
+
+    scenes, widths, unusable = {}, {}, {}
+    for file, label in zip(files, labels(files)):
+        path = _scene_for(file, label, base, out_dir)
+        try:
+            spec = load_spec(path)
+        except UsageError as e:
+            unusable[label] = str(e).split("\n")[0].split(": ", 1)[-1]
+            continue
+        scenes[label] = path
+        widths[label] = round(width(object_spec(spec["objects"][0])), 4)
+    return scenes, widths, unusable
+
+
+def summary(runs: list[dict[str, Any]]) -> dict[str, Any]:
+    """Return the success rate, Wilson interval, clean rate and failure taxonomy of some runs."""
+    done = [r for r in runs if r["status"] != LAYOUT_FAILED]
+    ok = sum(r["status"] == "SUCCESS" for r in done)
+    low, high = wilson(ok, len(done))
+    return {"scenes": len(done), "successes": ok, "success_rate": round(ok / len(done), 4) if done else 0.0,
+            "wilson_low": round(low, 4), "wilson_high": round(high, 4), **clean_rate(done),
+            "failures": dict(sorted(Counter(r["code"] for r in done if r["code"]).items())),
+            "layout_failed": len(runs) - len(done)}
+
+
+def run_objects(args: argparse.Namespace, params: dict[str, Any], backend: str) -> dict[str, Any]:
+    """Run the object-set bench (see the module doc) and return its JSON line."""
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    from rich.console import Console
+    from rich.progress import Progress
+
+    from frida_bt.backends.sim.scenes import load_spec
+
+    if args.scenes_per_object < 1:
+        raise UsageError(f"--scenes-per-object {args.scenes_per_object}: at least 1", "--scenes-per-object 5")
+    files = object_files(args.objects)
+    base = load_spec(args.scene or "empty")
+    t0 = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix="frida_bt_objects_") as tmp:
+        scenes, widths, unusable = prepare(files, base, Path(tmp))
+        jobs = [(label, (str(args.tree), {**params, "object": label}, backend, args.seed + j, args.inject,
+                         args.max_sim_time, str(path)))
+                for label, path in scenes.items() for j in range(args.scenes_per_object)]
+        runs: dict[str, list[dict[str, Any]]] = {label: [] for label in scenes}
+        with Progress(console=Console(stderr=True), transient=False) as bar:
+            task = bar.add_task(f"{Path(args.tree).name} x{len(jobs)}", total=len(jobs))
+            with ProcessPoolExecutor(max_workers=max(1, args.workers)) as pool:
+                futures = {pool.submit(one_run, *job): label for label, job in jobs}
+                for fut in as_completed(futures):
+                    runs[futures[fut]].append(fut.result())
+                    bar.advance(task)
+    graspable = [label for label in scenes if widths[label] <= OPENING]
+    held_apart = [label for label in scenes if widths[label] > OPENING]
+    per_object = {label: {**summary(sorted(runs[label], key=lambda r: r["seed"])),
+                          "min_width_mm": round(1000 * widths[label], 1),
+                          "graspable": label in graspable} for label in scenes}
+    compute = sorted(r["compute_ms"] for label in graspable for r in runs[label] if "compute_ms" in r)
+    return {"bench": "objects", "tree": str(args.tree), "params": {k: str(v) for k, v in params.items()},
+            "objects": args.objects, "scene": args.scene, "seed": args.seed,
+            "scenes_per_object": args.scenes_per_object, "workers": args.workers,
+            "gripper_opening_mm": round(1000 * OPENING, 1), "files": len(files),
+            "pooled": summary([r for label in graspable for r in runs[label]]),
+            "compute_p50_ms": round(compute[len(compute) // 2], 1) if compute else None,
+            "ungraspable": {"objects": held_apart, **summary([r for label in held_apart for r in runs[label]])},
+            "unusable": unusable, "per_object": per_object, "wall_s": round(time.perf_counter() - t0, 3)}

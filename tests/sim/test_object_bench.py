@@ -1,0 +1,69 @@
+"""The object-set bench: one scene per object file, objects the gripper cannot span counted apart, bad files
+named apart, and per-object and pooled success."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from frida_bt.backends.sim import meshes
+from frida_bt.bench import main as bench_main
+from frida_bt.bench.objects import OPENING, object_files, prepare, summary
+from frida_bt.backends.sim.scenes import load_spec
+from frida_bt.testing.shapes import l_bracket_obj
+
+pytestmark = pytest.mark.sim
+
+CRATE = "".join(f"v {x} {y} {z}\n" for x in (0, 0.1) for y in (0, 0.1) for z in (0, 0.1)) + (
+    "f 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\n")
+"""A 10 cm cube: 100 mm across its narrowest way, wider than the opening however it is turned."""
+
+
+@pytest.fixture
+def files(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    monkeypatch.setenv(meshes.CACHE_ENV, str(tmp_path / "cache"))
+    d = tmp_path / "objects"
+    d.mkdir()
+    (d / "bracket.obj").write_text(l_bracket_obj())
+    (d / "crate.obj").write_text(CRATE)
+    (d / "sheet.obj").write_text("v 0 0 0\nv 0.05 0 0\nv 0 0.05 0\nf 1 2 3\n")
+    return d
+
+
+def test_each_file_gets_a_scene_and_the_unusable_and_ungraspable_are_named(files: Path, tmp_path: Path) -> None:
+    found = object_files(str(files / "*.obj"))
+    assert [f.name for f in found] == ["bracket.obj", "crate.obj", "sheet.obj"]
+    scenes, widths, unusable = prepare(found, load_spec("empty"), tmp_path)
+    assert sorted(scenes) == ["obj_bracket", "obj_crate"]
+    assert list(unusable) == ["obj_sheet"] and "zero volume" in unusable["obj_sheet"]
+    # the width of the L's convex hull (a gripper could span one 30 mm leg: the count is conservative)
+    assert 0.075 < widths["obj_bracket"] < OPENING
+    assert widths["obj_crate"] == pytest.approx(0.1, abs=0.002) and widths["obj_crate"] > OPENING
+    spec = load_spec(scenes["obj_bracket"])
+    assert spec["objects"][0]["label"] == spec["target"] == "obj_bracket"
+
+
+def test_summary_counts_successes_clean_picks_and_failures() -> None:
+    def one(status: str, code: str | None, clean: bool = True) -> dict[str, object]:
+        return {"seed": 0, "status": status, "code": code, "oracle": {"clean": clean}}
+
+    out = summary([one("SUCCESS", None), one("SUCCESS", None, clean=False), one("FAILURE", "NO_GRASP"),
+                   {"seed": 3, "status": "LAYOUT_FAILED", "code": None}])
+    assert (out["scenes"], out["successes"], out["clean_rate"], out["layout_failed"]) == (3, 2, 0.5, 1)
+    assert out["failures"] == {"NO_GRASP": 1} and out["wilson_low"] < 0.667 < out["wilson_high"]
+
+
+@pytest.mark.slow
+def test_the_bench_reports_per_object_pooled_and_apart(files: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    (files / "sheet.obj").unlink()
+    assert bench_main(["trees/pick.yaml", "--objects", str(files / "*.obj"), "--scenes-per-object", "1",
+                       "--seed", "0", "--backend", "sim", "--json", "-"]) == 0
+    data = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert data["bench"] == "objects" and data["files"] == 2
+    assert sorted(data["per_object"]) == ["obj_bracket", "obj_crate"]
+    assert data["per_object"]["obj_bracket"]["graspable"] and not data["per_object"]["obj_crate"]["graspable"]
+    assert data["ungraspable"]["objects"] == ["obj_crate"] and data["ungraspable"]["scenes"] == 1
+    assert data["pooled"]["scenes"] == 1  # the bracket alone: the crate is counted apart
+    assert data["pooled"]["successes"] == data["per_object"]["obj_bracket"]["successes"]
