@@ -10,7 +10,8 @@ rate over its successes and its failure taxonomy; the same pooled over the
 objects this gripper can hold; and apart, never dropped, the objects wider
 than the gripper's opening at every orientation (``ungraspable``: they run,
 and count on their own) and the files the scene checker refuses
-(``unusable``, with the reason).
+(``unusable``, with the reason).  ``--runs-out PATH`` writes each run as a
+JSON line, with its ``object``.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ import yaml
 
 from frida_bt.errors import UsageError
 
-from .tree import LAYOUT_FAILED, clean_rate, one_run, wilson
+from .tree import LAYOUT_FAILED, clean_rate, one_run, wilson, write_runs
 
 DATA_PREFIX = "pybullet_data:"
 OPENING = 0.086
@@ -136,8 +137,10 @@ def run_objects(args: argparse.Namespace, params: dict[str, Any], backend: str) 
             with ProcessPoolExecutor(max_workers=max(1, args.workers)) as pool:
                 futures = {pool.submit(one_run, *job): label for label, job in jobs}
                 for fut in as_completed(futures):
-                    runs[futures[fut]].append(fut.result())
+                    runs[futures[fut]].append({"object": futures[fut], **fut.result()})
                     bar.advance(task)
+    if args.runs_out:
+        write_runs(Path(args.runs_out), [r for label in scenes for r in sorted(runs[label], key=lambda r: r["seed"])])
     graspable = [label for label in scenes if widths[label] <= OPENING]
     held_apart = [label for label in scenes if widths[label] > OPENING]
     per_object = {label: {**summary(sorted(runs[label], key=lambda r: r["seed"])),

@@ -56,10 +56,12 @@ def test_summary_counts_successes_clean_picks_and_failures() -> None:
 
 
 @pytest.mark.slow
-def test_the_bench_reports_per_object_pooled_and_apart(files: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_the_bench_reports_per_object_pooled_and_apart(files: Path, tmp_path: Path,
+                                                      capsys: pytest.CaptureFixture[str]) -> None:
     (files / "sheet.obj").unlink()
+    runs = tmp_path / "runs.jsonl"
     assert bench_main(["trees/pick.yaml", "--objects", str(files / "*.obj"), "--scenes-per-object", "1",
-                       "--seed", "0", "--backend", "sim", "--json", "-"]) == 0
+                       "--seed", "0", "--backend", "sim", "--runs-out", str(runs), "--json", "-"]) == 0
     data = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert data["bench"] == "objects" and data["files"] == 2
     assert sorted(data["per_object"]) == ["obj_bracket", "obj_crate"]
@@ -67,3 +69,5 @@ def test_the_bench_reports_per_object_pooled_and_apart(files: Path, capsys: pyte
     assert data["ungraspable"]["objects"] == ["obj_crate"] and data["ungraspable"]["scenes"] == 1
     assert data["pooled"]["scenes"] == 1  # the bracket alone: the crate is counted apart
     assert data["pooled"]["successes"] == data["per_object"]["obj_bracket"]["successes"]
+    lines = [json.loads(line) for line in runs.read_text().splitlines()]
+    assert [(r["object"], r["seed"]) for r in lines] == [("obj_bracket", 0), ("obj_crate", 0)]

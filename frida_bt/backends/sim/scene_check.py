@@ -4,8 +4,11 @@ A scene file is read as plain YAML (no tags beyond the core ones) with a source
 mark on every value, then checked for what the layout generator and the world
 would otherwise turn into a traceback or a silently wrong scene: wrong types,
 numbers that are not finite, unknown kinds and shelf levels, objects off their
-support or inside FRIDA's base, two objects with one name.  Only PyYAML and the
-object library are needed, so scenes are checked without pybullet.
+support or inside FRIDA's base, two objects with one name, and objects made
+from files (``kind: mesh`` or ``urdf``) whose file is missing, unreadable,
+without volume or too large for the table area.  Only PyYAML, the object
+library and (for file objects) numpy are needed, so scenes are checked without
+pybullet.
 """
 
 from __future__ import annotations
