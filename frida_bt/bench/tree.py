@@ -59,6 +59,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--scene", default=None, help="sim scene name or YAML file; each run lays it out with its seed")
     parser.add_argument("--runs-out", default=None, metavar="PATH",
                         help="also write one JSON line per run (seed, status, failure, oracle, branches) to PATH")
+    from .objects import add_arguments as object_set_arguments
+
+    object_set_arguments(parser)
 
 
 def wilson(successes: int, n: int, z: float = WILSON_Z) -> tuple[float, float]:
@@ -234,7 +237,7 @@ def aggregate(runs: list[dict[str, Any]], wall_s: float) -> dict[str, Any]:
             phases.setdefault(name, []).append(ms)
     out: dict[str, Any] = {
         "scenes": n, "successes": ok, "success_rate": round(ok / n, 4) if n else 0.0,
-        "wilson_low": round(low, 4), "wilson_high": round(high, 4),
+        "wilson_low": round(low, 4), "wilson_high": round(high, 4), **clean_rate(runs),
         "failures": dict(sorted(Counter(r["code"] for r in runs if r["code"]).items())),
         "failed_seeds": sorted(r["seed"] for r in runs if r["status"] != "SUCCESS"),
         "layout_failed": len(skipped), "layout_failed_seeds": skipped,
@@ -259,6 +262,14 @@ def aggregate(runs: list[dict[str, Any]], wall_s: float) -> dict[str, Any]:
     if oracle:
         out["oracle"] = oracle
     return out
+
+
+def clean_rate(runs: list[dict[str, Any]]) -> dict[str, float]:
+    """Return ``clean_rate``: the share of successful runs whose oracle judged the pick clean (the arm
+    touched nothing but its target, nothing knocked over); empty when no run reports it."""
+    judged = [bool(r["oracle"]["clean"]) for r in runs
+              if r["status"] == "SUCCESS" and r.get("oracle") and "clean" in r["oracle"]]
+    return {"clean_rate": round(sum(judged) / len(judged), 4)} if judged else {}
 
 
 def _oracle_aggregate(oracles: list[dict[str, Any]]) -> dict[str, float]:
@@ -297,6 +308,10 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     backend, note = resolve_backend(args.backend)
     if note:
         Console(stderr=True).print(note, markup=False)
+    if args.objects:  # each object is the run's object, in a scene made for it
+        from .objects import run_objects
+
+        return run_objects(args, params, backend)
     problem = missing_object_problem(backend, args.scene, params)
     if problem is not None:
         from frida_bt.errors import UsageError
