@@ -92,10 +92,18 @@ class RerunRecorder:
         self._stream = rr.RecordingStream(application_id, recording_id=recording_id or self.path.stem)
         self._stream.set_sinks(rr.FileSink(str(self.path)))
         self._closed = False
+        self.now = 0.0
+        """The sim time last set, seconds."""
+
+    @property
+    def stream(self) -> Any:
+        """The rerun RecordingStream (for loggers of richer entities: frida_bt.scene_recording)."""
+        return self._stream
 
     def set_time(self, sim_time_s: float) -> None:
         """Stamp what follows on the ``sim`` timeline."""
-        self._stream.set_time("sim", duration=float(sim_time_s))
+        self.now = float(sim_time_s)
+        self._stream.set_time("sim", duration=self.now)
 
     def log_status(self, node_path: str, status: str) -> None:
         """Log the status as a step value under ``tree/<path>`` and as a text line."""
@@ -139,3 +147,29 @@ class RerunRecorder:
 
 def _level(status: str) -> str:
     return {"FAILURE": "WARN", "SUCCESS": "INFO"}.get(status, "DEBUG")
+
+
+_INDEX_COLUMNS = {"rerun.controls.RowId", "log_time", "log_tick", "sim"}
+
+
+def read_recording(path: str | Path) -> dict[str, list[tuple[float | None, dict[str, Any]]]]:
+    """Read an ``.rrd`` back with rerun's own reader: entity path -> [(sim time s or None if static, components)].
+
+    Components are keyed as rerun names them (``Points3D:positions``, ``Transform3D:translation``,
+    a bare name for ``AnyValues``);
+    each value is that row's list of instances.  Rows come sorted by time, static rows first.
+    """
+    from rerun.chunk import RrdReader
+
+    out: dict[str, list[tuple[float | None, dict[str, Any]]]] = {}
+    for chunk in RrdReader(str(path)).stream().to_chunks():
+        batch = chunk.to_record_batch()
+        names = batch.schema.names
+        times = batch.column("sim").cast("int64").to_pylist() if "sim" in names else [None] * batch.num_rows
+        columns = {n: batch.column(n).to_pylist() for n in names if n not in _INDEX_COLUMNS}
+        rows = out.setdefault(chunk.entity_path, [])
+        for i, t in enumerate(times):
+            rows.append((None if t is None else t * 1e-9, {n: c[i] for n, c in columns.items() if c[i] is not None}))
+    for rows in out.values():
+        rows.sort(key=lambda row: -1.0 if row[0] is None else row[0])
+    return out

@@ -168,6 +168,10 @@ def run(tree: str | Path | Any, params: Mapping[str, Any] | None = None, *,
     tracer = Trace(trace) if isinstance(trace, (str, Path)) else trace
     if tracer is None and record is not None:
         tracer = Trace(None, timings=False)  # the recording's tree status comes from the trace's visitor
+    if record is not None:
+        from frida_bt.scene_recording import observe_scene
+
+        observe_scene(tracer, recorder, kwargs)  # the scene: the backends' values and the world, per tick
     try:
         result = _run_loop(root, kwargs, tracer, cancel=cancel, inputs=inputs, max_sim_time=max_sim_time,
                            realtime=realtime, seed=seed, on_tick=on_tick,
@@ -308,21 +312,8 @@ def _use_recorder(kwargs: dict[str, Any], record: Any) -> Any:
     if record is None:
         return kwargs["recorder"]
     recorder = RerunRecorder(record) if isinstance(record, (str, Path)) else record
-    kwargs["recorder"] = recorder
-    _hand_recorder(kwargs, recorder)
-    return recorder
-
-
-def _hand_recorder(kwargs: Mapping[str, Any], recorder: Any) -> None:
-    """Give the run's recorder to every backend built with a ``recorder`` slot (motion's planned paths, ...).
-
-    Backends are built before the run knows about ``--record``; leaves get the recorder as a setup
-    kwarg, backends through this attribute.
-    """
-    for name in ("perception", "grasping", "placing", "motion", "gripper", "world"):
-        backend = kwargs.get(name)
-        if backend is not None and hasattr(backend, "recorder"):
-            backend.recorder = recorder
+    kwargs["recorder"] = recorder  # leaves get it as a setup kwarg; what backends compute is logged by
+    return recorder                # frida_bt.scene_recording from the tick thread, not from their workers
 
 
 def _canceled(cancel: Cancel) -> bool:

@@ -151,8 +151,9 @@ def _tree_files(top: Path, spec: Any) -> dict[str, str]:
 class _TappedJob:
     """A Job that reports when it ends, passing everything else through."""
 
-    def __init__(self, job: Any, backend: str, method: str, trace: Trace, started: dict[str, Any]) -> None:
-        self._job, self._backend, self._method, self._trace = job, backend, method, trace
+    def __init__(self, job: Any, backend: str, method: str, trace: Trace, started: dict[str, Any],
+                 args: tuple[Any, ...] = ()) -> None:
+        self._job, self._backend, self._method, self._trace, self.args = job, backend, method, trace, args
         self._started = started  # the call record that made this job: its node is the job's node
         self.name = job.name
         self._ended = False
@@ -169,6 +170,8 @@ class _TappedJob:
 
     def _end(self, outcome: str, seconds: float) -> None:
         self._trace.call(self._backend, self._method, None, outcome, seconds, started=self._started)
+        for observer in self._trace.observers:
+            observer.job_ended(self._backend, self._method, self.args, self._job)
 
     def result(self) -> Any:
         return self._job.result()
@@ -206,7 +209,11 @@ class _Tapped:
             is_job = hasattr(out, "poll") and hasattr(out, "cancel") and hasattr(out, "result")
             outcome = "job" if is_job else summarize(out, 60)
             rec = self._trace.call(self._name, attr, summary, outcome, time.perf_counter() - t0)
-            return _TappedJob(out, self._name, attr, self._trace, rec) if is_job else out
+            if not is_job:
+                return out
+            for observer in self._trace.observers:
+                observer.job_started(self._name, attr, args)
+            return _TappedJob(out, self._name, attr, self._trace, rec, args)
 
         return call
 
@@ -251,6 +258,8 @@ class Trace:
         self._nodes: list[py_trees.behaviour.Behaviour] = []
         self._namespace = ""
         self._stream_was_on = False
+        self.observers: list[Any] = []
+        """Told of jobs, blackboard values and ticks as they happen (frida_bt.scene_recording)."""
 
     # ------------------------------------------------------------------ wiring
     def wrap_backends(self, kwargs: dict[str, Any]) -> dict[str, Any]:
@@ -305,6 +314,8 @@ class Trace:
         nodes = [{"path": self._paths[id(n)], "type": type(n).__name__, **({"choice": True} if isinstance(n, Choice)
                                                                          else {})} for n in self._nodes]
         self._write({"kind": "start", **header, "nodes": nodes})
+        for observer in self.observers:
+            observer.begin(nodes)
 
     def tick(self, tick: int, sim_time: float) -> dict[str, Any]:
         """Write the record of the tick that just ran (``sim_time`` at its start, seconds)."""
@@ -315,6 +326,8 @@ class Trace:
             if part:
                 rec[name] = part
         self._write(rec)
+        for observer in self.observers:
+            observer.tick(rec)
         return rec
 
     def end(self, **result: Any) -> None:
@@ -326,6 +339,8 @@ class Trace:
         if calls := self._drain_calls():
             rec["calls"] = calls
         self._write(rec)
+        for observer in self.observers:
+            observer.end(self.records)
 
     def close(self) -> None:
         """Stop the activity stream (unless it was on before) and close an owned file."""
@@ -373,6 +388,8 @@ class Trace:
             if item.activity_type in kinds:
                 key = item.key[len(self._namespace):] if item.key.startswith(self._namespace) else item.key
                 out.append({"key": key, "value": summarize(item.current_value)})
+                for observer in self.observers:
+                    observer.value_written(key, item.current_value)
         stream.clear()
         return out
 

@@ -60,8 +60,9 @@ def test_rerun_recording_file(make_tree: Any, motion: Any, tmp_path: Path) -> No
         assert entity in printed, entity
 
 
-def test_backends_with_a_recorder_slot_get_the_runs_recorder(make_tree: Any, motion: Any) -> None:
-    motion.recorder = None  # a backend built before the run knew about --record
-    rec = ListRecorder()
-    run(make_tree({"ticks": 1}), backends={"motion": motion, "clock": SimClock()}, record=rec)
-    assert motion.recorder is rec
+def test_backends_are_not_handed_the_recorder(make_tree: Any, motion: Any) -> None:
+    # What backends compute is logged from the tick thread by frida_bt.scene_recording; a backend that
+    # logged itself would do so from its compute worker, where rerun has no sim time.
+    motion.recorder = None
+    run(make_tree({"ticks": 1}), backends={"motion": motion, "clock": SimClock()}, record=ListRecorder())
+    assert motion.recorder is None

@@ -88,6 +88,8 @@ class SimCamera:
         self._rng = rng if rng is not None else np.random.default_rng(0)
         fovy = 2.0 * math.degrees(math.atan(height / (2.0 * self.intrinsics.fy)))
         self._projection = p.computeProjectionMatrixFOV(fovy, width / height, NEAR, FAR, physicsClientId=client)
+        self.last_frame: RGBDFrame | None = None
+        """The frame :meth:`capture` rendered last (what a recording shows of a perception call)."""
 
     def pose_matrix(self) -> np.ndarray:
         """Return link_base <- camera_optical now."""
@@ -96,8 +98,9 @@ class SimCamera:
     def capture(self) -> RGBDFrame:
         """Render one frame from the camera's current pose (segmentation filled with body ids)."""
         rgb, depth, seg, pose = self.render(self.pose_matrix())
-        return RGBDFrame(rgb=rgb, depth=depth, intrinsics=self.intrinsics, camera_pose=pose, stamp=self._now(),
-                         segmentation=seg)
+        self.last_frame = RGBDFrame(rgb=rgb, depth=depth, intrinsics=self.intrinsics, camera_pose=pose,
+                                    stamp=self._now(), segmentation=seg)
+        return self.last_frame
 
     def render(self, camera: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, Pose]:
         """Render from a link_base <- camera_optical transform; return rgb (H,W,3), depth, seg, pose."""

@@ -1,0 +1,181 @@
+"""A recording shows the scene: read back with rerun's own reader, each entity kind is there with sane values.
+
+The fakes check the tree, perception, grasp and failure-chain parts cheaply; a
+short sim run on the pour scene checks the world side (robot posed at every
+control step, objects, particles, camera frames); a full sim pick (slow) checks
+the geometry: the cluster inside the camera's frustum, the robot following its
+joints, the tool paths starting at the robot.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from frida_bt.runtime import run
+
+pytest.importorskip("rerun")
+
+from frida_bt.failure_chain import render_failure_chain  # noqa: E402
+from frida_bt.recording import STATUS_VALUES, read_recording  # noqa: E402
+from frida_bt.scene_recording import score_colors  # noqa: E402
+from frida_bt.trace import Trace  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[2]
+PICK = ROOT / "trees" / "pick.yaml"
+SMALL = ROOT / "tests" / "cli" / "small.yaml"
+
+
+def _at(rows: list[tuple[float | None, dict[str, Any]]], t: float, component: str) -> Any:
+    """The value of ``component`` in effect at time ``t`` (the latest row at or before it, static rows count)."""
+    value = None
+    for when, comps in rows:
+        if (when is None or when <= t + 1e-9) and component in comps:
+            value = comps[component]
+    assert value is not None, f"no {component} at {t}"
+    return value
+
+
+def _rgba(packed: int) -> tuple[int, int, int]:
+    return (packed >> 24) & 255, (packed >> 16) & 255, (packed >> 8) & 255
+
+
+def _record(tmp_path: Path, tree: Path, params: dict[str, Any], **options: Any) -> tuple[Any, dict, Trace]:
+    path = tmp_path / "run.rrd"
+    trace = Trace(None, timings=False)
+    result = run(tree, params, record=path, trace=trace, **options)
+    trace.close()
+    return result, read_recording(path), trace
+
+
+# --------------------------------------------------------------------------- fakes (default run)
+
+
+def test_fake_pick_records_grasps_by_score_the_one_tried_and_the_cluster(tmp_path: Path) -> None:
+    result, rec, trace = _record(tmp_path, PICK, {"object": "bottle"}, backends="fake")
+    assert result.status == "SUCCESS"
+    _, cand = rec["/world/grasping/candidates"][-1]
+    scores = np.array(cand["score"])
+    assert len(scores) == len(cand["Arrows3D:origins"]) >= 2
+    assert ((scores >= 0) & (scores <= 1)).all()
+    assert [_rgba(c) for c in cand["Arrows3D:colors"]] == [tuple(c) for c in score_colors(scores)]
+    # the one tried is the best, drawn yellow while it is tried, then with its outcome
+    tried = rec["/world/grasping/tried"]
+    assert [r[1]["outcome"] for r in tried] == [["trying"], ["SUCCESS"]]
+    assert tried[-1][1]["score"] == [pytest.approx(scores.max())]
+    assert result.outputs["pick_result"].grasp_score == pytest.approx(scores.max())
+    # the cluster's points lie in the object's collision primitive (a box at its pose)
+    points = np.array(rec["/world/perception/cluster"][-1][1]["Points3D:positions"])
+    centre = np.array(rec["/world/perception/primitives/bottle"][-1][1]["Transform3D:translation"][0])
+    half = np.array(rec["/world/perception/primitives/bottle/shape"][-1][1]["Boxes3D:half_sizes"][0])
+    assert len(points) > 10
+    assert (np.abs(points - centre).max(axis=0) <= half.max() + 1e-3).all()
+    # the tree's status and the end
+    assert rec["/tree/pick"][-1][1]["Scalars:scalars"] == [STATUS_VALUES["SUCCESS"]]
+    assert rec["/tree/failure_chain"][-1][1]["TextDocument:text"] == ["the run succeeded"]
+
+
+def test_a_failed_run_records_its_failure_chain_and_a_blueprint(tmp_path: Path) -> None:
+    from rerun.chunk import RrdReader
+
+    result, rec, trace = _record(tmp_path, SMALL, {}, backends="fake", inject="detect=miss,miss")
+    assert result.status == "FAILURE"
+    text = rec["/tree/failure_chain"][-1][1]["TextDocument:text"][0]
+    assert text == render_failure_chain(trace.records)
+    assert "OBJECT_NOT_FOUND" in text
+    assert rec["/tree/small/find"][-1][1]["Scalars:scalars"] == [STATUS_VALUES["FAILURE"]]
+    assert len(RrdReader(str(tmp_path / "run.rrd")).blueprints()) == 1
+
+
+# --------------------------------------------------------------------------- a short sim run (default run)
+
+
+def test_sim_records_robot_objects_particles_and_camera_every_step(tmp_path: Path) -> None:
+    result, rec, trace = _record(tmp_path, SMALL, {"object": "cup"}, backends="sim", scene="pour", seed=1)
+    ticks = [r["t"] for r in trace.records if r["kind"] == "tick"]
+    joints = rec["/world/robot/joints"]
+    # posed at every control step: one joint row and one link transform per tick
+    assert [round(t, 6) for t, _ in joints if t is not None][-len(ticks):] == [round(t, 6) for t in ticks]
+    assert len(rec["/world/robot/link6"]) >= len(ticks)
+    assert all(len(c["Scalars:scalars"]) == 6 for _, c in joints)
+    assert rec["/world/robot/link6/mesh"][0][1]["Asset3D:media_type"] == ["model/stl"]
+    # the pour particles, each tick, around the cup they start in
+    particles = rec["/world/particles"]
+    assert len(particles) >= len(ticks)
+    cup = np.array(_at(rec["/world/objects/cup"], 0.0, "Transform3D:translation")[0])
+    xyz = np.array(particles[0][1]["Points3D:positions"])
+    assert len(xyz) == 20 and np.linalg.norm(xyz[:, :2] - cup[:2], axis=1).max() < 0.06
+    # a camera frame per perception call, RGB and depth of the camera's size
+    perception_calls = [c for r in trace.records for c in r.get("calls", [])
+                        if c["backend"] == "perception" and "args" in c]
+    rgb = rec["/world/camera/image/rgb"]
+    assert len(rgb) == len(perception_calls) >= 1
+    fmt = rgb[0][1]["Image:format"][0]
+    assert (fmt["width"], fmt["height"]) == (640, 480)
+    depth = rec["/world/camera/image/depth"][0][1]
+    assert depth["DepthImage:meter"] == [1000.0]
+    assert result.oracle is not None
+
+
+# --------------------------------------------------------------------------- a full sim pick (slow)
+
+
+def _pinhole(rec: dict, t: float) -> tuple[np.ndarray, tuple[int, int]]:
+    m = np.array(_at(rec["/world/camera/image"], t, "Pinhole:image_from_camera")[0]).reshape(3, 3).T
+    w, h = _at(rec["/world/camera/image"], t, "Pinhole:resolution")[0]
+    return m, (int(w), int(h))
+
+
+def _pose(rec: dict, entity: str, t: float) -> np.ndarray:
+    from frida_bt.types import Pose
+
+    xyz = _at(rec[entity], t, "Transform3D:translation")[0]
+    q = _at(rec[entity], t, "Transform3D:quaternion")[0]
+    return Pose(tuple(xyz), tuple(q)).matrix()
+
+
+@pytest.mark.slow
+def test_sim_pick_recording_geometry(tmp_path: Path) -> None:
+    from frida_bt.backends.sim.bundle import robot_model
+    from frida_bt.constants import LINK_EEF
+
+    result, rec, trace = _record(tmp_path, PICK, {"object": "bottle"}, backends="sim", seed=0)
+    assert result.status == "SUCCESS"
+    for kind in ("camera/image/rgb", "camera/image/depth", "perception/cloud", "perception/scene",
+                 "perception/cluster", "perception/primitives/bottle/shape", "grasping/candidates",
+                 "grasping/tried", "motion/planned", "motion/executed", "robot/joints", "objects/bottle"):
+        assert f"/world/{kind}" in rec, kind
+    # the cluster lies inside the camera's frustum at the time it was clustered
+    t_cluster, cluster = rec["/world/perception/cluster"][-1]
+    points = np.array(cluster["Points3D:positions"])
+    camera = _pose(rec, "/world/camera", t_cluster)
+    k, (w, h) = _pinhole(rec, t_cluster)
+    local = (np.linalg.inv(camera) @ np.column_stack([points, np.ones(len(points))]).T)[:3]
+    assert (local[2] > 0.1).all()
+    uv = (k @ local)[:2] / local[2]
+    assert ((uv[0] >= 0) & (uv[0] <= w) & (uv[1] >= 0) & (uv[1] <= h)).all()
+    # the robot's link poses follow its joints: pybullet's links against pinocchio's FK of the logged joints
+    model = robot_model()
+    rows = [(t, c["Scalars:scalars"]) for t, c in rec["/world/robot/joints"] if t is not None]
+    for t, q in rows[:: max(1, len(rows) // 25)]:
+        eef = _pose(rec, f"/world/robot/{LINK_EEF}", t)
+        assert np.linalg.norm(eef[:3, 3] - model.fk(q, "link_eef")[:3, 3]) < 2e-3, t
+    # grasp scores in [0, 1]; the one tried succeeded, and the bottle went up with it
+    for _, cand in rec["/world/grasping/candidates"]:
+        assert all(0.0 <= s <= 1.0 for s in cand["score"])
+    assert rec["/world/grasping/tried"][-1][1]["outcome"] == ["SUCCESS"]
+    bottle = rec["/world/objects/bottle"]
+    z0 = _at(bottle, 0.0, "Transform3D:translation")[0][2]
+    assert bottle[-1][1]["Transform3D:translation"][0][2] > z0 + 0.1
+    # each planned tool path starts at the tool where it was planned; the executed one ends where the tool is
+    for t, planned in rec["/world/motion/planned"]:
+        q = _at(rec["/world/robot/joints"], t, "Scalars:scalars")
+        start = np.array(planned["LineStrips3D:strips"][0][0])
+        assert np.linalg.norm(start - model.fk(q)[:3, 3]) < 0.02, t
+    for t, executed in rec["/world/motion/executed"]:
+        q = _at(rec["/world/robot/joints"], t, "Scalars:scalars")
+        end = np.array(executed["LineStrips3D:strips"][0][-1])
+        assert np.linalg.norm(end - model.fk(q)[:3, 3]) < 0.02, t
