@@ -179,3 +179,24 @@ def test_sim_pick_recording_geometry(tmp_path: Path) -> None:
         q = _at(rec["/world/robot/joints"], t, "Scalars:scalars")
         end = np.array(executed["LineStrips3D:strips"][0][-1])
         assert np.linalg.norm(end - model.fk(q)[:3, 3]) < 0.02, t
+
+
+def test_heatmap_points_carry_the_scores_the_best_place_point_comes_from() -> None:
+    from frida_bt.backends.perception.heatmap import HeatmapPlacing, place_points
+    from frida_bt.scene_recording import heatmap_points
+    from frida_bt.types import PlaceRequest, PlaneCloud
+
+    g = np.linspace(-0.25, 0.25, 60)
+    x, y = np.meshgrid(g + 0.0, g - 0.5)
+    surface = np.column_stack([x.ravel(), y.ravel(), np.full(x.size, 0.02)])
+    obstacle = np.array([[0.05 + dx, -0.5 + dy, 0.05] for dx in (-0.01, 0, 0.01) for dy in (-0.01, 0, 0.01)])
+    plane = PlaneCloud(points=surface, plane=(0.0, 0.0, 1.0, -0.02), height=0.02, obstacles=obstacle)
+    placing, request = HeatmapPlacing(), PlaceRequest()
+    xyz, scores = heatmap_points(placing, plane, request)
+    assert scores.max() == 1.0 and (scores > 0).all()
+    assert np.allclose(xyz[:, 2], 0.02)
+    best = place_points(plane, request, placing.config, 1)[0]
+    assert np.allclose(xyz[np.argmax(scores)], best.xyz)
+    # no cell next to the obstacle scores
+    assert np.linalg.norm(xyz[:, :2] - [0.05, -0.5], axis=1).min() > request.object_radius
+    assert heatmap_points(object(), plane, request) is None
