@@ -34,6 +34,9 @@ OUTCOME_COLORS = {"SUCCESS": (40, 200, 60), "FAILURE": (220, 40, 40)}
 TRIED_COLOR = (255, 210, 0)
 MOVED = 1e-5
 """An object whose position changed less than this (m) since it was last logged is not logged again."""
+FLUSH_TICKS = 200
+"""The robot's per-tick joints and link poses go to rerun as columns every this many ticks: one call per
+link instead of one per link and tick (see docs/recording.md, Cost)."""
 
 
 def observe_scene(tracer: Any, recorder: Any, kwargs: dict[str, Any]) -> SceneObserver | None:
@@ -58,13 +61,16 @@ class SceneObserver:
         import rerun as rr
 
         self.rr, self.recorder, self.stream = rr, recorder, recorder.stream
-        self.world, self.motion, self.placing = kwargs.get("world"), kwargs.get("motion"), kwargs.get("placing")
+        self.world, self.placing = kwargs.get("world"), kwargs.get("placing")
+        self._tool = ToolPath.of(kwargs.get("motion"))
         self._try_each: dict[str, str] = {}  # try_each path -> its child's path
         self._written: list[tuple[str, Any]] = []  # blackboard values of the tick being recorded
         self._attempt: dict[str, Any] | None = None  # the grasp being tried
         self._attempts = 0
-        self._move: dict[str, Any] | None = None  # the running move's start time and executed TCP points
+        self._move: dict[str, Any] | None = None  # the running move's start time and joints so far
         self._object_at: dict[str, tuple[float, ...]] = {}
+        self._steps: dict[str, tuple[list[float], list[tuple[float, ...]]]] = {}  # entity -> rows not yet sent
+        self._ticks_buffered = 0
 
     # ------------------------------------------------------------------ trace events
 
@@ -84,7 +90,7 @@ class SceneObserver:
     def job_started(self, backend: str, method: str, args: tuple[Any, ...]) -> None:
         """Note a move's start (its planned path is drawn from there)."""
         if backend == "motion" and method in MOVES:  # the arm makes one move at a time
-            self._move = {"t0": self.recorder.now, "tcp": []}
+            self._move = {"t0": self.recorder.now, "joints": []}
 
     def job_ended(self, backend: str, method: str, args: tuple[Any, ...], job: Any) -> None:
         """Log a finished Job's value (and, for perception, the camera frame it used)."""
@@ -128,6 +134,8 @@ class SceneObserver:
 
         if self._attempt is not None:
             self._end_attempt("STOPPED")
+        if self.world is not None:
+            self._send_steps()
         result = records[-1] if records else {}
         text = render_failure_chain(records) if result.get("status") == "FAILURE" else "the run succeeded"
         self.stream.log("tree/failure_chain", self.rr.TextDocument(text, media_type="text/plain"))
@@ -135,27 +143,46 @@ class SceneObserver:
     # ------------------------------------------------------------------ world state
 
     def _log_world(self) -> None:
-        rr, stream, world = self.rr, self.stream, self.world
+        """Buffer this control step's robot links, joints and moved objects; log the particles."""
+        world, now = self.world, self.recorder.now
         p, client, robot = world.p, world.client, world.robot
         indices = sorted(robot.link_index.values())
         states = p.getLinkStates(robot.body, indices, computeForwardKinematics=True, physicsClientId=client)
         for index, state in zip(indices, states, strict=True):
-            stream.log(f"world/robot/{world.robot_link_name(index)}",
-                       rr.Transform3D(translation=state[4], quaternion=rr.Quaternion(xyzw=state[5])))
-        stream.log("world/robot/joints", rr.Scalars(np.asarray(world.arm.joints(), dtype=float)))
+            self._buffer(f"world/robot/{world.robot_link_name(index)}", now, (*state[4], *state[5]))
+        joints = world.arm.joints()
+        self._buffer("world/robot/joints", now, joints)
+        if self._move is not None:
+            self._move["joints"].append(joints)
         for name, obj in world.objects.items():
             pose = obj.pose()
             key = pose.position + pose.orientation
             if name in self._object_at and max(abs(a - b) for a, b in zip(key, self._object_at[name])) < MOVED:
                 continue
             self._object_at[name] = key
-            stream.log(f"world/objects/{name}",
-                       rr.Transform3D(translation=pose.position, quaternion=rr.Quaternion(xyzw=pose.orientation)))
+            self._buffer(f"world/objects/{name}", now, key)
         if world.particles is not None:
             xyz = [p.getBasePositionAndOrientation(b, physicsClientId=client)[0] for b in world.particles.bodies]
-            stream.log("world/particles", rr.Points3D(xyz, radii=world.particles.spec.radius, colors=(240, 140, 25)))
-        if self._move is not None:
-            self._move["tcp"].append(world.tcp_pose().position)
+            self.stream.log("world/particles", self.rr.Points3D(xyz, radii=world.particles.spec.radius,
+                                                                colors=(240, 140, 25)))
+        self._ticks_buffered += 1
+        if self._ticks_buffered >= FLUSH_TICKS:
+            self._send_steps()
+
+    def _buffer(self, entity: str, t: float, row: tuple[float, ...]) -> None:
+        times, rows = self._steps.setdefault(entity, ([], []))
+        times.append(t)
+        rows.append(row)
+
+    def _send_steps(self) -> None:
+        """Send the buffered per-step rows, one column call per entity: Scalars for joints, else poses (xyz, xyzw)."""
+        rr = self.rr
+        for entity, (times, rows) in self._steps.items():
+            values = np.asarray(rows, dtype=float)
+            columns = (rr.Scalars.columns(scalars=values) if entity == "world/robot/joints"
+                       else rr.Transform3D.columns(translation=values[:, :3], quaternion=values[:, 3:]))
+            self.stream.send_columns(entity, indexes=[rr.TimeColumn("sim", duration=times)], columns=columns)
+        self._steps, self._ticks_buffered = {}, 0
 
     # ------------------------------------------------------------------ perception
 
@@ -272,18 +299,18 @@ class SceneObserver:
         move, self._move = self._move, None
         rr, stream = self.rr, self.stream
         if isinstance(value, Trajectory) and len(value.times) > 1:
-            tcp = tool_path(self.motion, value.positions[::PATH_STRIDE])
-            if tcp is not None and move is not None:
+            if self._tool is not None and move is not None:
+                tcp = self._tool(value.positions[::PATH_STRIDE])
                 now = self.recorder.now
                 self.recorder.set_time(move["t0"])  # drawn from where it was planned
                 stream.log("world/motion/planned", rr.LineStrips3D([tcp], colors=(80, 160, 255), radii=0.002))
                 self.recorder.set_time(now)
-        executed = [] if move is None else move["tcp"]
-        if self.world is not None:
-            executed = [*executed, self.world.tcp_pose().position]
+        if self.world is None or move is None or self._tool is None:
+            return
+        executed = self._tool([*move["joints"], self.world.arm.joints()])
         if len(executed) > 1:
             color = (40, 200, 60) if status == "SUCCEEDED" else (220, 40, 40)
-            stream.log("world/motion/executed", rr.LineStrips3D([np.asarray(executed)], colors=color, radii=0.003))
+            stream.log("world/motion/executed", rr.LineStrips3D([executed], colors=color, radii=0.003))
 
 
 _VALUE_LOGGERS = {Detection: SceneObserver._log_detection, Cluster: SceneObserver._log_cluster,
@@ -319,16 +346,28 @@ def _valid_index(frame: Any, camera: Any) -> np.ndarray:
     return np.flatnonzero(valid)
 
 
-def tool_path(motion: Any, positions: np.ndarray) -> np.ndarray | None:
-    """gripper_grasp_frame positions (N, 3) in link_base along joint ``positions``, or None without a model.
+class ToolPath:
+    """gripper_grasp_frame positions along joint paths, from a motion backend's kinematic model.
 
-    Uses the model's batched numpy FK, which shares no state with a planner that may be running in a worker.
+    Built at the start of a run (nothing plans yet); afterwards only the model's batched numpy FK is used,
+    which shares no state with a planner that may be running in a worker.
     """
-    model = getattr(motion, "model", None)
-    offset = getattr(motion, "_tcp_offset", None)
-    if model is None or offset is None or not hasattr(model, "fk_batch"):
-        return None
-    return (model.fk_batch(np.asarray(positions, dtype=float))[:, 5] @ offset)[:, :3]
+
+    def __init__(self, model: Any) -> None:
+        q0 = np.zeros((1, 6))
+        # the grasp frame in the last joint's frame: fixed, so one FK gives it for every configuration
+        self._model = model
+        self._offset = np.linalg.inv(model.fk_batch(q0)[0, 5]) @ model.fk(q0[0], "gripper_grasp_frame")[:, 3]
+
+    @staticmethod
+    def of(motion: Any) -> ToolPath | None:
+        """The tool path of ``motion``'s model, or None when it has no batched FK (fakes)."""
+        model = getattr(motion, "model", None)
+        return ToolPath(model) if model is not None and hasattr(model, "fk_batch") else None
+
+    def __call__(self, positions: Any) -> np.ndarray:
+        """(N, 6) joint positions, rad -> (N, 3) tool positions in link_base, metres."""
+        return (self._model.fk_batch(np.asarray(positions, dtype=float))[:, 5] @ self._offset)[:, :3]
 
 
 def heatmap_points(placing: Any, plane: PlaneCloud, request: Any) -> tuple[np.ndarray, np.ndarray] | None:

@@ -21,6 +21,7 @@ pytest.importorskip("rerun")
 
 from frida_bt.failure_chain import render_failure_chain  # noqa: E402
 from frida_bt.recording import STATUS_VALUES, read_recording  # noqa: E402
+from frida_bt.recording_frame import render_frame  # noqa: E402
 from frida_bt.scene_recording import score_colors  # noqa: E402
 from frida_bt.trace import Trace  # noqa: E402
 
@@ -37,6 +38,12 @@ def _at(rows: list[tuple[float | None, dict[str, Any]]], t: float, component: st
             value = comps[component]
     assert value is not None, f"no {component} at {t}"
     return value
+
+
+def _png_size(path: Path) -> tuple[int, int]:
+    data = path.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    return int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
 
 
 def _rgba(packed: int) -> tuple[int, int, int]:
@@ -118,6 +125,9 @@ def test_sim_records_robot_objects_particles_and_camera_every_step(tmp_path: Pat
     depth = rec["/world/camera/image/depth"][0][1]
     assert depth["DepthImage:meter"] == [1000.0]
     assert result.oracle is not None
+    # a still of it: the camera frame as a PNG of the camera's size
+    render_frame(tmp_path / "run.rrd", tmp_path / "frame.png")
+    assert _png_size(tmp_path / "frame.png") == (640, 480)
 
 
 # --------------------------------------------------------------------------- a full sim pick (slow)
@@ -179,6 +189,11 @@ def test_sim_pick_recording_geometry(tmp_path: Path) -> None:
         q = _at(rec["/world/robot/joints"], t, "Scalars:scalars")
         end = np.array(executed["LineStrips3D:strips"][0][-1])
         assert np.linalg.norm(end - model.fk(q)[:3, 3]) < 0.02, t
+    # the still at the grasp search: the cluster drawn in cyan where it projects, the tried grasp's outcome
+    drawn = render_frame(tmp_path / "run.rrd", tmp_path / "frame.png")
+    assert drawn["t"] == rec["/world/grasping/candidates"][-1][0]
+    assert drawn["cluster_points"] == len(points) and drawn["tried"] == "SUCCESS"
+    assert _png_size(tmp_path / "frame.png") == (w, h)
 
 
 def test_heatmap_points_carry_the_scores_the_best_place_point_comes_from() -> None:
