@@ -173,3 +173,13 @@ def read_recording(path: str | Path) -> dict[str, list[tuple[float | None, dict[
     for rows in out.values():
         rows.sort(key=lambda row: -1.0 if row[0] is None else row[0])
     return out
+
+
+def value_at(rows: list[tuple[float | None, dict[str, Any]]], t: float, component: str) -> Any:
+    """The value of ``component`` in effect at sim time ``t`` in ``read_recording`` rows (the latest row at or
+    before ``t``, static rows included), or None."""
+    value = None
+    for when, comps in rows:
+        if (when is None or when <= t + 1e-9) and component in comps:
+            value = comps[component]
+    return value

@@ -17,24 +17,16 @@ from typing import Any
 
 import numpy as np
 
-from frida_bt.recording import read_recording
+from frida_bt.recording import read_recording, value_at
 
 Rows = list[tuple[float | None, dict[str, Any]]]
 NEAR = 0.3
 """Nothing closer to the camera than this (m) is drawn: the tool's path starts beside the lens."""
 
 
-def _at(rows: Rows, t: float, component: str) -> Any:
-    value = None
-    for when, comps in rows:
-        if (when is None or when <= t + 1e-9) and component in comps:
-            value = comps[component]
-    return value
-
-
 def _image(rows: Rows, t: float) -> np.ndarray:
-    fmt = _at(rows, t, "Image:format")[0]
-    buffer = np.asarray(_at(rows, t, "Image:buffer")[0], dtype=np.uint8)
+    fmt = value_at(rows, t, "Image:format")[0]
+    buffer = np.asarray(value_at(rows, t, "Image:buffer")[0], dtype=np.uint8)
     return buffer.reshape(int(fmt["height"]), int(fmt["width"]), -1)[:, :, :3].copy()
 
 
@@ -61,7 +53,8 @@ class _Canvas:
         for u, v in self.project(xyz):
             if np.isfinite(u) and np.isfinite(v):
                 u0, v0 = int(round(u)), int(round(v))
-                self.rgb[max(0, v0 - radius):min(h, v0 + radius + 1), max(0, u0 - radius):min(w, u0 + radius + 1)] = color
+                rows = slice(max(0, v0 - radius), min(h, v0 + radius + 1))
+                self.rgb[rows, max(0, u0 - radius):min(w, u0 + radius + 1)] = color
 
     def line(self, a: Any, b: Any, color: tuple[int, int, int], radius: int = 1) -> None:
         """Draw the segment a-b (link_base) by dots along its projection."""
@@ -85,11 +78,12 @@ def render_frame(rrd: str | Path, png: str | Path, at: float | None = None) -> d
         raise ValueError(f"{rrd}: no camera frame in this recording (it needs the sim backend)")
     t = at if at is not None else (candidates[-1][0] if candidates else rec["/world/camera/image/rgb"][-1][0])
     cam = rec["/world/camera"]
-    camera = Pose(tuple(_at(cam, t, "Transform3D:translation")[0]), tuple(_at(cam, t, "Transform3D:quaternion")[0]))
-    k = np.array(_at(rec["/world/camera/image"], t, "Pinhole:image_from_camera")[0]).reshape(3, 3).T
+    camera = Pose(tuple(value_at(cam, t, "Transform3D:translation")[0]),
+                  tuple(value_at(cam, t, "Transform3D:quaternion")[0]))
+    k = np.array(value_at(rec["/world/camera/image"], t, "Pinhole:image_from_camera")[0]).reshape(3, 3).T
     canvas = _Canvas(_image(rec["/world/camera/image/rgb"], t), camera.matrix(), k)
     drawn: dict[str, Any] = {"t": t}
-    cluster = _at(rec.get("/world/perception/cluster", []), t, "Points3D:positions")
+    cluster = value_at(rec.get("/world/perception/cluster", []), t, "Points3D:positions")
     if cluster is not None:
         canvas.dots(cluster[::3], (0, 220, 255), 0)
         drawn["cluster_points"] = len(cluster)

@@ -20,7 +20,7 @@ from frida_bt.runtime import run
 pytest.importorskip("rerun")
 
 from frida_bt.failure_chain import render_failure_chain  # noqa: E402
-from frida_bt.recording import STATUS_VALUES, read_recording  # noqa: E402
+from frida_bt.recording import STATUS_VALUES, read_recording, value_at  # noqa: E402
 from frida_bt.recording_frame import render_frame  # noqa: E402
 from frida_bt.scene_recording import score_colors  # noqa: E402
 from frida_bt.trace import Trace  # noqa: E402
@@ -32,10 +32,7 @@ SMALL = ROOT / "tests" / "cli" / "small.yaml"
 
 def _at(rows: list[tuple[float | None, dict[str, Any]]], t: float, component: str) -> Any:
     """The value of ``component`` in effect at time ``t`` (the latest row at or before it, static rows count)."""
-    value = None
-    for when, comps in rows:
-        if (when is None or when <= t + 1e-9) and component in comps:
-            value = comps[component]
+    value = value_at(rows, t, component)
     assert value is not None, f"no {component} at {t}"
     return value
 
