@@ -199,9 +199,12 @@ class SceneObserver:
         stream.log("world/camera/image/rgb", rr.Image(frame.rgb))
         depth_mm = np.nan_to_num(frame.depth * 1000.0, nan=0.0).clip(0, 65535).astype(np.uint16)
         stream.log("world/camera/image/depth", rr.DepthImage(depth_mm, meter=1000.0))
-        cloud = self.world.camera.point_cloud(frame)
-        colors = frame.rgb.reshape(-1, 3)[_valid_index(frame, self.world.camera)]
-        _log_points(rr, stream, "world/perception/cloud", cloud, colors=colors, radius=0.002)
+        # the cloud perception saw: valid depth, the robot's own pixels removed, in the frame's colours
+        valid = np.isfinite(frame.depth)
+        if frame.segmentation is not None:
+            valid &= frame.segmentation != self.world.robot.body
+        cloud = self.world.camera.deproject(frame, valid)  # row-major, as frame.rgb[valid]
+        _log_points(rr, stream, "world/perception/cloud", cloud, colors=frame.rgb[valid], radius=0.002)
 
     def _log_detection(self, det: Detection) -> None:
         rr = self.rr
@@ -337,15 +340,6 @@ def _log_points(rr: Any, stream: Any, entity: str, points: Any, colors: Any = No
     stream.log(entity, rr.Points3D(pts[::stride], colors=cols, radii=radius))
 
 
-def _valid_index(frame: Any, camera: Any) -> np.ndarray:
-    """Flat pixel indices of the points ``camera.point_cloud(frame)`` returns, in its order."""
-    valid = np.isfinite(frame.depth)
-    robot = getattr(camera, "_robot", None)
-    if frame.segmentation is not None and robot is not None:
-        valid &= frame.segmentation != robot
-    return np.flatnonzero(valid)
-
-
 class ToolPath:
     """gripper_grasp_frame positions along joint paths, from a motion backend's kinematic model.
 
@@ -372,10 +366,10 @@ class ToolPath:
 
 def heatmap_points(placing: Any, plane: PlaneCloud, request: Any) -> tuple[np.ndarray, np.ndarray] | None:
     """The heatmap's cells with a positive score as (N, 3) points on the plane and scores scaled to [0, 1]."""
-    config = getattr(getattr(placing, "config", None), "__class__", None)
-    if config is None or config.__name__ != "HeatmapConfig":
+    from frida_bt.backends.perception.heatmap import HeatmapPlacing, plane_z, score_map
+
+    if not isinstance(placing, HeatmapPlacing):
         return None
-    from frida_bt.backends.perception.heatmap import plane_z, score_map
 
     grid, score = score_map(plane, request, placing.config)
     on = score > 1e-5

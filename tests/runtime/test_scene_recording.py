@@ -20,7 +20,7 @@ from frida_bt.runtime import run
 pytest.importorskip("rerun")
 
 from frida_bt.failure_chain import render_failure_chain  # noqa: E402
-from frida_bt.recording import STATUS_VALUES, read_recording, value_at  # noqa: E402
+from frida_bt.recording import MAX_POINTS, STATUS_VALUES, read_recording, value_at  # noqa: E402
 from frida_bt.recording_frame import render_frame  # noqa: E402
 from frida_bt.scene_recording import score_colors  # noqa: E402
 from frida_bt.trace import Trace  # noqa: E402
@@ -121,6 +121,10 @@ def test_sim_records_robot_objects_particles_and_camera_every_step(tmp_path: Pat
     assert (fmt["width"], fmt["height"]) == (640, 480)
     depth = rec["/world/camera/image/depth"][0][1]
     assert depth["DepthImage:meter"] == [1000.0]
+    # the cloud it saw, in the camera's colours, thinned to at most MAX_POINTS
+    cloud = rec["/world/perception/cloud"][0][1]
+    assert 1000 < len(cloud["Points3D:positions"]) == len(cloud["Points3D:colors"]) <= MAX_POINTS
+    assert len(set(cloud["Points3D:colors"])) > 10
     assert result.oracle is not None
     # a still of it: the camera frame as a PNG of the camera's size
     render_frame(tmp_path / "run.rrd", tmp_path / "frame.png")
