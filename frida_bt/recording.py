@@ -1,12 +1,14 @@
 """Recordings of a run: what RViz showed FRIDA's developers, without ROS.
 
-The runtime hands every backend a ``recorder`` (setup kwarg) and logs the
-tree's status into it over sim time; backends log their clouds, clusters,
-grasp candidates, heatmaps and trajectories.  :class:`NullRecorder` is the
+The runtime gives the leaves a ``recorder`` (setup kwarg) and logs the tree's
+status into it over sim time; with a :class:`RerunRecorder`, the scene - what
+the backends computed and the world's ground truth - is logged from the
+outside by :mod:`frida_bt.scene_recording`.  :class:`NullRecorder` is the
 default and costs nothing; :class:`RerunRecorder` writes a rerun ``.rrd``
 file (rerun-sdk is imported only when one is made).  Entity paths are
-slash-separated (``perception/cloud``, ``tree/pick/detect``); time is the
-run's sim time on the ``sim`` timeline.
+slash-separated (``world/perception/cluster``, ``tree/pick/detect``: all of
+them in docs/recording.md); time is the run's sim time on the ``sim``
+timeline.  :func:`read_recording` reads a file back with rerun's own reader.
 """
 
 from __future__ import annotations
