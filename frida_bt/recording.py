@@ -1,12 +1,14 @@
 """Recordings of a run: what RViz showed FRIDA's developers, without ROS.
 
-The runtime hands every backend a ``recorder`` (setup kwarg) and logs the
-tree's status into it over sim time; backends log their clouds, clusters,
-grasp candidates, heatmaps and trajectories.  :class:`NullRecorder` is the
+The runtime gives the leaves a ``recorder`` (setup kwarg) and logs the tree's
+status into it over sim time; with a :class:`RerunRecorder`, the scene - what
+the backends computed and the world's ground truth - is logged from the
+outside by :mod:`frida_bt.scene_recording`.  :class:`NullRecorder` is the
 default and costs nothing; :class:`RerunRecorder` writes a rerun ``.rrd``
 file (rerun-sdk is imported only when one is made).  Entity paths are
-slash-separated (``perception/cloud``, ``tree/pick/detect``); time is the
-run's sim time on the ``sim`` timeline.
+slash-separated (``world/perception/cluster``, ``tree/pick/detect``: all of
+them in docs/recording.md); time is the run's sim time on the ``sim``
+timeline.  :func:`read_recording` reads a file back with rerun's own reader.
 """
 
 from __future__ import annotations
@@ -92,10 +94,18 @@ class RerunRecorder:
         self._stream = rr.RecordingStream(application_id, recording_id=recording_id or self.path.stem)
         self._stream.set_sinks(rr.FileSink(str(self.path)))
         self._closed = False
+        self.now = 0.0
+        """The sim time last set, seconds."""
+
+    @property
+    def stream(self) -> Any:
+        """The rerun RecordingStream (for loggers of richer entities: frida_bt.scene_recording)."""
+        return self._stream
 
     def set_time(self, sim_time_s: float) -> None:
         """Stamp what follows on the ``sim`` timeline."""
-        self._stream.set_time("sim", duration=float(sim_time_s))
+        self.now = float(sim_time_s)
+        self._stream.set_time("sim", duration=self.now)
 
     def log_status(self, node_path: str, status: str) -> None:
         """Log the status as a step value under ``tree/<path>`` and as a text line."""
@@ -139,3 +149,39 @@ class RerunRecorder:
 
 def _level(status: str) -> str:
     return {"FAILURE": "WARN", "SUCCESS": "INFO"}.get(status, "DEBUG")
+
+
+_INDEX_COLUMNS = {"rerun.controls.RowId", "log_time", "log_tick", "sim"}
+
+
+def read_recording(path: str | Path) -> dict[str, list[tuple[float | None, dict[str, Any]]]]:
+    """Read an ``.rrd`` back with rerun's own reader: entity path -> [(sim time s or None if static, components)].
+
+    Components are keyed as rerun names them (``Points3D:positions``, ``Transform3D:translation``,
+    a bare name for ``AnyValues``);
+    each value is that row's list of instances.  Rows come sorted by time, static rows first.
+    """
+    from rerun.chunk import RrdReader
+
+    out: dict[str, list[tuple[float | None, dict[str, Any]]]] = {}
+    for chunk in RrdReader(str(path)).stream().to_chunks():
+        batch = chunk.to_record_batch()
+        names = batch.schema.names
+        times = batch.column("sim").cast("int64").to_pylist() if "sim" in names else [None] * batch.num_rows
+        columns = {n: batch.column(n).to_pylist() for n in names if n not in _INDEX_COLUMNS}
+        rows = out.setdefault(chunk.entity_path, [])
+        for i, t in enumerate(times):
+            rows.append((None if t is None else t * 1e-9, {n: c[i] for n, c in columns.items() if c[i] is not None}))
+    for rows in out.values():
+        rows.sort(key=lambda row: -1.0 if row[0] is None else row[0])
+    return out
+
+
+def value_at(rows: list[tuple[float | None, dict[str, Any]]], t: float, component: str) -> Any:
+    """The value of ``component`` in effect at sim time ``t`` in ``read_recording`` rows (the latest row at or
+    before ``t``, static rows included), or None."""
+    value = None
+    for when, comps in rows:
+        if (when is None or when <= t + 1e-9) and component in comps:
+            value = comps[component]
+    return value
