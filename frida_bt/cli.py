@@ -103,7 +103,7 @@ def run(
     tree: Path = typer.Argument(..., help="Tree file, e.g. trees/pick.yaml, or a packaged tree: frida:pick.yaml."),
     params: list[str] = typer.Argument(None, help="Tree params as k=v (object=bottle attempts=3)."),
     include_dirs: list[Path] = _include_dirs(),
-    backend: str = typer.Option(None, "--backend", "-b", help="sim | fake (default: sim once it exists)."),
+    backend: str = typer.Option(None, "--backend", "-b", help="sim (default) | fake | ros2 (FRIDA's nodes, or frida-bt serve sim)."),
     seed: int = typer.Option(0, "--seed", help="Seeds the scene and every random choice (0..2**32-1)."),
     scene: str = typer.Option(None, "--scene", help="Sim scene name or YAML file."),
     json_out: str = typer.Option(None, "--json", help="Write the result as JSON to PATH, or '-' for stdout only."),

@@ -226,8 +226,10 @@ def run(tree: str | Path | Any, params: Mapping[str, Any] | None = None, *,
             tracer.close()
         if record is not None and not isinstance(recorder, NullRecorder):
             recorder.close()
-        if owned and kwargs.get("world") is not None:
-            kwargs["world"].close()
+        if owned:  # what the run built, it ends: the sim's physics client, the ros2 backend's node
+            for name in ("world", "ros2_node"):
+                if kwargs.get(name) is not None:
+                    kwargs[name].close()
         if root is not tree:  # the run loaded the tree: its blackboard keys and clients go with it
             from frida_bt.blackboard.access import release
 
