@@ -220,7 +220,8 @@ def run(tree: str | Path | Any, params: Mapping[str, Any] | None = None, *,
                            max_sim_time=max_sim_time, realtime=realtime, seed=seed, on_tick=on_tick,
                            header=_header(tree, root, backends if owned else "custom", params, scene=scene,
                                           inject=inject, max_sim_time=max_sim_time, search_path=search_path,
-                                          inputs=inputs, realtime=realtime, gui=gui) if tracer is not None else {})
+                                          inputs=inputs, realtime=realtime, gui=gui) if tracer is not None else {},
+                           params=params)
     finally:
         if tracer is not None and tracer is not trace:
             tracer.close()
@@ -239,9 +240,10 @@ def run(tree: str | Path | Any, params: Mapping[str, Any] | None = None, *,
 
 def _run_loop(root: Any, kwargs: dict[str, Any], tracer: Any, *, cancel: Cancel, after_cancel: str,
               inputs: Mapping[str, Any] | None, max_sim_time: float, realtime: bool, seed: int, on_tick: Callable[[TickView], None] | None,
-              header: dict[str, Any]) -> RunResult:
+              header: dict[str, Any], params: Mapping[str, Any] | None) -> RunResult:
     loop = _Loop(root, tracer.wrap_backends(kwargs) if tracer is not None else kwargs, tracer, raw=kwargs)
     loop.after_cancel = after_cancel
+    loop.params = _params_json(params)  # the oracle judges the run's objects, traced or not
     loop.start(inputs, header={"tree": root.name, "seed": seed, **header})
     try:
         failure = loop.spin(cancel, max_sim_time, realtime, on_tick)
@@ -276,7 +278,6 @@ class _Loop:
         self.bt.setup(**self.kwargs)
         if inputs:
             self.root.set_inputs(dict(inputs))
-        self.params = header.get("params") or {}
         if self.tracer is not None:
             self.tracer.begin(**header)
         self.wall0, self.t0 = time.perf_counter(), self.clock.now()

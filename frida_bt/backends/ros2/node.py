@@ -33,6 +33,11 @@ from frida_bt.backends.ros2 import isolation
 
 JOIN_TIMEOUT_S = 5.0
 """How long close() waits for the spin thread, seconds (it wakes within one executor wait)."""
+SPIN_WAIT_S = 0.05
+"""The longest one round of the spin thread waits, seconds.  rclpy's executor walks the node's
+waitables without a lock, and a client made in the tick thread meanwhile was seen half made
+(``'ActionClient' object has no attribute '_lock'`` killed the spin thread), so clients are
+made between rounds: making one waits at most this long, once per endpoint."""
 
 _OPEN: weakref.WeakSet[RosNode] = weakref.WeakSet()
 
@@ -54,6 +59,8 @@ class RosNode:
         self.executor.add_node(self.node)
         self._clients: dict[tuple[str, str], Any] = {}
         self._lock = threading.Lock()
+        self._between_rounds = threading.RLock()  # re-entrant: a callback in a round may subscribe
+        self._waiting = 0
         self._closed = False
         self._thread = threading.Thread(target=self._spin, name=f"rclpy-{name}", daemon=True)
         self._thread.start()
@@ -61,7 +68,11 @@ class RosNode:
 
     def _spin(self) -> None:
         try:
-            self.executor.spin()
+            while not self._closed and self.context.ok():
+                with self._between_rounds:
+                    self.executor.spin_once(timeout_sec=SPIN_WAIT_S)
+                if self._waiting:
+                    time.sleep(0.001)  # let a thread that waits to make a client have the lock
         except (ExternalShutdownException, rclpy.executors.ShutdownException):
             pass
         except Exception:  # noqa: BLE001 - a context shut down under a waiting executor raises RCLError
@@ -81,14 +92,23 @@ class RosNode:
         with self._lock:
             client = self._clients.get(key)
             if client is None:
-                client = self._clients[key] = make()
+                client = self._clients[key] = self._between(make)
             return client
+
+    def _between(self, make: Callable[[], Any]) -> Any:
+        """Make an entity of the node between two rounds of the spin thread (see SPIN_WAIT_S)."""
+        self._waiting += 1
+        try:
+            with self._between_rounds:
+                return make()
+        finally:
+            self._waiting -= 1
 
     def subscribe(self, msg_type: Any, topic: str, callback: Callable[[Any], None], *,
                   sensor: bool = False) -> Any:
         """Subscribe ``callback`` (called in the spin thread) to ``topic``."""
         qos = qos_profile_sensor_data if sensor else QoSProfile(depth=10)
-        return self.node.create_subscription(msg_type, topic, callback, qos)
+        return self._between(lambda: self.node.create_subscription(msg_type, topic, callback, qos))
 
     def publishers(self, topic: str) -> int:
         """Return how many publishers of ``topic`` this node has discovered."""
