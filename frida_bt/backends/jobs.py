@@ -156,9 +156,10 @@ class ComputeWorker:
         """Wait (wall time) until every queued function has returned; False on timeout."""
         with self._lock:
             pending = list(self._running)
-        for future in pending:
+        deadline = None if timeout is None else time.perf_counter() + timeout
+        for future in pending:  # one deadline for all: ``timeout`` bounds the whole wait
             try:
-                future.exception(timeout)
+                future.exception(None if deadline is None else max(0.0, deadline - time.perf_counter()))
             except TimeoutError:
                 return False
             self._finished(future)  # done callbacks may run after the waiters wake: do not count it as running

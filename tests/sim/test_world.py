@@ -73,3 +73,21 @@ def test_an_object_pushed_off_the_table_lands_on_the_floor_and_is_reported() -> 
         w.step(1.5)
         assert w.oracle("can")["fell_off"] == ["can"]
         assert can.bottom_z() == pytest.approx(w.table.top_z - 0.73, abs=0.01)  # resting on the floor
+
+
+def test_a_step_while_compute_runs_holds_physics_and_gives_the_worker_the_time(world) -> None:
+    # A host that ticks and steps in a tight loop: its held steps must let the worker run
+    # (a spinning host held the GIL and slowed a grasp search several-fold), and take no sim time.
+    import time
+
+    from frida_bt.backends.base import JobStatus
+    from frida_bt.backends.jobs import COMPUTE, ComputeJob
+
+    job = ComputeJob("slow", lambda: time.sleep(0.05) or 7)
+    start = world.now
+    assert job.poll() is JobStatus.RUNNING and COMPUTE.busy()
+    assert world.step(10.0) == 0.0  # waits for the worker (up to dt of wall time), steps no physics
+    assert not COMPUTE.busy() and COMPUTE.holding() and world.now == start  # returned, outcome unseen
+    assert world.step(world.control_period) == 0.0 and world.now == start
+    assert job.poll() is JobStatus.SUCCEEDED and job.result() == 7 and not COMPUTE.holding()
+    assert world.step(world.control_period) == pytest.approx(5 / PHYSICS_HZ)

@@ -25,7 +25,9 @@ KITCHEN = HERE.parent / "scenes" / "kitchen.yaml"
 DT = 0.02
 """Seconds of sim time between ticks (the host's control period)."""
 MAX_TICKS = 30_000
-"""10 minutes of sim time at DT: the host gives up after this."""
+"""10 minutes of sim time at DT: the host gives up after this.  On the sim, the ticks while a
+compute Job runs take no sim time (``world.step`` returns 0, waiting for the worker up to DT);
+a few hundred of them in a pick."""
 
 
 class Announce(py_trees.behaviour.Behaviour):

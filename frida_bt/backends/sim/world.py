@@ -167,9 +167,14 @@ class SimWorld:
 
         While a compute Job is out (started, its result not yet polled) physics stands still and
         this returns 0: compute takes no sim time (``jobs.ComputeWorker``), so a host that steps
-        the world at its own rate sees the same physics however long planning takes.
+        the world at its own rate sees the same physics however long planning takes.  Such a
+        step gives the worker up to ``dt`` of wall time (it returns as soon as the worker is
+        idle): a host that ticks and steps in a tight loop would otherwise hold the GIL nearly
+        all the time and slow the worker several-fold (measured: a grasp search 0.8 s -> 4.3 s,
+        near the search's wall-time budget), spinning thousands of ticks per compute Job.
         """
         if COMPUTE.holding():
+            COMPUTE.wait(dt)
             return 0.0
         n = max(1, int(round(dt * PHYSICS_HZ)))
         for _ in range(n):
