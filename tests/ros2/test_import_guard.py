@@ -76,7 +76,7 @@ def test_missing_requirement_is_none_where_ros_is_installed():
 
 
 def test_backend_ros2_without_ros_is_a_usage_error(monkeypatch):
-    """--backend ros2 reaches the same message through make_backends, once ros-client registers it."""
+    """--backend ros2 reaches the same message through make_backends (the ros2 bundle is registered there)."""
     _forget_backend(monkeypatch)
     _block(monkeypatch, "rclpy")
     from frida_bt.backends import BACKENDS
