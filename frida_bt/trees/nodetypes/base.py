@@ -94,6 +94,22 @@ def meet(a: Keys, b: Keys) -> Keys:
     return a & b
 
 
+def in_turn(analysis, p, s: frozenset[str], *, go_on_success: bool) -> tuple[Keys, Keys]:  # noqa: ANN001
+    """Data flow of children run in turn (a sequence goes on while they succeed, a selector while they fail).
+
+    The outcome that moves on to the next child threads its key set through the children; the
+    other outcome can end the node after any child, so it is the meet of those ends.  Returns
+    (success set, failure set).
+    """
+    cur: Keys = s
+    ended: Keys = None
+    for c in p.children:
+        ok, fail = analysis.run(c, cur)
+        cur, end = (ok, fail) if go_on_success else (fail, ok)
+        ended = meet(ended, end)
+    return (cur, ended) if go_on_success else (ended, cur)
+
+
 def union(a: Keys, b: Keys) -> Keys:
     """Keys written when both of two parallel branches completed."""
     if a is None or b is None:

@@ -4,17 +4,12 @@ from __future__ import annotations
 
 import py_trees
 
-from frida_bt.trees.nodetypes.base import CHILDREN, NODE_TYPES, Keys, NodeType, Rule, meet
+from frida_bt.trees.nodetypes.base import CHILDREN, NODE_TYPES, Keys, NodeType, Rule, in_turn
 
 
 def flow(analysis, p, s: frozenset[str]) -> tuple[Keys, Keys]:  # noqa: ANN001 - see base.FlowFn
     """Failure threads the children's failure sets; success is the meet of where each could succeed."""
-    cur: Keys = s
-    ok: Keys = None
-    for c in p.children:
-        o, cur = analysis.run(c, cur)
-        ok = meet(ok, o)
-    return ok, cur
+    return in_turn(analysis, p, s, go_on_success=False)
 
 
 def build(builder, p, kids):  # noqa: ANN001, ANN201 - see base.BuildFn

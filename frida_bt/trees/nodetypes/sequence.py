@@ -4,17 +4,12 @@ from __future__ import annotations
 
 import py_trees
 
-from frida_bt.trees.nodetypes.base import CHILDREN, NODE_TYPES, Keys, NodeType, Rule, meet
+from frida_bt.trees.nodetypes.base import CHILDREN, NODE_TYPES, Keys, NodeType, Rule, in_turn
 
 
 def flow(analysis, p, s: frozenset[str]) -> tuple[Keys, Keys]:  # noqa: ANN001 - see base.FlowFn
     """Success threads the children's success sets; failure is the meet of where each could fail."""
-    cur: Keys = s
-    fail: Keys = None
-    for c in p.children:
-        cur, f = analysis.run(c, cur)
-        fail = meet(fail, f)
-    return cur, fail
+    return in_turn(analysis, p, s, go_on_success=True)
 
 
 def build(builder, p, kids):  # noqa: ANN001, ANN201 - see base.BuildFn
