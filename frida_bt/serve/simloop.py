@@ -12,7 +12,7 @@ poll the running Jobs, then advance the world one control period.
   a flat-grasp average), the world steps as fast as it can (unpaced), so a pick
   served over ROS runs faster than real time, as it does in one process;
 * between two requests of a client the world **holds still** for up to
-  ``CLIENT_GRACE`` (1 s of wall time after the last request ended), so the
+  ``CLIENT_GRACE`` (10 s of wall time after the last request ended), so the
   time a client spends between its calls -- DDS round trips, its own ticks
   and compute, a loaded machine -- does not become physics: an object in the
   simulated fingers does not slowly pivot there because the machine is busy;
@@ -45,8 +45,14 @@ from frida_bt.types import Code, Failure, FailureKind
 
 log = logging.getLogger("frida_bt.serve.sim")
 
-CLIENT_GRACE = 1.0
-"""After a request ends, the world holds still this long for the client's next one, wall seconds."""
+CLIENT_GRACE = 10.0
+"""After a request ends, the world holds still this long for the client's next one, wall seconds.
+
+1 s was too short: between a PICK and a PLACE goal ``serve manipulation`` builds the next run's
+ros2 node, whose discovery took over 3 s on a loaded 2-core machine, and the bottle held at
+nav_pose meanwhile tipped in the simulated fingers (the three-process test failed NOT_PLACED
+under a busy core).  A client that waits on sim time loses nothing: its clock goes on at the
+wall clock's rate once /clock is 2 s stale (backends/ros2/node.RosClock)."""
 IDLE_RESYNC = 0.1
 """If paced stepping falls this far behind the wall clock, seconds, it restarts its reference."""
 
