@@ -11,7 +11,8 @@ milliseconds, so the robot does not idle with the object in hand while a checker
 
 ``--cancel-on TEXT`` cancels a goal as soon as a feedback message contains TEXT;
 ``--cancel-when-moving`` cancels it once /joint_states shows the arm moving, and then reports how
-far the joints moved in the second after the goal ended (``moved_after_end``, rad).
+far the joints moved in the second after the goal ended (``moved_after_end``, rad);
+``--say-when-moving`` prints ``arm moving`` at that moment instead (a test then acts on it).
 """
 
 from __future__ import annotations
@@ -68,8 +69,10 @@ def goal_of(command: str) -> ManipulationAction.Goal:
     return goal
 
 
-def send(node, client, command: str, cancel_on: str | None, result_timeout: float, joints: Joints | None) -> dict:
+def send(node, client, command: str, cancel_on: str | None, result_timeout: float, joints: Joints | None,
+         when_moving: str = "cancel") -> dict:
     feedback: list[str] = []
+    acted: list[bool] = []
     handle_box: list = []
     start = list(joints.last) if joints is not None and joints.last else None
 
@@ -94,8 +97,12 @@ def send(node, client, command: str, cancel_on: str | None, result_timeout: floa
     deadline = time.monotonic() + result_timeout
     while not result_future.done() and time.monotonic() < deadline:
         rclpy.spin_once(node, timeout_sec=0.02)
-        if joints is not None and len(handle_box) == 1 and moving():
-            handle_box.append(handle.cancel_goal_async())
+        if joints is not None and not acted and moving():
+            acted.append(True)
+            if when_moving == "cancel":
+                handle_box.append(handle.cancel_goal_async())
+            else:  # tell the test, which acts on it (kills serve sim mid-motion)
+                print("arm moving", flush=True)
     wrapped = result_future.result() if result_future.done() else None
     if wrapped is None:
         return {"command": command, "accepted": True, "timed_out": True, "feedback": feedback,
@@ -130,11 +137,12 @@ def main() -> int:
     parser.add_argument("--cancel-on", default=None)
     parser.add_argument("--result-timeout", type=float, default=60.0)
     parser.add_argument("--cancel-when-moving", action="store_true")
+    parser.add_argument("--say-when-moving", action="store_true", help="print 'arm moving' once it moves")
     args = parser.parse_args()
     rclpy.init()
     node = rclpy.create_node("task_manager_stand_in")
     client = ActionClient(node, ManipulationAction, SERVER)
-    joints = Joints(node) if args.cancel_when_moving else None
+    joints = Joints(node) if args.cancel_when_moving or args.say_when_moving else None
     if not client.wait_for_server(timeout_sec=60.0):
         print(json.dumps({"error": f"no server {SERVER}"}), flush=True)
         return 1
@@ -147,7 +155,9 @@ def main() -> int:
         if command == "oracle":
             print(json.dumps({"command": "oracle", "oracle": ask_oracle(node, oracle)}), flush=True)
             continue
-        print(json.dumps(send(node, client, command, args.cancel_on, args.result_timeout, joints)), flush=True)
+        when_moving = "say" if args.say_when_moving else "cancel"
+        print(json.dumps(send(node, client, command, args.cancel_on, args.result_timeout, joints, when_moving)),
+              flush=True)
     node.destroy_node()
     rclpy.try_shutdown()
     return 0

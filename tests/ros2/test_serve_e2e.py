@@ -95,9 +95,9 @@ def test_a_cancel_mid_motion_stops_the_arm_and_ends_the_goal_canceled(ros_proces
 def test_killing_serve_sim_mid_goal_ends_it_aborted_with_a_typed_failure(ros_processes, tmp_path: Path) -> None:
     # a 2 s DDS lease: the client sees serve sim leave the graph seconds after the kill (default 20 s)
     sim, manipulation = _servers(ros_processes, tmp_path, {"FASTDDS_DEFAULT_PROFILES_FILE": str(SHORT_LEASE)})
-    tm = _task_manager(ros_processes, "pick:bottle")
-    assert manipulation.wait_for_output("goal: manipulation.yaml task_type=pick", START_S), manipulation.describe()
-    time.sleep(3.0)  # into the pick (perception, grasps or the first moves)
+    tm = _task_manager(ros_processes, "pick:bottle", "--say-when-moving")
+    # mid-goal by what the arm does, not by a wall-clock guess (a quiet machine picks in under 3 s)
+    assert tm.wait_for_output("arm moving", START_S), tm.describe()
     sim.kill()
     killed = time.monotonic()
     assert tm.wait(LOST_BOUND_S + 30) == 0, tm.describe()
