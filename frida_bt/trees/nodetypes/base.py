@@ -12,9 +12,11 @@ group ``frida_bt.node_types``.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from typing import Any
+
+from py_trees.common import Status
 
 from frida_bt.blackboard.keys import LAST_FAILURE
 from frida_bt.registry import Registry
@@ -120,3 +122,14 @@ def union(a: Keys, b: Keys) -> Keys:
 def pass_through(analysis: Any, p: Any, s: frozenset[str]) -> tuple[Keys, Keys]:
     """The flow rule of a decorator that keeps its child's outcomes (retry, repeat)."""
     return analysis.run(p.children[0], s)
+
+
+def tick_chosen(node: Any, child: Any) -> Iterator[Any]:
+    """Tick the one ``child`` that ``node`` chose (an if's branch, a switch's case) and end with its status."""
+    node.current_child = child
+    yield from child.tick()
+    status = child.status
+    if status != Status.RUNNING:
+        node.stop(status)
+    node.status = status
+    yield node

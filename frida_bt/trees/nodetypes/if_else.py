@@ -14,7 +14,7 @@ from collections.abc import Iterator
 import py_trees
 from py_trees.common import Status
 
-from frida_bt.trees.nodetypes.base import NODE_TYPES, Keys, NodeType, meet
+from frida_bt.trees.nodetypes.base import NODE_TYPES, Keys, NodeType, meet, tick_chosen
 
 
 class IfThenElse(py_trees.composites.Composite):
@@ -45,13 +45,7 @@ class IfThenElse(py_trees.composites.Composite):
                 self.stop(Status.FAILURE)
                 yield self
                 return
-        self.current_child = self._branch
-        yield from self._branch.tick()
-        status = self._branch.status
-        if status != Status.RUNNING:
-            self.stop(status)
-        self.status = status
-        yield self
+        yield from tick_chosen(self, self._branch)
 
 
 def flow(analysis, p, s: frozenset[str]) -> tuple[Keys, Keys]:  # noqa: ANN001 - see base.FlowFn

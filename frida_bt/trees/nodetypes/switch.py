@@ -25,7 +25,7 @@ from py_trees.common import Status
 from frida_bt.blackboard.access import absolute
 from frida_bt.errors import Problem
 from frida_bt.blackboard.keys import LAST_FAILURE
-from frida_bt.trees.nodetypes.base import CASES, NODE_TYPES, Keys, NodeType, Rule, meet
+from frida_bt.trees.nodetypes.base import CASES, NODE_TYPES, Keys, NodeType, Rule, meet, tick_chosen
 from frida_bt.trees.refs import code_problems
 from frida_bt.types import Failure
 
@@ -63,13 +63,7 @@ class Switch(py_trees.composites.Composite):
                 yield self
                 return
         assert self._case is not None
-        self.current_child = self._case
-        yield from self._case.tick()
-        status = self._case.status
-        if status != Status.RUNNING:
-            self.stop(status)
-        self.status = status
-        yield self
+        yield from tick_chosen(self, self._case)
 
 
 def flow(analysis, p, s: frozenset[str]) -> tuple[Keys, Keys]:  # noqa: ANN001 - see base.FlowFn
