@@ -365,6 +365,9 @@ class GripperState:
     """Opening between the pads, metres."""
     contact: bool
     closed: bool
+    contact_known: bool = field(default=True, repr=False)  # not in repr: traces print states as they always did
+    """False when the gripper cannot sense contact (FRIDA's driver publishes no gripper state):
+    ``contact`` is then the command's guess, and a state condition must not trust it."""
 
 
 @dataclass(frozen=True)

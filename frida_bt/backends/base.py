@@ -149,6 +149,10 @@ class Motion(Protocol):
         """Detach an attached object and leave it in the scene where it is."""
         ...
 
+    def attached(self) -> tuple[str, ...]:
+        """Ids of the objects attached to the gripper in the planning scene, sorted (a query, no Job)."""
+        ...
+
     def clear_octomap(self) -> Job[None]:
         """Empty the occupancy map built from camera clouds."""
         ...

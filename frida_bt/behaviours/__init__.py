@@ -16,6 +16,7 @@ from frida_bt.behaviours import (  # noqa: F401 - imported to register their lea
     placing,
     pouring,
     scene,
+    state,
 )
 from frida_bt.behaviours.base import BEHAVIOURS
 

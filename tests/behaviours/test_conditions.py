@@ -186,3 +186,57 @@ def test_scene_undisturbed_fails_after_a_collision_or_a_lost_object(kit) -> None
         last = kit.get("last_failure")
         assert last.code == "OBJECT_DISTURBED" and last.node.endswith(f"after_{node}")
         assert f"with {code} at {node}" in last.message
+
+
+# --------------------------------------------------------------------------- state conditions
+
+
+def test_is_attached_answers_from_the_planning_scene_and_records_nothing(kit) -> None:
+    kw = kit.fakes()
+    _first_grasp(kit, kw)
+    before = kit.leaf("is_attached")
+    assert kit.tick(before, kw)[0] is Status.FAILURE
+    assert not kit.has("last_failure") and "'bottle' is not attached (attached: none)" in before.feedback_message
+    kit.tick(_pick_sequence(kit, kit.leaf("attach_object")), kw)
+    assert kw["motion"].attached() == ("bottle",)
+    assert kit.tick(kit.leaf("is_attached"), kw)[0] is Status.SUCCESS  # the target's label
+    assert kit.tick(kit.leaf("is_attached", object_id="can"), kw)[0] is Status.FAILURE
+    kit.tick(kit.leaf("detach_object"), kw)
+    assert kit.tick(kit.leaf("is_attached"), kw)[0] is Status.FAILURE
+
+
+def test_is_attached_without_a_target_or_pick_result_asks_for_any_object(kit) -> None:
+    kw = kit.fakes()
+    kw["motion"].world.scene.add("can")
+    assert kit.tick(kit.leaf("is_attached"), kw)[0] is Status.FAILURE
+    kit.tick(kit.leaf("attach_object", object_id="can"), kw)
+    assert kit.tick(kit.leaf("is_attached"), kw)[0] is Status.SUCCESS
+
+
+def test_is_holding_answers_from_the_gripper_and_records_nothing(kit) -> None:
+    kw = kit.fakes()
+    _first_grasp(kit, kw)
+    assert kit.tick(kit.leaf("is_holding"), kw)[0] is Status.FAILURE and not kit.has("last_failure")
+    assert kit.tick(_pick_sequence(kit), kw)[0] is Status.SUCCESS  # closed on the bottle, 65 mm
+    assert kit.tick(kit.leaf("is_holding"), kw)[0] is Status.SUCCESS
+    assert kit.tick(kit.leaf("is_holding", max_width=0.05), kw)[0] is Status.FAILURE
+    kit.tick(kit.leaf("open_gripper"), kw)
+    assert kit.tick(kit.leaf("is_holding"), kw)[0] is Status.FAILURE
+
+
+class _BlindGripper:
+    """A gripper like ROS 2 over FRIDA's driver: no gripper entry in /joint_states, no contact sensing."""
+
+    def state(self):  # noqa: ANN201
+        from frida_bt.types import GripperState
+
+        return GripperState(0.0, False, True, contact_known=False)
+
+
+def test_is_holding_says_it_cannot_tell_when_the_gripper_senses_no_contact(kit) -> None:
+    kw = {**kit.fakes(), "gripper": _BlindGripper()}
+    node = kit.leaf("is_holding")
+    assert kit.tick(node, kw)[0] is Status.FAILURE
+    failure = kit.get("last_failure")  # recorded: an unknown state is no answer
+    assert (failure.kind, failure.code, failure.node) == (FailureKind.PRECONDITION, "STATE_UNKNOWN", "is_holding")
+    assert "cannot tell whether it holds an object" in failure.message

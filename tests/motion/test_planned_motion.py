@@ -149,8 +149,11 @@ def test_scene_edits_and_their_preconditions(motion) -> None:
     bad = motion.attach("ghost")
     assert bad.poll() is JobStatus.FAILED and bad.failure.kind is FailureKind.PRECONDITION
     assert "cannot attach 'ghost': not in the planning scene" in bad.failure.message
+    assert motion.attached() == ()
     assert motion.attach("box").poll() is JobStatus.SUCCEEDED and "box" in motion.scene.attached
+    assert motion.attached() == ("box",)  # what is_attached asks
     assert motion.detach("box").poll() is JobStatus.SUCCEEDED and "box" in motion.scene.objects
+    assert motion.attached() == ()
     assert motion.remove_objects(["box"]).poll() is JobStatus.SUCCEEDED and "box" not in motion.scene.objects
     cone = motion.add_objects([CollisionObject("c", "cone", Pose((0, 0, 0)), (1.0,))])
     assert cone.poll() is JobStatus.FAILED and "unknown shape 'cone'" in cone.failure.message

@@ -101,6 +101,10 @@ class FakeMotion:
             self.world.attached.discard(object_id)
         return self.world.job("detach", effect)
 
+    def attached(self) -> tuple[str, ...]:
+        """Return the ids attached to the gripper, sorted."""
+        return tuple(sorted(self.world.attached))
+
     def clear_octomap(self):  # noqa: ANN201
         """Return a job clearing the (absent) occupancy map."""
         return self.world.job("clear_octomap", lambda _: None)

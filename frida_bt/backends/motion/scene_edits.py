@@ -62,6 +62,10 @@ class SceneEdits:
 
         return _scene_edit("detach", detach)
 
+    def attached(self) -> tuple[str, ...]:
+        """Ids of the objects attached to the wrist, sorted."""
+        return tuple(sorted(self.scene.attached))
+
     def clear_octomap(self) -> Job[None]:
         """Empty the occupancy map."""
         return _scene_edit("clear_octomap", self.scene.octomap.clear)

@@ -63,12 +63,13 @@ class RosGripper:
         """Return the opening and contact of the /joint_states ``gripper`` entry.
 
         FRIDA's driver publishes no gripper entry: then the state is the last command
-        (open: fully open; closed: shut, no contact known).
+        (open: fully open; closed: shut), with ``contact_known`` False: ``holding`` then fails
+        STATE_UNKNOWN instead of answering.
         """
         entry = self.joint_states.gripper()
         if entry is None:
             return GripperState(width=0.0 if self._closing else GRIPPER_MAX_OPENING, contact=False,
-                                closed=self._closing)
+                                closed=self._closing, contact_known=False)
         width, effort = entry
         return GripperState(width=width, contact=effort > 0.5, closed=self._closing and width < CLOSED_WIDTH)
 

@@ -110,6 +110,9 @@ class RosMotion:
         self.joint_states = joints
         self.extensions = extensions
         self._sent_extras: dict[str, Any] | None = None
+        # What this client attached and the server confirmed, less what it detached or removed since:
+        # FRIDA's scene services report no attached objects (GetCollisionObjects lists ids and poses).
+        self._attached: set[str] = set()
         # Made now, so that the stop service is discovered long before a run ends and needs it.
         self._stop = caller.node.service(Trigger, FRIDA_BT_STOP_SERVICE) if extensions else None
 
@@ -206,22 +209,40 @@ class RosMotion:
             return done("remove_objects", None)
         return ChainJob("remove_objects", [
             (lambda n=n: self._scene(f"remove {n}", RemoveCollisionObject, REMOVE_COLLISION_OBJECT_SERVICE,
-                                     RemoveCollisionObject.Request(id=n, include_attached=include_attached)))
+                                     RemoveCollisionObject.Request(id=n, include_attached=include_attached),
+                                     then=lambda n=n: self._forget(n) if include_attached else None))
             for n in names])
 
     def attach(self, object_id: str, link: str = "gripper_grasp_frame") -> Job[None]:
         """Attach a scene object to ``link``; it may touch the hand's links (FRIDA's touch links)."""
         request = AttachCollisionObject.Request(id=object_id, attached_link=link, touch_links=list(EEF_CONTACT_LINKS),
                                                 detach=False)
-        return self._scene(f"attach {object_id}", AttachCollisionObject, ATTACH_COLLISION_OBJECT_SERVICE, request)
+        return self._scene(f"attach {object_id}", AttachCollisionObject, ATTACH_COLLISION_OBJECT_SERVICE, request,
+                           then=lambda: self._attached.add(object_id))
 
     def detach(self, object_id: str) -> Job[None]:
         """Detach an attached object, leaving it in the scene."""
         request = AttachCollisionObject.Request(id=object_id, attached_link="", touch_links=[], detach=True)
-        return self._scene(f"detach {object_id}", AttachCollisionObject, ATTACH_COLLISION_OBJECT_SERVICE, request)
+        return self._scene(f"detach {object_id}", AttachCollisionObject, ATTACH_COLLISION_OBJECT_SERVICE, request,
+                           then=lambda: self._attached.discard(object_id))
 
-    def _scene(self, name: str, srv: Any, endpoint: str, request: Any) -> Job[None]:
-        return self.caller.call(name, srv, endpoint, request, _succeeded(name), deadline=self.caller.deadlines.quick)
+    def attached(self) -> tuple[str, ...]:
+        """The objects this client attached (confirmed by the server) and has not detached or removed since."""
+        return tuple(sorted(self._attached))
+
+    def _forget(self, object_id: str) -> None:
+        self._attached = set() if object_id == "all" else self._attached - {object_id}
+
+    def _scene(self, name: str, srv: Any, endpoint: str, request: Any,
+               then: Callable[[], None] | None = None) -> Job[None]:
+        confirmed = _succeeded(name)
+
+        def answer(response: Any) -> None:
+            confirmed(response)
+            if then is not None:
+                then()
+
+        return self.caller.call(name, srv, endpoint, request, answer, deadline=self.caller.deadlines.quick)
 
     def clear_octomap(self) -> Job[None]:
         """Empty the occupancy map (MoveIt's /clear_octomap)."""
