@@ -5,8 +5,9 @@ description: >
   previous round's primitives are removed: a failed attempt may have moved the
   object or its neighbours), open, then try the ranked grasps of each approach
   config (grasp_config.yaml, which gets max_grasps and grasp_budget by
-  inherit), frontal first for tall objects (FRIDA's order), then top-down; or,
-  with first_config top, top-down first and then frontal.  An attempt that
+  inherit) in the order first_config names: frontal first (FRIDA's order) and
+  then top-down, or top-down first and then frontal; frontal grasps only for
+  tall objects (grasp_config.yaml).  An attempt that
   records OBJECT_DISTURBED (grasp_attempt.yaml) stops the walk: the guard fails
   with GUARD_FAILED, so pick can look again instead of trying stale candidates.
 params:
@@ -36,21 +37,19 @@ root:
           name: undisturbed
           when: {invert: {name: not_disturbed, child: {failure_is: {name: disturbed, codes: [OBJECT_DISTURBED]}}}}
           child:
-            selector:
+            switch:
               name: grasp_configs
-              children:
-                - sequence:
+              value: $first_config
+              cases:
+                frontal:
+                  selector:
+                    name: frontal_first
+                    children:
+                      - include: {name: frontal_grasps, tree: grasp_config.yaml, params: {config: frontal}, inherit: true}
+                      - include: {name: top_grasps, tree: grasp_config.yaml, params: {config: top}, inherit: true}
+                top:
+                  selector:
                     name: top_first
                     children:
-                      - is_one_of: {name: top_is_first, value: $first_config, options: [top]}
                       - include: {name: top_grasps_first, tree: grasp_config.yaml, params: {config: top}, inherit: true}
-                - sequence:
-                    name: frontal
-                    children:
-                      - is_tall: {min_height: 0.06}
-                      - include: {name: frontal_grasps, tree: grasp_config.yaml, params: {config: frontal}, inherit: true}
-                - sequence:
-                    name: top
-                    children:
-                      - is_one_of: {name: top_is_second, value: $first_config, options: [frontal]}
-                      - include: {name: top_grasps, tree: grasp_config.yaml, params: {config: top}, inherit: true}
+                      - include: {name: frontal_grasps_after, tree: grasp_config.yaml, params: {config: frontal}, inherit: true}

@@ -56,19 +56,17 @@ root:
                             - sequence:
                                 name: re_perceive
                                 children:
-                                  # every candidate of the first look failed (or none was generated), or it was disturbed
-                                  - failure_is: {name: grasping_failed, at: [grasps, generate_grasps, undisturbed]}
+                                  # the first look found the object but not a grasp: every candidate failed or its
+                                  # budget ran out (CANDIDATES_EXHAUSTED, TIMEOUT), none was generated (NO_GRASP), or an
+                                  # attempt disturbed the object and the undisturbed guard stopped the walk (GUARD_FAILED)
+                                  - failure_is: {name: grasping_failed, codes: [CANDIDATES_EXHAUSTED, TIMEOUT, NO_GRASP, GUARD_FAILED]}
                                   - include: {name: second_look, tree: look_and_grasp.yaml, inherit: true}
                       - make_pick_result
                       - selector:
                           name: stay_or_return
                           children:
                             - is_true: {name: stay_lifted, value: $stay_lifted}
-                            - retry:
-                                name: return
-                                attempts: $return_attempts
-                                child:
-                                  move_joints: {name: nav_pose, pose: nav_pose, velocity: 0.5}
+                            - include: {name: return, tree: return_to.yaml, params: {pose: nav_pose, attempts: $return_attempts}}
                             - fail_with: {name: not_returned, code: NOT_RETURNED, message: "the arm did not reach nav_pose; the object is still held"}
             - force_failure:
                 name: on_failure
@@ -79,7 +77,4 @@ root:
                       # A pick that did not return holds its object: keep it held, and the failure NOT_RETURNED.
                       - invert: {name: not_after_return, child: {failure_is: {codes: [NOT_RETURNED]}}}
                       - remove_collision_objects: {include_attached: true}
-                      - retry:
-                          attempts: $return_attempts
-                          child:
-                            move_joints: {name: to_nav_pose, pose: nav_pose, velocity: 0.5}
+                      - include: {name: to_nav_pose, tree: return_to.yaml, params: {pose: nav_pose, attempts: $return_attempts}}

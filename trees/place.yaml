@@ -109,10 +109,6 @@ root:
                 - lift: {name: retreat_off_table, height: 0.10, allow_held: true, allow: [table]}
       - force_success:
           name: return
-          child:
-            retry:
-              attempts: $return_attempts
-              child:
-                move_joints: {name: back_to_table_stare, pose: table_stare, velocity: 0.5}
+          child: {include: {name: back_to_table_stare, tree: return_to.yaml, params: {pose: table_stare, attempts: $return_attempts}}}
       - object_on_table
       - object_upright

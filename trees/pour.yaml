@@ -66,8 +66,4 @@ root:
       - object_in_gripper: {name: still_held, code: GRASP_SLIPPED}
       - force_success:
           name: return
-          child:
-            retry:
-              attempts: 5
-              child:
-                move_joints: {name: back_to_table_stare, pose: table_stare, velocity: 0.5}
+          child: {include: {name: back_to_table_stare, tree: return_to.yaml, params: {pose: table_stare, attempts: 5}}}

@@ -3,7 +3,7 @@
 A leaf sets its caller (its stable path and its behaviour name) around the
 code that calls its backends (starting and polling its Job, checking its
 condition); :class:`frida_bt.backends.fake.script.Script` reads it to apply an
-entry such as ``lift=fail:COLLISION`` or ``grasp/lift=hang`` to that node's
+entry such as ``lift=fail:COLLISION`` or ``take/lift=hang`` to that node's
 calls only.
 """
 

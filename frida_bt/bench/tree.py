@@ -87,9 +87,10 @@ def _history(records: list[dict[str, Any]]) -> dict[str, list[str]]:
 def branches_used(root: Any, history: dict[str, list[str]]) -> list[str]:
     """Return the recovery nodes a run used, from its trace's status history (``_history``) and the live tree.
 
-    A selector child that opens with a branch choice (``failure_is``, ``is_true``...) that
-    never held was only asked, not used: it is not counted, and the first child after it
-    that ran is the plan, not a fallback (pick's frontal config behind a declined top_first).
+    A selector child that is, or opens with, a branch choice (``failure_is``, ``is_true``...)
+    that never held was only asked, not used: it is not counted, and the first child after it
+    that ran is the plan, not a fallback (pick's return to nav_pose behind a declined
+    stay_lifted, grasp_config's is_tall behind a declined not_frontal).
     """
     import py_trees
 
@@ -111,15 +112,14 @@ def branches_used(root: Any, history: dict[str, list[str]]) -> list[str]:
 
 
 def _declined(node: Any, paths: dict[int, str], history: dict[str, list[str]]) -> bool:
-    """True for a sequence whose first child is a branch choice that never succeeded."""
+    """True for a branch choice that never succeeded, or a sequence that opens with one."""
     import py_trees
 
     from frida_bt.behaviours.conditions import Choice
 
-    if not isinstance(node, py_trees.composites.Sequence) or not node.children:
-        return False
-    first = node.children[0]
-    return isinstance(first, Choice) and "SUCCESS" not in history.get(paths[id(first)], [])
+    if isinstance(node, py_trees.composites.Sequence) and node.children:
+        node = node.children[0]
+    return isinstance(node, Choice) and "SUCCESS" not in history.get(paths[id(node)], [])
 
 
 def attempts_made(history: dict[str, list[str]]) -> int:

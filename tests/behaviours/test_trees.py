@@ -74,7 +74,7 @@ def test_pick_bottle_succeeds_with_a_pick_result() -> None:
     world = kw["motion"].world
     assert world.held == "bottle" and world.joints == NAMED_POSES["nav_pose"]
     # the bottle is tall: the frontal config is tried first, and its best grasp holds
-    assert visits[f"{FIRST_LOOK}/undisturbed/grasp_configs/frontal/frontal_grasps"] is Status.SUCCESS
+    assert visits[f"{FIRST_LOOK}/undisturbed/grasp_configs/frontal_first/frontal_grasps"] is Status.SUCCESS
     assert not ran(visits, "cutlery/estimate")
 
 
@@ -83,8 +83,10 @@ def test_pick_of_a_short_object_skips_frontal_grasps() -> None:
                                         kw=make_fake_backends({"objects": {"bottle": {"xy": [0.0, -0.45],
                                                                                       "size": [0.06, 0.06, 0.05]}}}))
     assert status is Status.SUCCESS
-    assert visits[f"{FIRST_LOOK}/undisturbed/grasp_configs/frontal/is_tall"] is Status.FAILURE
-    assert visits[f"{FIRST_LOOK}/undisturbed/grasp_configs/top/top_grasps"] is Status.SUCCESS
+    assert visits[f"{FIRST_LOOK}/undisturbed/grasp_configs/frontal_first/frontal_grasps/suits_the_object/is_tall"] \
+        is Status.FAILURE
+    assert not ran(visits, "frontal_grasps/generate_grasps")
+    assert visits[f"{FIRST_LOOK}/undisturbed/grasp_configs/frontal_first/top_grasps"] is Status.SUCCESS
 
 
 def test_a_pick_that_will_place_tries_top_grasps_first_and_falls_back_to_frontal() -> None:
@@ -92,26 +94,26 @@ def test_a_pick_that_will_place_tries_top_grasps_first_and_falls_back_to_frontal
     _, status, visits, _, _ = run_tree("pick.yaml", {"object": "bottle", "first_config": "top"})
     assert status is Status.SUCCESS
     assert visits[f"{configs}/top_first/top_grasps_first"] is Status.SUCCESS
-    assert not ran(visits, "frontal_grasps")
+    assert not ran(visits, "frontal_grasps_after")
     # every top grasp missed: the frontal config is next, and top is not tried again
     _, status, visits, _, _ = run_tree("pick.yaml", {"object": "bottle", "first_config": "top", "max_grasps": 1},
                                        "grasps=ok,ok;close=miss,ok")
     assert status is Status.SUCCESS
     assert visits[f"{configs}/top_first/top_grasps_first"] is Status.FAILURE
-    assert visits[f"{configs}/frontal/frontal_grasps"] is Status.SUCCESS
+    assert visits[f"{configs}/top_first/frontal_grasps_after"] is Status.SUCCESS
     # both missed: the top config is not walked a second time
     _, status, visits, _, _ = run_tree("pick.yaml", {"object": "bottle", "first_config": "top", "max_grasps": 1},
                                        "close=miss,miss,miss,miss")
     assert status is Status.FAILURE
-    assert visits[f"{configs}/top/top_is_second"] is Status.FAILURE
-    assert not ran(visits, "top/top_grasps")
+    assert visits[f"{configs}/top_first/frontal_grasps_after"] is Status.FAILURE
+    assert not ran(visits, "top_grasps")  # the frontal-first order is the other case of the switch
 
 
 def test_pick_fork_takes_the_cutlery_path() -> None:
     root, status, visits, kw, _ = run_tree("pick.yaml", {"object": "fork"}, "guarded_descent=ok~0.5")
     assert status is Status.SUCCESS
     assert ran(visits, "pick_or_recover/cutlery_or_gpd/cutlery/estimate/flat_grasp")
-    assert visits["pick/pick_or_recover/cutlery_or_gpd/cutlery/flat_attempts/as_estimated/flat_grasp/descent_limit/"
+    assert visits["pick/pick_or_recover/cutlery_or_gpd/cutlery/flat_attempts/as_estimated/from_pre_grasp/take/descent_limit/"
                   "guarded_descent"] is Status.SUCCESS
     assert not ran(visits, "first_look/find_object")
     world = kw["motion"].world
@@ -122,7 +124,7 @@ def test_pick_fork_takes_the_cutlery_path() -> None:
 def test_cutlery_falls_back_to_the_turned_grasp() -> None:
     _, status, visits, kw, _ = run_tree("pick.yaml", {"object": "knife"}, "close=slip,ok")
     assert status is Status.SUCCESS
-    attempts = "pick/pick_or_recover/cutlery_or_gpd/cutlery/flat_attempts/{}/flat_grasp/holding"
+    attempts = "pick/pick_or_recover/cutlery_or_gpd/cutlery/flat_attempts/{}/from_pre_grasp/take/holding"
     # the first include failed at the check, the second (turned 180 deg) held
     assert visits[attempts.format("as_estimated")] is Status.FAILURE
     assert visits[attempts.format("turned_180")] is Status.SUCCESS
@@ -151,7 +153,7 @@ def test_exhausted_grasp_candidates_fail_with_a_code() -> None:
     root, status, visits, kw, _ = run_tree("pick.yaml", {"object": "bottle"}, "close=slip")
     assert status is Status.FAILURE
     assert root.last_failure().code == Code.CANDIDATES_EXHAUSTED
-    assert root.last_failure().node == f"{SECOND_LOOK}/undisturbed/grasp_configs/top/top_grasps/grasps"
+    assert root.last_failure().node == f"{SECOND_LOOK}/undisturbed/grasp_configs/frontal_first/top_grasps/grasps"
     world = kw["motion"].world
     # two looks, each 5 frontal + 5 top-down candidates, each recovered
     assert world.calls.count("close") == 20 and world.calls.count("pick_cloud") == 2
@@ -165,7 +167,7 @@ def test_exhausted_candidates_re_perceive_once_and_pick_from_the_fresh_cluster()
     calls = kw["motion"].world.calls
     assert calls.count("detect") == calls.count("pick_cloud") == 2
     assert calls.count("grasps") == 3  # frontal and top on the first look, frontal on the second
-    assert visits[f"{SECOND_LOOK}/undisturbed/grasp_configs/frontal/frontal_grasps"] is Status.SUCCESS
+    assert visits[f"{SECOND_LOOK}/undisturbed/grasp_configs/frontal_first/frontal_grasps"] is Status.SUCCESS
     assert kw["motion"].world.held == "bottle"
 
 
@@ -176,8 +178,8 @@ def test_a_collision_stops_the_walk_and_the_second_look_starts_from_a_fresh_clus
     calls = kw["motion"].world.calls
     assert calls.count("pick_cloud") == 2 and calls.count("grasps") == 2  # one frontal generation per look
     assert visits[f"{FIRST_LOOK}/undisturbed"] is Status.FAILURE
-    assert not ran(visits, f"{FIRST_LOOK}/undisturbed/grasp_configs/top/generate_grasps")
-    assert visits[f"{SECOND_LOOK}/undisturbed/grasp_configs/frontal/frontal_grasps"] is Status.SUCCESS
+    assert not ran(visits, f"{FIRST_LOOK}/undisturbed/grasp_configs/frontal_first/top_grasps/generate_grasps")
+    assert visits[f"{SECOND_LOOK}/undisturbed/grasp_configs/frontal_first/frontal_grasps"] is Status.SUCCESS
 
 
 def test_a_detection_failure_gets_no_second_look() -> None:

@@ -39,14 +39,18 @@ def test_a_detection_failure_is_not_counted_as_a_second_look(capsys: pytest.Capt
 
 def test_the_plan_behind_a_declined_choice_is_not_a_fallback(capsys: pytest.CaptureFixture[str]) -> None:
     configs = "pick/pick_or_recover/cutlery_or_gpd/gpd_pick/looks/first_look/undisturbed/grasp_configs"
-    # frontal first (top_first declines): frontal is the plan; its misses send two runs to top
+    # frontal first: frontal is the plan; its misses send two runs to top.  grasp_config's
+    # is_tall (behind the declined not_frontal) and the return (behind a declined stay_lifted)
+    # are plans too, not fallbacks.
     data = _bench(capsys, str(PICK), "object=bottle", "--scenes", "2", "--backend", "fake",
                   "--inject", "close=miss*5,ok")
-    assert f"{configs}/frontal" not in data["branches"] and data["branches"][f"{configs}/top"] == 2
+    assert data["branches"][f"{configs}/frontal_first/top_grasps"] == 2
+    assert not [b for b in data["branches"] if b.endswith(("/frontal_grasps", "/is_tall", "stay_or_return/return"))]
     # top first: top is the plan, frontal the fallback
     data = _bench(capsys, str(PICK), "object=bottle", "first_config=top", "--scenes", "2", "--backend", "fake",
                   "--inject", "close=miss*5,ok")
-    assert f"{configs}/top_first" not in data["branches"] and data["branches"][f"{configs}/frontal"] == 2
+    assert f"{configs}/top_first/top_grasps_first" not in data["branches"]
+    assert data["branches"][f"{configs}/top_first/frontal_grasps_after"] == 2
 
 
 def test_runs_out_names_each_run_and_where_it_failed(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

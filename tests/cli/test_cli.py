@@ -58,6 +58,8 @@ def test_unknown_behaviour_reports_file_line_col(tree_file: Callable[..., Path],
     assert f"{bad}:5:9: unknown behaviour 'detcet'" in err
     assert "did you mean 'detect'?" in err
     assert main(["validate", str(bad)]) == 2
+    # validate prints each problem as run does: 'error:' first, as docs/cli.md shows
+    assert capsys.readouterr().err.startswith(f"error: {bad}:5:9: unknown behaviour 'detcet'")
 
 
 def test_validate_ok(mini_tree: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -140,7 +142,7 @@ def test_bench_tick_mirrors_a_guard_on_the_steady_path(capsys: pytest.CaptureFix
     assert main(["bench", "tick", "--tree", str(tree), "object=bottle", "--blocks", "2", "--ticks", "10",
                  "--json", "-"]) == 0
     data = json.loads(capsys.readouterr().out)
-    assert data["visited_per_tick"] == data["py_trees_visited_per_tick"] == 17  # the if and grasp_config levels
+    assert data["visited_per_tick"] == data["py_trees_visited_per_tick"] == 19  # the if, grasp_config, take levels
     assert data["nodes"] == data["py_trees_nodes"] and data["depth"] == data["py_trees_depth"]
 
 

@@ -136,7 +136,7 @@ def test_failed_at_a_decorator_shows_the_leaves_that_failed_under_it(trees_dir: 
                  "move_to_pose=fail:PLAN_FAILED", "-q", "--trace", str(trace)]) == 1
     capsys.readouterr()
     lines = _show(capsys, str(trace), "--failed").splitlines()
-    frontal = "pick/pick_or_recover/cutlery_or_gpd/gpd_pick/looks/first_look/undisturbed/grasp_configs/frontal"
+    frontal = "pick/pick_or_recover/cutlery_or_gpd/gpd_pick/looks/first_look/undisturbed/grasp_configs/frontal_first"
     leaf = f"{frontal}/frontal_grasps/grasps/grasp_attempt/grasp/pre_grasp"
     assert lines[1] == f"failure: PLANNING/PLAN_FAILED at {leaf}: fake move_to_pose: scripted PLAN_FAILED"
     assert any(line.split()[:3] == ["grasps", "TryEach", "F@5"] for line in lines)

@@ -13,7 +13,7 @@ from frida_bt.types import Code
 
 PICK = Path(__file__).resolve().parents[2] / "trees" / "pick.yaml"
 LOOK = "pick/pick_or_recover/cutlery_or_gpd/gpd_pick/looks/first_look"
-ATTEMPT = f"{LOOK}/undisturbed/grasp_configs/frontal/frontal_grasps/grasps/grasp_attempt"
+ATTEMPT = f"{LOOK}/undisturbed/grasp_configs/frontal_first/frontal_grasps/grasps/grasp_attempt"
 
 
 def test_a_failing_move_reports_the_first_move_not_the_way_back() -> None:
@@ -22,7 +22,7 @@ def test_a_failing_move_reports_the_first_move_not_the_way_back() -> None:
     assert (result.failure.code, result.failure.node) == (Code.PLAN_FAILED, f"{LOOK}/table_stare")
     nodes = [r.failure.node for r in result.failures if r.failure.code == Code.PLAN_FAILED]
     assert nodes[0] == f"{LOOK}/table_stare"
-    assert nodes[1:] == ["pick/pick_or_recover/on_failure/safe_pose/retry/to_nav_pose"] * 5  # return_attempts
+    assert nodes[1:] == ["pick/pick_or_recover/on_failure/safe_pose/to_nav_pose/to_pose"] * 5  # return_attempts
     assert not any(r.recovered for r in result.failures)
 
 
@@ -30,7 +30,7 @@ def test_a_collision_at_lift_is_reported_as_a_collision() -> None:
     # move_to_pose: pre_grasp, descend, then lift and every later pose move collide.
     result = run(PICK, {"object": "bottle"}, backends="fake", inject="move_to_pose=ok,ok,fail:COLLISION")
     assert result.failure is not None
-    assert (result.failure.code, result.failure.node) == (Code.COLLISION, f"{ATTEMPT}/grasp/lift")
+    assert (result.failure.code, result.failure.node) == (Code.COLLISION, f"{ATTEMPT}/grasp/from_pre_grasp/take/lift")
     codes = [r.failure.code for r in result.failures]
     assert Code.GUARD_FAILED in codes and "OBJECT_DISTURBED" in codes  # the consequences, kept in the chain
 
@@ -50,4 +50,4 @@ def test_run_json_lists_the_chain(tmp_path: Path, capsys: pytest.CaptureFixture[
     assert data["failure"]["node"] == f"{LOOK}/table_stare"
     first = next(f for f in data["failures"] if f["code"] == "PLAN_FAILED")
     assert first == {**data["failure"], "recovered": False}
-    assert data["failures"][-1]["node"].endswith("/to_nav_pose")
+    assert data["failures"][-1]["node"].endswith("/to_nav_pose/to_pose")

@@ -16,7 +16,7 @@ from frida_bt.errors import BackendError
 from frida_bt.types import Code, GripperState
 
 PICK = Path(__file__).resolve().parents[2] / "trees" / "pick.yaml"
-FRONTAL = "frontal_grasps/grasps/grasp_attempt/grasp"
+FRONTAL = "frontal_grasps/grasps/grasp_attempt/grasp/from_pre_grasp/take"
 
 
 def _failing(result: Any, code: str) -> set[str]:
@@ -28,7 +28,7 @@ def test_a_leaf_name_faults_only_that_leafs_calls() -> None:
     result = run(PICK, {"object": "bottle"}, backends="fake", inject="lift=fail:COLLISION")
     assert result.failure is not None and result.failure.code == Code.COLLISION
     collided = _failing(result, Code.COLLISION)
-    assert collided and all(node.endswith("/grasp/lift") for node in collided)
+    assert collided and all(node.endswith("/take/lift") for node in collided)
     assert not _failing(result, Code.IK_FAILED)
 
 

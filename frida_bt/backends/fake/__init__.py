@@ -23,7 +23,7 @@ update_octomap, open, close, state) or the leaf that makes it
 Outcomes apply in call order; the last one repeats; unscripted calls are ok.
 Instead of a call, an entry may name a node: a leaf name (``lift``,
 ``object_in_gripper``), a node's name (``pre_grasp``) or the last segments of
-its path (``grasp/lift``, ``first_look/table_stare``); it applies to every call
+its path (``take/lift``, ``first_look/table_stare``); it applies to every call
 that node makes, before any entry for the call (the most specific entry wins),
 so ``approach``, ``move_to_grasp`` and ``lift``, which all call move_to_pose,
 can be faulted one at a time.  A run refuses a node entry that names no node of

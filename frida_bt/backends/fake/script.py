@@ -100,7 +100,7 @@ def entry_key(name: str) -> str:
         return name
     if not _SELECTOR.match(name):
         raise UsageError(f"fake script: '{name}' is neither a call ({', '.join(CALLS)}) nor a node "
-                         "(a node's name, its path or its last segments such as grasp/lift, or a leaf name)")
+                         "(a node's name, its path or its last segments such as take/lift, or a leaf name)")
     return name
 
 
@@ -181,7 +181,7 @@ class Script:
                 hint = suggest(selector.rsplit("/", 1)[-1], names)
                 raise UsageError(f"--inject: '{selector}' names no call and no node of the tree"
                                  + (f"; {hint}" if hint else "")
-                                 + "; hint: a call, a leaf name, or a node's name or path (grasp/lift)")
+                                 + "; hint: a call, a leaf name, or a node's name or path (take/lift)")
 
     def _node_entry(self) -> str | None:
         if not self._nodes:
