@@ -11,7 +11,7 @@ import math
 from dataclasses import dataclass
 
 from frida_bt.backends.base import Job
-from frida_bt.behaviours.base import BEHAVIOURS, Action, Port, param
+from frida_bt.behaviours.base import BEHAVIOURS, Action, Leaf, Port, param
 from frida_bt.backends.jobs import ChainJob
 from frida_bt.blackboard import keys
 from frida_bt.constants import SCAN_ANGLE_HORIZONTAL, SCAN_ANGLE_VERTICAL
@@ -88,8 +88,11 @@ class ScanEnvironment(Action):
 
     @dataclass(frozen=True)
     class Params:
-        horizontal: float = param(math.degrees(SCAN_ANGLE_HORIZONTAL), doc="joint1 sweep, deg", min=0.0, max=90.0)
-        vertical: float = param(math.degrees(SCAN_ANGLE_VERTICAL), doc="joint5 sweep, deg", min=0.0, max=90.0)
+        # rounded: FRIDA's 30 deg read 29.999999999999996 back from radians in `frida-bt list`
+        horizontal: float = param(round(math.degrees(SCAN_ANGLE_HORIZONTAL), 9), doc="joint1 sweep, deg", min=0.0,
+                                  max=90.0)
+        vertical: float = param(round(math.degrees(SCAN_ANGLE_VERTICAL), 9), doc="joint5 sweep, deg", min=0.0,
+                                max=90.0)
         velocity: float = param(0.2, doc="velocity scaling 0..1", min=0.0, max=1.0)
 
     resources = frozenset({"arm", "camera"})
@@ -111,6 +114,26 @@ class ScanEnvironment(Action):
         return ChainJob("scan_environment", steps)
 
 
+OBJECT_PORTS = (
+    Port("target", keys.TARGET, required=False, doc="names the object when object_id is ''"),
+    Port("pick_result", keys.PICK_RESULT, required=False, doc="names it when there is no target"),
+)
+"""The ports that name a scene object when a leaf's ``object_id`` is '' (see :func:`object_named`)."""
+
+
+def object_named(leaf: Leaf) -> str:
+    """The leaf's ``object_id``, else the target's label, else the pick result's object; '' with none of them."""
+    if leaf.params.object_id:
+        return leaf.params.object_id
+    if leaf.ports.has("target"):
+        target: Detection = leaf.ports.get("target")  # type: ignore[assignment]
+        return target.label
+    if leaf.ports.has("pick_result"):
+        held: PickResult = leaf.ports.get("pick_result")  # type: ignore[assignment]
+        return held.object_name
+    return ""
+
+
 class _AttachBase(Action):
     """Attach or detach ``object_id``, else the target's label, else the picked object's name."""
 
@@ -118,21 +141,12 @@ class _AttachBase(Action):
     class Params:
         object_id: str = param("", doc="scene object id; '' = the target's label or the pick result's object")
 
-    inputs = (
-        Port("target", keys.TARGET, required=False, doc="names the object when object_id is ''"),
-        Port("pick_result", keys.PICK_RESULT, required=False, doc="names it when there is no target"),
-    )
+    inputs = OBJECT_PORTS
     needs = ("motion",)
 
     def object_id(self) -> str:
-        """Return the id to act on."""
-        if self.params.object_id:
-            return self.params.object_id
-        if self.ports.has("target"):
-            target: Detection = self.ports.get("target")  # type: ignore[assignment]
-            return target.label
-        held: PickResult = self.ports.get("pick_result")  # type: ignore[assignment]
-        return held.object_name
+        """Return the id to act on (reading the unwritten pick_result when nothing names one: MISSING_INPUT)."""
+        return object_named(self) or self.ports.get("pick_result").object_name  # type: ignore[attr-defined]
 
 
 @BEHAVIOURS.register("attach_object")

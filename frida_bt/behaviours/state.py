@@ -12,13 +12,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from frida_bt.behaviours.base import BEHAVIOURS, Port, param
+from frida_bt.behaviours.base import BEHAVIOURS, param
 from frida_bt.behaviours.conditions import NOT_MATCHED, Choice
-from frida_bt.blackboard import keys
+from frida_bt.behaviours.scene import OBJECT_PORTS, object_named
 from frida_bt.codes import CODES
 from frida_bt.constants import GRIPPER_MAX_OPENING
 from frida_bt.errors import BackendError
-from frida_bt.types import Detection, Failure, FailureKind, GripperState, PickResult
+from frida_bt.types import Failure, FailureKind, GripperState
 
 STATE_UNKNOWN = "STATE_UNKNOWN"
 """A state condition asked what its backend cannot tell (e.g. contact from a driver that reports none)."""
@@ -38,28 +38,13 @@ class IsAttached(Choice):
         object_id: str = param("", doc="scene object id; '' = the target's label, the pick result's object, "
                                        "or (with neither) any attached object")
 
-    inputs = (
-        Port("target", keys.TARGET, required=False, doc="names the object when object_id is ''"),
-        Port("pick_result", keys.PICK_RESULT, required=False, doc="names it when there is no target"),
-    )
+    inputs = OBJECT_PORTS
     needs = ("motion",)
-
-    def object_id(self) -> str:
-        """Return the id asked about; '' for any."""
-        if self.params.object_id:
-            return self.params.object_id
-        if self.ports.has("target"):
-            target: Detection = self.ports.get("target")  # type: ignore[assignment]
-            return target.label
-        if self.ports.has("pick_result"):
-            held: PickResult = self.ports.get("pick_result")  # type: ignore[assignment]
-            return held.object_name
-        return ""
 
     def check(self) -> Failure | None:
         """Ask the motion backend which objects are attached."""
         attached: tuple[str, ...] = self.backends["motion"].attached()
-        wanted = self.object_id()
+        wanted = object_named(self)
         if (wanted in attached) if wanted else bool(attached):
             return None
         what = f"'{wanted}' is" if wanted else "nothing is"
