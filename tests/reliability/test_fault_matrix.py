@@ -43,4 +43,4 @@ def test_every_cutlery_leaf_under_every_fault_ends_safe() -> None:
 def test_the_whole_matrix_finds_only_the_known_problems() -> None:
     out = _matrix(",".join(faults.TREES), ",".join(faults.KINDS))
     assert set(out["problems"]) == KNOWN
-    assert out["runs"] == 366
+    assert out["runs"] == 370

@@ -33,7 +33,7 @@ class _Caller:
         try:
             return done(name, answer(SimpleNamespace(success=name not in self.refuse, message="")))
         except BackendError as e:
-            return failed(name, e.kind, e.code, e.message)
+            return failed(name, e.failure.kind, e.failure.code, e.failure.message)
 
 
 def _finish(job: Any) -> JobStatus:
