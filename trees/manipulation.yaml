@@ -17,6 +17,8 @@ params:
   prefer_closest: {type: bool, default: true, doc: place near the arm base}
   close_to: {type: str, default: "", doc: place near this object}
   side: {type: str, default: "", choices: ["", close, front, back, left, right], doc: side of close_to}
+  scan_environment: {type: bool, default: false, doc: "pick: sweep the camera into the occupancy map first (FRIDA's goal field)"}
+  look_here: {type: bool, default: false, doc: "place: look for a place from where the object is held before table_stare (FRIDA's skip_initial_pose)"}
 outputs: [pick_result]
 root:
   selector:
@@ -26,7 +28,7 @@ root:
           name: pick_task
           children:
             - is_one_of: {name: is_pick, value: $task_type, options: [pick]}
-            - include: {tree: pick.yaml, params: {object: $object}}
+            - include: {tree: pick.yaml, params: {object: $object, scan_environment: $scan_environment}}
       - sequence:
           name: place_task
           children:
@@ -34,7 +36,7 @@ root:
             - held_pick_result: {label: $object}
             - include:
                 tree: place.yaml
-                params: {prefer_closest: $prefer_closest, close_to: $close_to, side: $side}
+                params: {prefer_closest: $prefer_closest, close_to: $close_to, side: $side, look_here: $look_here}
       - sequence:
           name: pour_task
           children:

@@ -5,9 +5,10 @@ physics: a goal's fields (already read off the wire into plain values) become
 a :class:`TreeCall`, and the server keeps the last pick's result for the next
 place, as manipulation_core kept its PickResult.
 
-* PICK (0): ``manipulation.yaml`` with ``task_type=pick``; its ``pick_result``
-  output is kept when the pick succeeded, and dropped when it failed (the
-  hand is then empty, as FRIDA's failed pick reset it).
+* PICK (0): ``manipulation.yaml`` with ``task_type=pick`` (``scan_environment``
+  sweeps the camera into the occupancy map first, as the goal asks); its
+  ``pick_result`` output is kept when the pick succeeded, and dropped when it
+  failed (the hand is then empty, as FRIDA's failed pick reset it).
 * PLACE (2): with a kept pick result, ``place.yaml`` with that result as its
   declared ``pick_result`` input -- the include that manipulation.yaml's place
   branch makes, with the caller's result instead of an assumed one; without one,
@@ -46,6 +47,10 @@ class Goal:
     close_to: str = ""
     special_request: str = ""
     is_shelf: bool = False
+    is_trash: bool = False
+    forced_pose: bool = False
+    """PlaceParams.forced_pose was set (a frame or a position)."""
+    skip_initial_pose: bool = False
     pour_object: str = ""
     bowl_name: str = ""
     object_already_grasped: bool = False
@@ -104,6 +109,16 @@ def place_side(special_request: str, close_to: str) -> tuple[str, str]:
     return target, side if side in SIDES else "close"
 
 
+def _refuse_unmade_places(goal: Goal) -> None:
+    """Refuse a PLACE that asks for a place no tree makes (run as a table place, it would put the object elsewhere)."""
+    if goal.is_trash:
+        raise _refuse("PLACE with place_params.is_trash is not supported (no tree places into a trash bin);"
+                      " send it without is_trash to place on the table")
+    if goal.forced_pose:
+        raise _refuse("PLACE with place_params.forced_pose is not supported (place.yaml finds its own place"
+                      " points); send it with an empty forced_pose")
+
+
 class TaskPlanner:
     """Turns goals into tree calls and keeps the last pick's result for the next place."""
 
@@ -121,10 +136,16 @@ class TaskPlanner:
         if goal.task_type == PICK:
             if not goal.object_name:
                 raise _refuse("PICK needs pick_params.object_name")
-            return TreeCall(manipulation, {"task_type": "pick", "object": goal.object_name})
+            params = {"task_type": "pick", "object": goal.object_name}
+            if goal.scan_environment:
+                params["scan_environment"] = True
+            return TreeCall(manipulation, params)
         if goal.task_type == PLACE:
+            _refuse_unmade_places(goal)
             close_to, side = place_side(goal.special_request, goal.close_to)
             params = {"prefer_closest": not goal.is_shelf, "close_to": close_to, "side": side}
+            if goal.skip_initial_pose:
+                params["look_here"] = True
             if self.held is not None:
                 return TreeCall(self.trees / "place.yaml", params, {"pick_result": self.held})
             return TreeCall(manipulation, {"task_type": "place", **params})

@@ -43,6 +43,30 @@ def test_only_a_successful_place_empties_the_hand() -> None:
     assert planner.held is None
 
 
+def test_scan_environment_and_skip_initial_pose_reach_the_trees() -> None:
+    planner = TaskPlanner(TREES)
+    pick = planner.call_for(Goal(PICK, object_name="bottle", scan_environment=True))
+    assert pick.params == {"task_type": "pick", "object": "bottle", "scan_environment": True}
+    lone_place = planner.call_for(Goal(PLACE, skip_initial_pose=True))
+    assert lone_place.params["look_here"] is True and lone_place.tree == TREES / "manipulation.yaml"
+    planner.held = HELD
+    assert planner.call_for(Goal(PLACE, skip_initial_pose=True)).params["look_here"] is True
+
+
+def test_every_call_the_planner_makes_validates_against_its_tree() -> None:
+    from frida_bt.trees import load_tree
+
+    planner = TaskPlanner(TREES)
+    goals = [Goal(PICK, object_name="bottle", scan_environment=True), Goal(PLACE, skip_initial_pose=True),
+             Goal(POUR, pour_object="cup", bowl_name="bowl")]
+    for goal in goals:
+        call = planner.call_for(goal)
+        load_tree(call.tree, call.params)  # raises on an unknown or mistyped param
+    planner.held = HELD
+    call = planner.call_for(Goal(PLACE, skip_initial_pose=True, close_to="can", special_request=""))
+    load_tree(call.tree, call.params)
+
+
 def test_pour_passes_its_params() -> None:
     call = TaskPlanner(TREES).call_for(Goal(POUR, pour_object="cup", bowl_name="bowl", object_already_grasped=True))
     assert call.params == {"task_type": "pour", "object": "cup", "object_already_grasped": True, "bowl": "bowl"}
@@ -52,6 +76,8 @@ def test_pour_passes_its_params() -> None:
     (Goal(PICK_CLOSEST), "PICK_CLOSEST is not supported"),
     (Goal(7), "unknown task_type 7"),
     (Goal(PICK), "PICK needs pick_params.object_name"),
+    (Goal(PLACE, is_trash=True), "is_trash is not supported"),
+    (Goal(PLACE, forced_pose=True), "forced_pose is not supported"),
 ])
 def test_refused_goals_say_why(goal: Goal, words: str) -> None:
     with pytest.raises(UnsupportedGoal) as err:
