@@ -5,16 +5,26 @@ physics: a goal's fields (already read off the wire into plain values) become
 a :class:`TreeCall`, and the server keeps the last pick's result for the next
 place, as manipulation_core kept its PickResult.
 
-* PICK (0): ``manipulation.yaml`` with ``task_type=pick`` (``scan_environment``
-  sweeps the camera into the occupancy map first, as the goal asks); its
-  ``pick_result`` output is kept when the pick succeeded, and dropped when it
-  failed (the hand is then empty, as FRIDA's failed pick reset it).
+* PICK (0): ``manipulation.yaml`` with ``task_type=pick``, holding the object
+  for the PLACE that FRIDA's task_manager sends next (``then_place=true``:
+  pick_to_place.yaml, as pick_and_place picks: top-down grasps first, held at
+  the lift pose and raised 15 cm), because the joint move to nav_pose turns a
+  held object in the hand and the place that follows then lays it down (3 of
+  7 seeds in one process).  ``scan_environment`` sweeps the
+  camera into the occupancy map first, as the goal asks.  The ``pick_result``
+  output is kept when the pick succeeded, and dropped when it failed (the hand
+  is then empty and the arm in nav_pose, as FRIDA's failed pick reset it).
 * PLACE (2): with a kept pick result, ``place.yaml`` with that result as its
   declared ``pick_result`` input -- the include that manipulation.yaml's place
-  branch makes, with the caller's result instead of an assumed one; without one,
-  ``manipulation.yaml`` with ``task_type=place`` (an assumed top-down hold).  A
+  branch makes, with the caller's result instead of an assumed one -- looking
+  for its point from where the object is held (``look_here``: the camera sees
+  the table from the lift pose) before table_stare; without one,
+  ``manipulation.yaml`` with ``task_type=place`` (an assumed top-down hold),
+  looking from where it is only when the goal sets ``skip_initial_pose``.  A
   finished place, successful or not, forgets the kept result only when it
-  succeeded (the object is still in the hand otherwise).
+  succeeded (the object is still in the hand otherwise).  ``is_trash`` and
+  ``forced_pose`` ask for places no tree makes: such a goal is refused, not
+  run as a table place.
 * POUR (3): ``manipulation.yaml`` with ``task_type=pour``.
 * PICK_CLOSEST (1) raised in FRIDA's own server (an undefined name) and any
   other value is refused with a located failure, before any motion.
@@ -32,6 +42,8 @@ from frida_bt.types import Code, Failure, FailureKind, PickResult
 PICK, PICK_CLOSEST, PLACE, POUR = 0, 1, 2, 3
 """FRIDA's ManipulationTask constants."""
 TASK_NAMES = {PICK: "PICK", PICK_CLOSEST: "PICK_CLOSEST", PLACE: "PLACE", POUR: "POUR"}
+HELD_FOR_PLACE = {"then_place": True}
+"""How a served PICK holds its object: ready for the PLACE that follows (see the module doc)."""
 SIDES = ("close", "front", "back", "left", "right")
 """The ``position`` values of FRIDA's ``close_by`` special request that place.yaml knows."""
 
@@ -136,7 +148,7 @@ class TaskPlanner:
         if goal.task_type == PICK:
             if not goal.object_name:
                 raise _refuse("PICK needs pick_params.object_name")
-            params = {"task_type": "pick", "object": goal.object_name}
+            params = {"task_type": "pick", "object": goal.object_name, **HELD_FOR_PLACE}
             if goal.scan_environment:
                 params["scan_environment"] = True
             return TreeCall(manipulation, params)
@@ -144,10 +156,10 @@ class TaskPlanner:
             _refuse_unmade_places(goal)
             close_to, side = place_side(goal.special_request, goal.close_to)
             params = {"prefer_closest": not goal.is_shelf, "close_to": close_to, "side": side}
+            if self.held is not None:
+                return TreeCall(self.trees / "place.yaml", {**params, "look_here": True}, {"pick_result": self.held})
             if goal.skip_initial_pose:
                 params["look_here"] = True
-            if self.held is not None:
-                return TreeCall(self.trees / "place.yaml", params, {"pick_result": self.held})
             return TreeCall(manipulation, {"task_type": "place", **params})
         if goal.task_type == POUR:
             if not goal.pour_object:

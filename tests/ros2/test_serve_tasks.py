@@ -17,12 +17,13 @@ def test_pick_runs_manipulation_and_keeps_its_result_for_the_next_place() -> Non
     planner = TaskPlanner(TREES)
     pick = planner.call_for(Goal(PICK, object_name="bottle"))
     assert pick.tree == TREES / "manipulation.yaml"
-    assert pick.params == {"task_type": "pick", "object": "bottle"} and pick.inputs == {}
+    assert pick.params == {"task_type": "pick", "object": "bottle", "then_place": True}
+    assert pick.inputs == {}
     planner.finished(Goal(PICK, object_name="bottle"), True, {"pick_result": HELD})
     place = planner.call_for(Goal(PLACE))
     assert place.tree == TREES / "place.yaml"
     assert place.inputs == {"pick_result": HELD}
-    assert place.params == {"prefer_closest": True, "close_to": "", "side": ""}
+    assert place.params == {"prefer_closest": True, "close_to": "", "side": "", "look_here": True}
 
 
 def test_a_failed_pick_forgets_the_result_and_a_lone_place_assumes_a_hold() -> None:
@@ -46,11 +47,10 @@ def test_only_a_successful_place_empties_the_hand() -> None:
 def test_scan_environment_and_skip_initial_pose_reach_the_trees() -> None:
     planner = TaskPlanner(TREES)
     pick = planner.call_for(Goal(PICK, object_name="bottle", scan_environment=True))
-    assert pick.params == {"task_type": "pick", "object": "bottle", "scan_environment": True}
+    assert pick.params["scan_environment"] is True
+    assert "look_here" not in planner.call_for(Goal(PLACE)).params
     lone_place = planner.call_for(Goal(PLACE, skip_initial_pose=True))
     assert lone_place.params["look_here"] is True and lone_place.tree == TREES / "manipulation.yaml"
-    planner.held = HELD
-    assert planner.call_for(Goal(PLACE, skip_initial_pose=True)).params["look_here"] is True
 
 
 def test_every_call_the_planner_makes_validates_against_its_tree() -> None:
@@ -102,7 +102,7 @@ def test_the_call_describes_itself_for_the_log() -> None:
     planner = TaskPlanner(TREES)
     planner.held = HELD
     assert planner.call_for(Goal(PLACE, close_to="can")).describe() == \
-        "place.yaml prefer_closest=True close_to=can side= inputs=pick_result"
+        "place.yaml prefer_closest=True close_to=can side= look_here=True inputs=pick_result"
 
 
 def test_feedback_is_the_running_path_and_the_failure_line() -> None:
