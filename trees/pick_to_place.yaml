@@ -6,7 +6,8 @@ description: >
   the lift pose instead of nav_pose (a joint move while holding turns the
   object in the hand), then raised 15 cm with its orientation kept, from where
   the eye-in-hand camera sees enough table for place's first look in most
-  scenes (when the raise is refused the hold stays at the lift pose).  A
+  scenes (8 cm where 15 are out of reach; when both are refused the hold stays
+  at the lift pose).  A
   failed pick leaves the arm in nav_pose, as pick does.
 params:
   object: {type: str, required: true, doc: label of the object to pick}
@@ -22,4 +23,9 @@ root:
       - force_success:
           name: raised_to_look
           child:
-            lift: {name: raise_to_look, height: 0.15}
+            selector:
+              name: raise_either
+              doc: 15 cm, or 8 cm where the straight line up leaves the arm's reach first
+              children:
+                - lift: {name: raise_to_look, height: 0.15}
+                - lift: {name: raise_lower, height: 0.08}
