@@ -20,6 +20,7 @@ pytest.importorskip("frida_interfaces.action", reason="frida_interfaces is not b
 
 from frida_bt.backends.base import JobStatus  # noqa: E402
 from frida_bt.backends.ros2.bundle import make_ros2_backends  # noqa: E402
+from frida_bt.backends.ros2.calls import RECHECK_S  # noqa: E402
 from frida_bt.runtime import run  # noqa: E402
 from frida_bt.types import Code, FailureKind, MotionOptions  # noqa: E402
 
@@ -199,6 +200,11 @@ def test_server_killed_mid_goal_is_server_lost(bundle: Any, ros_processes: Any) 
     assert status is JobStatus.FAILED, waited
     assert (job.failure.kind, job.failure.code) == (FailureKind.EXECUTION, Code.SERVER_LOST)
     _no_goal_running(kwargs)
+    # the endpoint was discovered before: once gone it is waited for only the recheck, not a full
+    # discovery (a tree's failure path after the loss then ends in seconds)
+    again = kwargs["motion"].move_joints([0.0] * 6, MotionOptions())
+    assert _finish(again)[0] is JobStatus.FAILED
+    assert again.failure.code == Code.BACKEND_UNAVAILABLE and f"after {RECHECK_S:g} s" in again.failure.message
 
 
 @pytest.mark.parametrize("mode,kind,code", [

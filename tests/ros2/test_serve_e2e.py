@@ -49,29 +49,13 @@ def _goals(child) -> list[dict]:
     return [json.loads(line) for line in child.output().splitlines() if line.startswith("{")]
 
 
-def test_task_manager_picks_through_both_servers(ros_processes, tmp_path: Path) -> None:
-    _servers(ros_processes, tmp_path)
-    tm = _task_manager(ros_processes, "pick:bottle", "oracle")
-    assert tm.wait(GOAL_S + 60) == 0, tm.describe()
-    pick, held = _goals(tm)
-    assert pick["succeeded"] and pick["success"] == 1, json.dumps(pick)  # a str: shown whole on failure
-    held = held["oracle"]
-    assert held["target"] == "bottle" and held["held"] and held["lifted"], held
-    assert any("/pick/" in f for f in pick["feedback"]), pick["feedback"]  # the running node's path
-
-
-@pytest.mark.slow
 def test_task_manager_picks_then_places_through_both_servers(ros_processes, tmp_path: Path) -> None:
-    # Slow-marked because it is not yet reliable: in about half the runs on a busy 2-core machine
-    # (seeds 0, 1 and 3 all showed it) place's level and 35-degree carries are refused after its
-    # table_stare look, the free carry runs, and place fails NOT_PLACED ("it fell over").  With PICK
-    # and PLACE as two goals the pick holds the bottle from the side and returns to nav_pose first;
-    # in one process pick_and_place holds from above and stays up, and does not meet this.
     _servers(ros_processes, tmp_path)
     tm = _task_manager(ros_processes, "pick:bottle", "oracle", "place", "oracle")
     assert tm.wait(2 * GOAL_S + 60) == 0, tm.describe()
     pick, held, place, placed = _goals(tm)
-    assert pick["succeeded"] and pick["success"] == 1, json.dumps(pick)
+    assert pick["succeeded"] and pick["success"] == 1, json.dumps(pick)  # a str: shown whole on failure
+    assert any("/pick/" in f for f in pick["feedback"]), pick["feedback"]  # the running node's path
     held = held["oracle"]
     assert held["target"] == "bottle" and held["held"] and held["lifted"], held
     assert place["succeeded"] and place["success"] == 1, json.dumps(place)

@@ -9,8 +9,10 @@ not of the (maybe simulated) task.
 Failures are typed, never a hang:
 
 * the server is not discovered within ``deadlines.discovery`` ->
-  ``BACKEND_UNAVAILABLE`` (nothing was sent); later calls to an endpoint found
-  absent wait only ``deadlines.recheck``;
+  ``BACKEND_UNAVAILABLE`` (nothing was sent); an endpoint this bundle has paid
+  discovery for once (found, or found absent) is waited for only
+  ``deadlines.recheck`` later: one that is gone from the graph has left, and
+  a tree's failure path after a server died then ends in seconds;
 * no answer (goal acceptance, result, response) within the call's deadline ->
   ``TIMEOUT`` (a goal is cancelled on the server first);
 * a goal rejected -> ``GOAL_REJECTED``; aborted -> the failure its ``success``
@@ -39,9 +41,11 @@ DISCOVERY_S = 10.0
 0.1-1 s on loopback on a quiet machine, over 3 s measured at load 15 on 2 cores; each endpoint pays
 it once per bundle (clients are kept)."""
 RECHECK_S = 1.0
-"""An endpoint found absent before is waited for this long on later calls, seconds: a tree's recovery
-branch (remove objects, return to nav_pose, five tries) then fails in seconds instead of paying the
-full discovery wait on every call; a server that came back meanwhile is used at once."""
+"""An endpoint discovered before, or found absent before, is waited for this long on later calls,
+seconds: after a server died, a tree's recovery branches (other grasps, remove objects, return to
+nav_pose, five tries) then fail in seconds instead of paying the full discovery wait on each first
+call to an endpoint (61 s to end a pick whose serve sim was killed, at load 16); a server that came
+back meanwhile is used at once."""
 QUICK_S = 10.0
 """Scene, gripper and detection calls, seconds: milliseconds of work on the server, so 10 s only
 covers a slow machine (FRIDA waits 5 s for a service and 8 s for a flat grasp)."""
@@ -108,25 +112,25 @@ class _Watch:
 
 
 class _CallJob(JobBase[T]):
-    """What a service call and a goal share: the endpoint, the deadlines, the absent endpoints."""
+    """What a service call and a goal share: the endpoint, the deadlines, the endpoints discovery was paid for."""
 
-    def __init__(self, name: str, endpoint: str, deadlines: Deadlines, absent: set[str] | None,
+    def __init__(self, name: str, endpoint: str, deadlines: Deadlines, known: set[str] | None,
                  on_cancel: Callable[[], None]) -> None:
         super().__init__(name, on_cancel=on_cancel)
         self.endpoint = endpoint
         self._deadlines = deadlines
-        self._absent = absent if absent is not None else set()
+        self._known = known if known is not None else set()
         self._watch = _Watch(deadlines.lost_grace)
         self._t0 = time.monotonic()
 
     def _discovered(self, ready: bool, waited: float) -> bool:
-        """Return ``ready``; fail BACKEND_UNAVAILABLE (and remember the endpoint) once the server is overdue."""
+        """Return ``ready``; fail BACKEND_UNAVAILABLE once the server is overdue (remembering the endpoint either way)."""
         if ready:
-            self._absent.discard(self.endpoint)
+            self._known.add(self.endpoint)
             return True
-        limit = self._deadlines.recheck if self.endpoint in self._absent else self._deadlines.discovery
+        limit = self._deadlines.recheck if self.endpoint in self._known else self._deadlines.discovery
         if waited > limit:
-            self._absent.add(self.endpoint)
+            self._known.add(self.endpoint)
             self._fail(_unavailable(self.name, self.endpoint, limit))
         return False
 
@@ -140,8 +144,8 @@ class ServiceJob(_CallJob[T]):
 
     def __init__(self, name: str, endpoint: str, client: Any, request: Any, answer: Callable[[Any], T], *,
                  deadline: float, deadlines: Deadlines, on_cancel: Callable[[], None] | None = None,
-                 absent: set[str] | None = None) -> None:
-        super().__init__(name, endpoint, deadlines, absent, self._cancelled)
+                 known: set[str] | None = None) -> None:
+        super().__init__(name, endpoint, deadlines, known, self._cancelled)
         self._client, self._request, self._answer = client, request, answer
         self._deadline, self._user_cancel = deadline, on_cancel
         self._future: Any = None
@@ -183,8 +187,8 @@ class GoalJob(_CallJob[T]):
     """
 
     def __init__(self, name: str, endpoint: str, client: Any, goal: Any, answer: Callable[[Any], T], *,
-                 deadline: float, deadlines: Deadlines, absent: set[str] | None = None) -> None:
-        super().__init__(name, endpoint, deadlines, absent, self._cancel_remote)
+                 deadline: float, deadlines: Deadlines, known: set[str] | None = None) -> None:
+        super().__init__(name, endpoint, deadlines, known, self._cancel_remote)
         self._client, self._goal, self._answer = client, goal, answer
         self._deadline = deadline
         self._sent: Any = None
@@ -270,8 +274,8 @@ class Caller:
         self.deadlines = deadlines
         self._goals: list[GoalJob[Any]] = []
         self._pool: Any = None
-        self._absent: set[str] = set()
-        """Endpoints whose server was not discovered in time (later calls recheck them briefly)."""
+        self._known: set[str] = set()
+        """Endpoints discovered, or waited the full discovery for, once (later calls recheck them briefly)."""
 
     def compute(self, name: str, fn: Callable[[], T]) -> WorkerJob[T]:
         """Run ``fn`` in this bundle's worker thread (one, so results come in call order)."""
@@ -286,14 +290,14 @@ class Caller:
         """Start a service call to ``endpoint``; ``answer`` turns the response into the value."""
         client = self.node.service(srv_type, endpoint)
         return ServiceJob(name, endpoint, client, request, answer, deadline=deadline, deadlines=self.deadlines,
-                          on_cancel=on_cancel, absent=self._absent)
+                          on_cancel=on_cancel, known=self._known)
 
     def goal(self, name: str, action_type: Any, endpoint: str, goal: Any, answer: Callable[[Any], T], *,
              deadline: float) -> GoalJob[T]:
         """Send an action goal to ``endpoint``; ``answer`` turns the result message into the value."""
         client = self.node.action(action_type, endpoint)
         job = GoalJob(name, endpoint, client, goal, answer, deadline=deadline, deadlines=self.deadlines,
-                      absent=self._absent)
+                      known=self._known)
         self._goals = [g for g in self._goals if g.running] + [job]
         return job
 
