@@ -9,8 +9,8 @@ place, as manipulation_core kept its PickResult.
   for the PLACE that FRIDA's task_manager sends next (``then_place=true``:
   pick_to_place.yaml, as pick_and_place picks: top-down grasps first, held at
   the lift pose and raised 15 cm), because the joint move to nav_pose turns a
-  held object in the hand and the place that follows then lays it down (3 of
-  7 seeds in one process).  ``scan_environment`` sweeps the
+  held object in the hand and the place that follows then lays it down (5 of
+  19 held bottles, seeds 0-19 in one process; none held this way).  ``scan_environment`` sweeps the
   camera into the occupancy map first, as the goal asks.  The ``pick_result``
   output is kept when the pick succeeded, and dropped when it failed (the hand
   is then empty and the arm in nav_pose, as FRIDA's failed pick reset it).
