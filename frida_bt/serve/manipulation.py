@@ -131,12 +131,11 @@ def close_backends(backends: dict[str, Any]) -> None:
 def goal_from_msg(msg: Any) -> Goal:
     """Read a ManipulationAction goal into a :class:`~frida_bt.serve.tasks.Goal`."""
     pick, place, pour = msg.pick_params, msg.place_params, msg.pour_params
-    forced = place.forced_pose
+    forced = place.forced_pose  # set when it has a position: a client may fill in a frame and leave it unused
     return Goal(task_type=int(msg.task_type), object_name=pick.object_name, in_configuration=bool(pick.in_configuration),
                 scan_environment=bool(msg.scan_environment), close_to=place.close_to,
                 special_request=place.special_request, is_shelf=bool(place.is_shelf), is_trash=bool(place.is_trash),
-                forced_pose=bool(forced.header.frame_id) or any((forced.pose.position.x, forced.pose.position.y,
-                                                                 forced.pose.position.z)),
+                forced_pose=any((forced.pose.position.x, forced.pose.position.y, forced.pose.position.z)),
                 skip_initial_pose=bool(place.skip_initial_pose), pour_object=pour.object_name,
                 bowl_name=pour.bowl_name, object_already_grasped=bool(pour.object_already_grasped))
 

@@ -61,7 +61,7 @@ class Goal:
     is_shelf: bool = False
     is_trash: bool = False
     forced_pose: bool = False
-    """PlaceParams.forced_pose was set (a frame or a position)."""
+    """PlaceParams.forced_pose has a position (a frame alone is not a pose)."""
     skip_initial_pose: bool = False
     pour_object: str = ""
     bowl_name: str = ""
