@@ -121,3 +121,18 @@ def test_feedback_is_the_running_path_and_the_failure_line() -> None:
     assert running_path(Node("pick", Status.SUCCESS)) == ""
     failure = Failure(FailureKind.PLANNING, "IK_FAILED", "no IK", "pick/attempt/pre_grasp")
     assert failure_feedback(failure) == "FAILURE IK_FAILED at pick/attempt/pre_grasp: no IK"
+
+
+def test_a_wire_goal_reads_into_the_fields_the_planner_uses() -> None:
+    action = pytest.importorskip("frida_interfaces.action")
+    from frida_bt.serve.manipulation import goal_from_msg
+
+    msg = action.ManipulationAction.Goal(task_type=PLACE, scan_environment=True)
+    msg.place_params.skip_initial_pose = True
+    msg.place_params.forced_pose.header.frame_id = "base_link"  # a frame alone is not a forced pose
+    goal = goal_from_msg(msg)
+    assert (goal.task_type, goal.scan_environment, goal.skip_initial_pose, goal.forced_pose) == (PLACE, True, True, False)
+    msg.place_params.forced_pose.pose.position.x = 0.4
+    msg.place_params.is_trash = True
+    goal = goal_from_msg(msg)
+    assert goal.forced_pose and goal.is_trash
