@@ -63,10 +63,10 @@ want="$(cat pyproject.toml "$VENV/pyvenv.cfg" | sha256sum | cut -d' ' -f1)"
 if [[ -f "$STAMP" && "$(cat "$STAMP")" == "$want" ]]; then
     exit 0
 fi
-say "installing frida-bt[all,dev] into $VENV (quiet; full log on failure)"
+say "installing frida-bt[all,dev,cluster] into $VENV (quiet; full log on failure)"
 log="$(mktemp)"
 trap 'rm -f "$log"' EXIT
-if ! "$VENV/bin/python" -m pip install -q -e '.[all,dev]' >"$log" 2>&1; then
+if ! "$VENV/bin/python" -m pip install -q -e '.[all,dev,cluster]' >"$log" 2>&1; then
     grep -v 'is ignored' "$log" | tail -n 60 >&2
     say "pip install failed"
     exit 1

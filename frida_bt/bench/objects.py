@@ -28,6 +28,7 @@ import yaml
 
 from frida_bt.errors import UsageError
 
+from ._runner import portable, run_jobs
 from .tree import LAYOUT_FAILED, clean_rate, one_run, wilson, write_runs
 
 DATA_PREFIX = "pybullet_data:"
@@ -36,11 +37,60 @@ OPENING = 0.086
 An object wider than this at every orientation cannot be held between the pads."""
 
 
+DISTRACTOR_KINDS = ("apple", "juice_box", "sponge", "can", "cup", "mug")
+"""The built-in objects ``--distractors`` draws from (all but the run's own kind): small and tall,
+round and boxy, graspable ones among them, as in the pick_distractors bench scene."""
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The object-set flags of ``frida-bt bench TREE`` (beside the tree bench's own)."""
     parser.add_argument("--objects", default=None, metavar="GLOB",
                         help="object files (.urdf, .obj) to bench one at a time; 'pybullet_data:' = pybullet's data")
     parser.add_argument("--scenes-per-object", type=int, default=5, metavar="N", help="seeded scenes per object")
+    parser.add_argument("--distractors", type=distractor_count, default=None, metavar="N|LO-HI",
+                        help="place the object among N (or LO to HI, drawn from each seed) built-in distractors: "
+                             + ", ".join(DISTRACTOR_KINDS) + " (the run's own kind left out)")
+
+
+def distractor_count(text: str) -> tuple[int, int]:
+    """Parse ``--distractors``: ``4`` or ``3-6``."""
+    lo, sep, hi = text.partition("-")
+    if not (lo.isdigit() and (not sep or hi.isdigit())) or int(hi or lo) < int(lo):
+        raise argparse.ArgumentTypeError(f"'{text}': a count N or a range LO-HI, e.g. 4 or 3-6")
+    return int(lo), int(hi or lo)
+
+
+def with_distractors(spec: dict[str, Any], count: tuple[int, int], own_kind: Any) -> dict[str, Any]:
+    """Return the scene spec with ``count`` seeded distractors from DISTRACTOR_KINDS (not ``own_kind``)
+    instead of its own; the layout draws how many, which and where from each run's seed."""
+    kinds = [k for k in DISTRACTOR_KINDS if k != own_kind]
+    # medium clutter (3 cm gaps) as in the pick_distractors scene, unless the scene says
+    return {**spec, "distractors": {"count": list(count), "kinds": kinds}, "clutter": spec.get("clutter", "medium")}
+
+
+def distractor_scene(scene: str | None, count: tuple[int, int], own_kind: Any, out_dir: Path) -> Path:
+    """Write a scene with ``count`` distractors to a file: ``scene``'s objects (a name or file), or
+    without one the built-in object ``own_kind`` alone; either way with no distractors of its own.
+
+    Raises:
+        UsageError: no scene, and ``own_kind`` is not a built-in object.
+    """
+    from frida_bt.backends.sim.objects import FILE_KINDS, LIBRARY
+    from frida_bt.backends.sim.scenes import load_spec
+
+    if scene is None:
+        if own_kind not in LIBRARY:
+            raise UsageError(f"--distractors: object={own_kind} is not a built-in object to place among them; "
+                             f"give --scene FILE with it (built-in: {', '.join(LIBRARY)})")
+        spec = {"name": str(own_kind), "objects": [{"kind": own_kind}], "target": own_kind}
+    else:
+        spec = load_spec(scene)
+    for entry in spec.get("objects") or []:  # a file object's relative path is relative to its scene
+        if entry.get("kind") in FILE_KINDS and scene and Path(scene).is_file():
+            entry["path"] = str((Path(scene).resolve().parent / entry["path"]).resolve())
+    path = out_dir / f"{spec.get('name', 'scene')}_distractors.yaml"
+    path.write_text(yaml.safe_dump(with_distractors(spec, count, own_kind), sort_keys=False))
+    return path
 
 
 def object_files(pattern: str) -> list[Path]:
@@ -51,7 +101,7 @@ def object_files(pattern: str) -> list[Path]:
         pattern = str(Path(pybullet_data_path()) / pattern[len(DATA_PREFIX):])
     files = sorted(Path(p) for p in glob.glob(pattern) if p.lower().endswith((".urdf", ".obj")))
     if not files:
-        raise UsageError(f"--objects {pattern}: no .urdf or .obj file matches",
+        raise UsageError(f"--objects {pattern}: no .urdf or .obj file matches; "
                          "quote the glob so the shell leaves it to the bench: --objects 'dir/*/*.urdf'")
     return files
 
@@ -66,10 +116,13 @@ def width(spec: Any) -> float:
     return min_width(np.asarray(hull_points(src.kind, src.path, src.scale)))
 
 
-def _scene_for(file: Path, label: str, base: dict[str, Any], out_dir: Path) -> Path:
+def _scene_for(file: Path, label: str, base: dict[str, Any], out_dir: Path,
+               distractors: tuple[int, int] | None = None) -> Path:
     kind = "urdf" if file.suffix.lower() == ".urdf" else "mesh"
-    spec = {k: v for k, v in base.items() if k not in ("objects", "target", "particles")}
+    spec = {k: v for k, v in base.items() if k not in ("objects", "target", "particles", "distractors")}
     spec.update(name=label, objects=[{"kind": kind, "path": str(file.resolve()), "label": label}], target=label)
+    if distractors is not None:
+        spec = with_distractors(spec, distractors, None)
     path = out_dir / f"{label}.yaml"
     path.write_text(yaml.safe_dump(spec, sort_keys=False))
     return path
@@ -81,16 +134,16 @@ def labels(files: list[Path]) -> list[str]:
     return [f"obj_{f.stem}" if stems[f.stem] == 1 else f"obj_{f.parent.name}_{f.stem}" for f in files]
 
 
-def prepare(files: list[Path], base: dict[str, Any],
-            out_dir: Path) -> tuple[dict[str, Path], dict[str, float], dict[str, str]]:
-    """Write one scene per object; return {label: scene} of the usable ones, their least widths, and
-    {label: why} of the files the scene checker refuses."""
+def prepare(files: list[Path], base: dict[str, Any], out_dir: Path, distractors: tuple[int, int] | None = None
+            ) -> tuple[dict[str, Path], dict[str, float], dict[str, str]]:
+    """Write one scene per object (among ``distractors`` built-in ones when given); return {label: scene}
+    of the usable ones, their least widths, and {label: why} of the files the scene checker refuses."""
     from frida_bt.backends.sim.objects import object_spec
     from frida_bt.backends.sim.scenes import load_spec
 
     scenes, widths, unusable = {}, {}, {}
     for file, label in zip(files, labels(files)):
-        path = _scene_for(file, label, base, out_dir)
+        path = _scene_for(file, label, base, out_dir, distractors)
         try:
             spec = load_spec(path)
         except UsageError as e:
@@ -114,31 +167,28 @@ def summary(runs: list[dict[str, Any]]) -> dict[str, Any]:
 
 def run_objects(args: argparse.Namespace, params: dict[str, Any], backend: str) -> dict[str, Any]:
     """Run the object-set bench (see the module doc) and return its JSON line."""
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-
     from rich.console import Console
     from rich.progress import Progress
 
     from frida_bt.backends.sim.scenes import load_spec
 
     if args.scenes_per_object < 1:
-        raise UsageError(f"--scenes-per-object {args.scenes_per_object}: at least 1", "--scenes-per-object 5")
+        raise UsageError(f"--scenes-per-object {args.scenes_per_object}: at least 1 (e.g. --scenes-per-object 5)")
     files = object_files(args.objects)
     base = load_spec(args.scene or "empty")
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="frida_bt_objects_") as tmp:
-        scenes, widths, unusable = prepare(files, base, Path(tmp))
-        jobs = [(label, (str(args.tree), {**params, "object": label}, backend, args.seed + j, args.inject,
-                         args.max_sim_time, str(path), tuple(args.include_dirs)))
+        scenes, widths, unusable = prepare(files, base, Path(tmp), args.distractors)
+        jobs = [(label, (portable(args.tree), {**params, "object": label}, backend, args.seed + j, args.inject,
+                         args.max_sim_time, str(path), tuple(portable(d) or d for d in args.include_dirs)))
                 for label, path in scenes.items() for j in range(args.scenes_per_object)]
         runs: dict[str, list[dict[str, Any]]] = {label: [] for label in scenes}
         with Progress(console=Console(stderr=True), transient=False) as bar:
             task = bar.add_task(f"{Path(args.tree).name} x{len(jobs)}", total=len(jobs))
-            with ProcessPoolExecutor(max_workers=max(1, args.workers)) as pool:
-                futures = {pool.submit(one_run, *job): label for label, job in jobs}
-                for fut in as_completed(futures):
-                    runs[futures[fut]].append({"object": futures[fut], **fut.result()})
-                    bar.advance(task)
+            done = run_jobs(one_run, [job for _, job in jobs], workers=args.workers, ray=args.ray,
+                            advance=lambda: bar.advance(task))
+        for (label, _), result in zip(jobs, done):
+            runs[label].append({"object": label, **result})
     if args.runs_out:
         write_runs(Path(args.runs_out), [r for label in scenes for r in sorted(runs[label], key=lambda r: r["seed"])])
     graspable = [label for label in scenes if widths[label] <= OPENING]
@@ -150,6 +200,8 @@ def run_objects(args: argparse.Namespace, params: dict[str, Any], backend: str) 
     return {"bench": "objects", "tree": str(args.tree), "params": {k: str(v) for k, v in params.items()},
             "objects": args.objects, "scene": args.scene, "seed": args.seed,
             "scenes_per_object": args.scenes_per_object, "workers": args.workers,
+            **({"ray": args.ray} if args.ray is not None else {}),
+            **({"distractors": list(args.distractors)} if args.distractors is not None else {}),
             "gripper_opening_mm": round(1000 * OPENING, 1), "files": len(files),
             "pooled": summary([r for label in graspable for r in runs[label]]),
             "compute_p50_ms": round(compute[len(compute) // 2], 1) if compute else None,

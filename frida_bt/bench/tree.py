@@ -27,11 +27,15 @@ from __future__ import annotations
 import argparse
 import math
 import statistics
+import tempfile
 import time
 from collections import Counter
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
+
+from frida_bt.errors import UsageError
+
+from ._runner import check_address, portable, run_jobs
 
 WILSON_Z = 1.959963984540054
 """Two-sided 95% normal quantile."""
@@ -59,8 +63,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--scene", default=None, help="sim scene name or YAML file; each run lays it out with its seed")
     parser.add_argument("--runs-out", default=None, metavar="PATH",
                         help="also write one JSON line per run (seed, status, failure, oracle, branches) to PATH")
+    from ._runner import add_arguments as ray_arguments
     from .objects import add_arguments as object_set_arguments
 
+    ray_arguments(parser)
     object_set_arguments(parser)
 
 
@@ -298,11 +304,11 @@ def write_runs(path: Path, runs: list[dict[str, Any]]) -> None:
 def run(args: argparse.Namespace) -> dict[str, Any]:
     """Run the scenes (with a progress bar on stderr) and return the JSON line."""
     from rich.console import Console
-    from rich.progress import Progress
 
     from frida_bt import trees
     from frida_bt.backends import resolve_backend
 
+    check_address(args.ray)  # before the params: `--ray object=bottle` took one of them
     search_path = tuple(args.include_dirs)
     params = trees.parse_cli_params(trees.load_spec(args.tree, search_path=search_path), args.params)
     backend, note = resolve_backend(args.backend)
@@ -312,35 +318,49 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         from .objects import run_objects
 
         return run_objects(args, params, backend)
-    problem = missing_object_problem(backend, args.scene, params)
-    if problem is not None:
-        from frida_bt.errors import UsageError
-
-        raise UsageError(problem)
-    jobs = [(str(args.tree), params, backend, args.seed + i, args.inject, args.max_sim_time, args.scene, search_path)
-            for i in range(args.scenes)]
-    runs: list[dict[str, Any]] = []
+    if args.ray is not None and backend == "ros2":
+        raise UsageError("--ray runs the scenes in Ray workers; --backend ros2 serves them from this machine: "
+                         "choose one")
+    if args.distractors is not None and backend == "fake":
+        raise UsageError("--distractors lays objects out in a sim scene; the fakes have none: --backend sim")
     t0 = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix="frida_bt_bench_") as tmp:
+        scene = args.scene
+        if args.distractors is not None:
+            from .objects import distractor_scene
+
+            scene = str(distractor_scene(args.scene, args.distractors, params.get("object"), Path(tmp)))
+        problem = missing_object_problem(backend, scene, params)
+        if problem is not None:
+            raise UsageError(problem)
+        runs = _run_scenes(args, params, backend, scene, search_path)
+    if args.runs_out:
+        write_runs(Path(args.runs_out), runs)
+    out = {"bench": "tree", "tree": str(args.tree), "params": {k: str(v) for k, v in params.items()},
+           "backend": backend, "scene": args.scene, "seed": args.seed, "workers": args.workers}
+    if args.ray is not None:
+        out["ray"] = args.ray
+    if args.distractors is not None:
+        out["distractors"] = list(args.distractors)
+    out.update(aggregate(runs, time.perf_counter() - t0))
+    return out
+
+
+def _run_scenes(args: argparse.Namespace, params: dict[str, Any], backend: str, scene: str | None,
+                search_path: tuple[str, ...]) -> list[dict[str, Any]]:
+    """Run the bench's scenes with a progress bar on stderr; return their summaries in seed order."""
+    from rich.console import Console
+    from rich.progress import Progress
+
+    jobs = [(portable(args.tree), params, backend, args.seed + i, args.inject, args.max_sim_time,
+             portable(scene), tuple(portable(d) or d for d in search_path)) for i in range(args.scenes)]
     with Progress(console=Console(stderr=True), transient=False) as bar:
         task = bar.add_task(f"{Path(args.tree).name} x{args.scenes}", total=len(jobs))
         if backend == "ros2":
             from frida_bt.bench.ros2 import run_scenes
 
-            runs = run_scenes(str(args.tree), params, [j[3] for j in jobs], args.scene, args.max_sim_time,
+            runs = run_scenes(str(args.tree), params, [j[3] for j in jobs], scene, args.max_sim_time,
                               lambda: bar.advance(task))
-        elif args.workers <= 1:
-            for job in jobs:
-                runs.append(one_run(*job))
-                bar.advance(task)
         else:
-            with ProcessPoolExecutor(max_workers=args.workers) as pool:
-                for fut in as_completed([pool.submit(one_run, *job) for job in jobs]):
-                    runs.append(fut.result())
-                    bar.advance(task)
-    runs.sort(key=lambda r: r["seed"])
-    if args.runs_out:
-        write_runs(Path(args.runs_out), runs)
-    out = {"bench": "tree", "tree": str(args.tree), "params": {k: str(v) for k, v in params.items()},
-           "backend": backend, "scene": args.scene, "seed": args.seed, "workers": args.workers}
-    out.update(aggregate(runs, time.perf_counter() - t0))
-    return out
+            runs = run_jobs(one_run, jobs, workers=args.workers, ray=args.ray, advance=lambda: bar.advance(task))
+    return sorted(runs, key=lambda r: r["seed"])

@@ -71,3 +71,41 @@ def test_the_bench_reports_per_object_pooled_and_apart(files: Path, tmp_path: Pa
     assert data["pooled"]["successes"] == data["per_object"]["obj_bracket"]["successes"]
     lines = [json.loads(line) for line in runs.read_text().splitlines()]
     assert [(r["object"], r["seed"]) for r in lines] == [("obj_bracket", 0), ("obj_crate", 0)]
+
+
+def test_distractors_are_drawn_from_the_seed_among_the_built_in_set(tmp_path: Path) -> None:
+    from frida_bt.backends.sim.scenes import generate
+    from frida_bt.bench.objects import DISTRACTOR_KINDS, distractor_count, distractor_scene
+
+    assert (distractor_count("4"), distractor_count("3-6")) == ((4, 4), (3, 6))
+    scene = distractor_scene(None, (3, 6), "can", tmp_path)
+    counts = set()
+    for seed in range(12):
+        layout = generate(scene, seed)
+        assert layout.target == "can" and [p.spec.kind for p in layout.objects][0] == "can"
+        kinds = [p.spec.kind for p in layout.objects[1:]]
+        assert set(kinds) <= set(DISTRACTOR_KINDS) - {"can"}  # never a second can to mistake for the target
+        counts.add(len(kinds))
+        assert generate(scene, seed) == layout  # the same seed, the same layout
+    assert counts <= {3, 4, 5, 6} and len(counts) > 1
+
+
+def test_an_object_file_gets_distractors_too(files: Path, tmp_path: Path) -> None:
+    from frida_bt.backends.sim.scenes import generate
+
+    scenes, _, _ = prepare(object_files(str(files / "bracket.obj")), load_spec("empty"), tmp_path, (3, 3))
+    layout = generate(scenes["obj_bracket"], 0)
+    assert [p.name for p in layout.objects][0] == "obj_bracket" and len(layout.objects) == 4
+
+
+@pytest.mark.parametrize(("flags", "says"), [
+    (["--distractors", "6-3"], "argument --distractors: '6-3': a count N or a range LO-HI"),
+    (["object=cutlery", "--distractors", "3"], "--distractors: object=cutlery is not a built-in object"),
+    (["object=bottle", "--backend", "fake", "--distractors", "3"], "--distractors lays objects out in a sim scene"),
+])
+def test_a_bad_distractors_flag_is_refused(flags: list[str], says: str, capsys: pytest.CaptureFixture[str]) -> None:
+    from frida_bt.cli import main
+
+    assert main(["bench", "trees/pick.yaml", *flags, "--scenes", "1"]) == 2
+    err = capsys.readouterr().err
+    assert says in err and "Traceback" not in err
