@@ -35,6 +35,7 @@ Job = tuple[Any, ...]
 def add_arguments(parser: Any) -> None:
     """The ``--ray [ADDRESS]`` flag of ``frida-bt bench TREE``."""
     parser.add_argument("--ray", nargs="?", const=LOCAL_RAY, default=None, metavar="ADDRESS",
+                        type=lambda text: text or LOCAL_RAY,  # `--ray=` (an empty $ADDR): a Ray of its own
                         help="run the scenes on Ray: a Ray of its own on this machine (--workers CPUs) "
                              "without ADDRESS, else the cluster at ADDRESS (HOST:PORT, ray://HOST:PORT, auto); "
                              f"needs {INSTALL_RAY}")
@@ -48,10 +49,23 @@ def check_address(address: str | None) -> None:
 
 
 def portable(path: str | Path | None) -> str | None:
-    """Return an existing file's absolute path (a Ray worker's directory is not the bench's); else as given."""
+    """Return an existing file's absolute path (a Ray worker's directory is not the bench's); else as given.
+
+    A tree file is read where the run goes: on a cluster of several machines, at this same path."""
     if path is None:
         return None
     return str(Path(path).resolve()) if Path(path).is_file() else str(path)
+
+
+def scene_for_workers(scene: str | Path | None) -> str | dict[str, Any] | None:
+    """Return a scene as a run in another process or on another machine can read it: a packaged name
+    as it is, a scene file as its checked spec (paths inside made absolute), so that neither the
+    file nor a bench's temporary scene folder has to exist where the run goes."""
+    if scene is None or not Path(scene).is_file():
+        return None if scene is None else str(scene)
+    from frida_bt.backends.sim.scenes import load_spec
+
+    return load_spec(Path(scene))
 
 
 def run_jobs(fn: Callable[..., Any], jobs: Sequence[Job], *, workers: int, ray: str | None,

@@ -28,7 +28,7 @@ import yaml
 
 from frida_bt.errors import UsageError
 
-from ._runner import portable, run_jobs
+from ._runner import portable, run_jobs, scene_for_workers
 from .tree import LAYOUT_FAILED, clean_rate, one_run, wilson, write_runs
 
 DATA_PREFIX = "pybullet_data:"
@@ -179,9 +179,11 @@ def run_objects(args: argparse.Namespace, params: dict[str, Any], backend: str) 
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="frida_bt_objects_") as tmp:
         scenes, widths, unusable = prepare(files, base, Path(tmp), args.distractors)
+        specs = {label: scene_for_workers(path) for label, path in scenes.items()}
+        search_path = tuple(portable(d) or d for d in args.include_dirs)
         jobs = [(label, (portable(args.tree), {**params, "object": label}, backend, args.seed + j, args.inject,
-                         args.max_sim_time, str(path), tuple(portable(d) or d for d in args.include_dirs)))
-                for label, path in scenes.items() for j in range(args.scenes_per_object)]
+                         args.max_sim_time, specs[label], search_path))
+                for label in scenes for j in range(args.scenes_per_object)]
         runs: dict[str, list[dict[str, Any]]] = {label: [] for label in scenes}
         with Progress(console=Console(stderr=True), transient=False) as bar:
             task = bar.add_task(f"{Path(args.tree).name} x{len(jobs)}", total=len(jobs))

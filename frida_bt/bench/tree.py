@@ -35,7 +35,7 @@ from typing import Any
 
 from frida_bt.errors import UsageError
 
-from ._runner import check_address, portable, run_jobs
+from ._runner import check_address, portable, run_jobs, scene_for_workers
 
 WILSON_Z = 1.959963984540054
 """Two-sided 95% normal quantile."""
@@ -143,8 +143,9 @@ def _is_retry(node: Any) -> bool:
 
 
 def one_run(tree: str, params: dict[str, Any], backend: str, seed: int, inject: str | None,
-            max_sim_time: float, scene: str | None = None, search_path: tuple[str, ...] = ()) -> dict[str, Any]:
-    """Run the tree once (in a worker) and return what the aggregate needs."""
+            max_sim_time: float, scene: str | dict[str, Any] | None = None,
+            search_path: tuple[str, ...] = ()) -> dict[str, Any]:
+    """Run the tree once (in a worker) and return what the aggregate needs (``scene``: a name, file or spec)."""
     from frida_bt.runtime import load_tree, run
     from frida_bt.trace import Trace
 
@@ -207,7 +208,7 @@ def missing_object_problem(backend: str, scene: str | None, params: dict[str, An
                else "no packaged scene has one: give --scene FILE with it"))
 
 
-def layout_problem(backend: str, scene: str | None, seed: int) -> str | None:
+def layout_problem(backend: str, scene: str | dict[str, Any] | None, seed: int) -> str | None:
     """Return why the sim cannot lay out ``scene`` for ``seed``, or None (also off the sim).
 
     The layout is pure numpy and takes milliseconds, so checking it first keeps a
@@ -353,7 +354,7 @@ def _run_scenes(args: argparse.Namespace, params: dict[str, Any], backend: str, 
     from rich.progress import Progress
 
     jobs = [(portable(args.tree), params, backend, args.seed + i, args.inject, args.max_sim_time,
-             portable(scene), tuple(portable(d) or d for d in search_path)) for i in range(args.scenes)]
+             scene_for_workers(scene), tuple(portable(d) or d for d in search_path)) for i in range(args.scenes)]
     with Progress(console=Console(stderr=True), transient=False) as bar:
         task = bar.add_task(f"{Path(args.tree).name} x{args.scenes}", total=len(jobs))
         if backend == "ros2":

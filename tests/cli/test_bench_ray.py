@@ -50,12 +50,21 @@ def _bench(tmp: Path, name: str, *args: str, timeout: float = 600) -> tuple[dict
     return json.loads(done.stdout), [json.loads(line) for line in runs.read_text().splitlines()], done.stderr
 
 
-def _same_bench(local: tuple[dict, list[dict], str], on_ray: tuple[dict, list[dict], str], scenes: int) -> None:
+def _run_line(run: dict, messages: bool) -> dict:
+    out = {k: v for k, v in run.items() if k not in RUN_TIMINGS}
+    if not messages and out.get("failure"):
+        out["failure"] = {k: v for k, v in out["failure"].items() if k != "message"}
+    return out
+
+
+def _same_bench(local: tuple[dict, list[dict], str], on_ray: tuple[dict, list[dict], str], scenes: int,
+                messages: bool = True) -> None:
+    """Assert the same bench line and per-run lines; ``messages=False`` leaves failure messages out:
+    a NO_GRASP's message counts the samples the grasp search drew within its wall-time budget."""
     (a, a_runs, a_err), (b, b_runs, b_err) = local, on_ray
     assert b["ray"] == "local" and "ray" not in a
     assert {k: v for k, v in a.items() if k not in TIMINGS} == {k: v for k, v in b.items() if k not in TIMINGS}
-    assert ([{k: v for k, v in r.items() if k not in RUN_TIMINGS} for r in a_runs]
-            == [{k: v for k, v in r.items() if k not in RUN_TIMINGS} for r in b_runs])
+    assert [_run_line(r, messages) for r in a_runs] == [_run_line(r, messages) for r in b_runs]
     assert len(b_runs) == scenes
     for err in (a_err, b_err):  # the progress bar ran to the end on Ray as here
         assert f"x{scenes}" in err and "100%" in err
@@ -85,7 +94,7 @@ def test_a_ray_bench_equals_the_local_pool_and_leaves_no_process(short_tmp: Path
 @pytest.mark.sim
 def test_a_two_scene_sim_bench_on_ray_equals_the_local_pool(short_tmp: Path) -> None:
     args = (str(PICK), "object=bottle", "--scenes", "2", "--seed", "0", "--backend", "sim", "--workers", "2")
-    _same_bench(_bench(short_tmp, "local", *args), _bench(short_tmp, "ray", *args, "--ray"), 2)
+    _same_bench(_bench(short_tmp, "local", *args), _bench(short_tmp, "ray", *args, "--ray"), 2, messages=False)
     assert _processes_mentioning(str(short_tmp / "ray")) == []
 
 
@@ -96,7 +105,7 @@ def test_a_two_scene_sim_bench_on_ray_equals_the_local_pool(short_tmp: Path) -> 
 def test_an_object_set_bench_on_ray_equals_the_local_pool(short_tmp: Path) -> None:
     args = (str(PICK), "--objects", "pybullet_data:random_urdfs/00[01]/*.urdf", "--scenes-per-object", "2",
             "--seed", "0", "--backend", "sim", "--workers", "2")
-    _same_bench(_bench(short_tmp, "local", *args), _bench(short_tmp, "ray", *args, "--ray"), 4)
+    _same_bench(_bench(short_tmp, "local", *args), _bench(short_tmp, "ray", *args, "--ray"), 4, messages=False)
 
 
 def test_without_ray_the_bench_says_how_to_install_it(monkeypatch: pytest.MonkeyPatch,

@@ -75,6 +75,7 @@ def test_the_bench_reports_per_object_pooled_and_apart(files: Path, tmp_path: Pa
 
 def test_distractors_are_drawn_from_the_seed_among_the_built_in_set(tmp_path: Path) -> None:
     from frida_bt.backends.sim.scenes import generate
+    from frida_bt.bench._runner import scene_for_workers
     from frida_bt.bench.objects import DISTRACTOR_KINDS, distractor_count, distractor_scene
 
     assert (distractor_count("4"), distractor_count("3-6")) == ((4, 4), (3, 6))
@@ -87,6 +88,7 @@ def test_distractors_are_drawn_from_the_seed_among_the_built_in_set(tmp_path: Pa
         assert set(kinds) <= set(DISTRACTOR_KINDS) - {"can"}  # never a second can to mistake for the target
         counts.add(len(kinds))
         assert generate(scene, seed) == layout  # the same seed, the same layout
+        assert generate(scene_for_workers(scene), seed) == layout  # and from the spec a Ray worker gets
     assert counts <= {3, 4, 5, 6} and len(counts) > 1
 
 
