@@ -129,3 +129,14 @@ def test_a_bad_ray_flag_is_refused_before_any_run(flags: list[str], says: str,
     assert main(["bench", str(PICK), "--scenes", "1", *backend, *flags]) == 2
     err = capsys.readouterr().err
     assert says in err and "Traceback" not in err
+
+
+def test_ray_without_an_address_or_with_an_empty_one_is_a_ray_of_its_own() -> None:
+    import argparse
+
+    from frida_bt.bench._runner import LOCAL_RAY, add_arguments
+
+    parser = argparse.ArgumentParser()
+    add_arguments(parser)
+    assert [parser.parse_args(a).ray for a in ([], ["--ray"], ["--ray="], ["--ray=head:6379"])] == [
+        None, LOCAL_RAY, LOCAL_RAY, "head:6379"]
