@@ -11,8 +11,9 @@ disconnects from it.
 from __future__ import annotations
 
 import os
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -66,6 +67,23 @@ def scene_for_workers(scene: str | Path | None) -> str | dict[str, Any] | None:
     from frida_bt.backends.sim.scenes import load_spec
 
     return load_spec(Path(scene))
+
+
+@contextmanager
+def scene_file(scene: str | dict[str, Any] | None) -> Iterator[str | None]:
+    """Yield a scene a run can be given: a name or path as it is, a spec (``scene_for_workers``)
+    written to a file of its own for the run's length (a run's trace names its scene file)."""
+    if not isinstance(scene, dict):
+        yield scene
+        return
+    import tempfile
+
+    import yaml
+
+    with tempfile.TemporaryDirectory(prefix="frida_bt_scene_") as tmp:
+        path = Path(tmp) / f"{scene.get('name', 'scene')}.yaml"
+        path.write_text(yaml.safe_dump(scene, sort_keys=False))
+        yield str(path)
 
 
 def run_jobs(fn: Callable[..., Any], jobs: Sequence[Job], *, workers: int, ray: str | None,

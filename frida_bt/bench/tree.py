@@ -35,7 +35,7 @@ from typing import Any
 
 from frida_bt.errors import UsageError
 
-from ._runner import check_address, portable, run_jobs, scene_for_workers
+from ._runner import check_address, portable, run_jobs, scene_file, scene_for_workers
 
 WILSON_Z = 1.959963984540054
 """Two-sided 95% normal quantile."""
@@ -155,8 +155,9 @@ def one_run(tree: str, params: dict[str, Any], backend: str, seed: int, inject: 
 
     root = load_tree(tree, search_path=search_path, **params)
     trace = Trace(timings=False)
-    result = run(root, backends=backend, seed=seed, inject=inject, max_sim_time=max_sim_time, trace=trace,
-                 scene=scene)
+    with scene_file(scene) as path:
+        result = run(root, backends=backend, seed=seed, inject=inject, max_sim_time=max_sim_time, trace=trace,
+                     scene=path)
     trace.close()
     return run_summary(seed, result, root, trace.records, result.oracle)
 

@@ -75,7 +75,7 @@ def test_the_bench_reports_per_object_pooled_and_apart(files: Path, tmp_path: Pa
 
 def test_distractors_are_drawn_from_the_seed_among_the_built_in_set(tmp_path: Path) -> None:
     from frida_bt.backends.sim.scenes import generate
-    from frida_bt.bench._runner import scene_for_workers
+    from frida_bt.bench._runner import scene_file, scene_for_workers
     from frida_bt.bench.objects import DISTRACTOR_KINDS, distractor_count, distractor_scene
 
     assert (distractor_count("4"), distractor_count("3-6")) == ((4, 4), (3, 6))
@@ -88,7 +88,10 @@ def test_distractors_are_drawn_from_the_seed_among_the_built_in_set(tmp_path: Pa
         assert set(kinds) <= set(DISTRACTOR_KINDS) - {"can"}  # never a second can to mistake for the target
         counts.add(len(kinds))
         assert generate(scene, seed) == layout  # the same seed, the same layout
-        assert generate(scene_for_workers(scene), seed) == layout  # and from the spec a Ray worker gets
+        spec = scene_for_workers(scene)
+        assert generate(spec, seed) == layout  # and from the spec a Ray worker gets
+        with scene_file(spec) as path:  # and from the file a run is given
+            assert generate(path, seed) == layout
     assert counts <= {3, 4, 5, 6} and len(counts) > 1
 
 
@@ -111,3 +114,14 @@ def test_a_bad_distractors_flag_is_refused(flags: list[str], says: str, capsys: 
     assert main(["bench", "trees/pick.yaml", *flags, "--scenes", "1"]) == 2
     err = capsys.readouterr().err
     assert says in err and "Traceback" not in err
+
+
+def test_a_run_given_a_scene_spec_lays_it_out_and_judges_its_object(tmp_path: Path) -> None:
+    # What a Ray worker (and every bench worker) is given for a scene file: its checked spec.
+    from frida_bt.bench._runner import scene_for_workers
+    from frida_bt.bench.objects import distractor_scene
+    from frida_bt.bench.tree import one_run
+
+    spec = scene_for_workers(distractor_scene(None, (3, 3), "bottle", tmp_path))
+    run = one_run("trees/pick.yaml", {"object": "bottle"}, "sim", 0, None, 0.3, spec)
+    assert (run["status"], run["code"], run["oracle"]["target"]) == ("FAILURE", "TIMEOUT", "bottle")
