@@ -123,5 +123,6 @@ def test_a_run_given_a_scene_spec_lays_it_out_and_judges_its_object(tmp_path: Pa
     from frida_bt.bench.tree import one_run
 
     spec = scene_for_workers(distractor_scene(None, (3, 3), "bottle", tmp_path))
-    run = one_run("trees/pick.yaml", {"object": "bottle"}, "sim", 0, None, 0.3, spec)
+    pick = str(Path(__file__).resolve().parents[2] / "trees" / "pick.yaml")
+    run = one_run(pick, {"object": "bottle"}, "sim", 0, None, 0.3, spec)
     assert (run["status"], run["code"], run["oracle"]["target"]) == ("FAILURE", "TIMEOUT", "bottle")
