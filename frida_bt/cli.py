@@ -121,6 +121,7 @@ def run(
     from frida_bt import runtime
     from frida_bt.cli_checks import check_max_sim_time, check_output, check_seed
     from frida_bt.cli_view import LIVE_MODES, LiveTree, print_result
+    from frida_bt.run_options import RunOptions
 
     if live_mode not in LIVE_MODES:
         raise UsageError(f"unknown --live '{live_mode}'; known: {', '.join(LIVE_MODES)}")
@@ -128,15 +129,14 @@ def run(
     check_max_sim_time(max_sim_time)
     for path, flag in ((json_out, "--json"), (trace, "--trace"), (record, "--record")):
         check_output(path, flag)
-    search_path = include_dirs or []
-    typed = _tree_params(tree, params or [], search_path)
-    name = _backend_name(backend)
+    options = RunOptions(backends=_backend_name(backend), seed=seed, scene=scene, trace=trace, record=record,
+                         gui=gui, realtime=realtime, inject=inject, max_sim_time=max_sim_time,
+                         search_path=tuple(include_dirs or ()))
+    typed = _tree_params(tree, params or [], include_dirs or [])
     screen = err if json_out == "-" else out
     live = LiveTree(screen, enabled=not quiet, mode=live_mode)
     with _stdout_is_stderr(json_out == "-"), live, _cancel_on_signals() as stop:
-        result = runtime.run(tree, typed, backends=name, seed=seed, scene=scene, trace=trace, record=record,
-                             gui=gui, realtime=realtime, inject=inject, max_sim_time=max_sim_time,
-                             on_tick=live.update, cancel=stop.event, search_path=search_path)
+        result = runtime.run(tree, typed, options, on_tick=live.update, cancel=stop.event)
     data = result.to_json()
     if json_out == "-":
         sys.stdout.write(json.dumps(data, indent=2) + "\n")

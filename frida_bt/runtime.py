@@ -35,13 +35,16 @@ from typing import Any
 import py_trees
 from py_trees.common import Status
 
+from frida_bt.backends.bundle import Backends
 from frida_bt.clock import Clock, SimClock
 from frida_bt.errors import BackendError, UsageError
 from frida_bt.failures import FailureChain
+from frida_bt.recording import Recorder
 from frida_bt.result import CANCELED, RunResult
+from frida_bt.run_options import HOLD, MAX_SIM_TIME, SAFE_POSE, Cancel, RunOptions
 from frida_bt.types import Code, Failure, FailureKind
 
-__all__ = ["RunResult", "TickView", "load_tree", "run"]
+__all__ = ["HOLD", "MAX_SIM_TIME", "SAFE_POSE", "RunOptions", "RunResult", "TickView", "load_tree", "run"]
 
 CONTROL_PERIOD = 0.02
 """Seconds of sim time per tick when the world does not say (50 Hz, the arm's control rate)."""
@@ -53,9 +56,6 @@ RAISE_BUGS_ENV = "FRIDA_BT_RAISE_BUGS"
 """Set to 1 (the test suite does) and a bug in our own code raises out of :func:`run`, after the
 safe stop, instead of ending the run as ``INTERNAL_ERROR``."""
 
-MAX_SIM_TIME = 600.0
-"""Default limit on a run's clock time, seconds; the run fails with TIMEOUT past it."""
-
 SAFE_STOP_S = 60.0
 """Clock seconds the tree's own failure handling (its safe pose) gets after the run's time limit: the
 leaves running at the limit fail with TIMEOUT and the tree goes on; a move to nav_pose takes under 10 s."""
@@ -63,11 +63,6 @@ leaves running at the limit fail with TIMEOUT and the tree goes on; a move to na
 AT_POSE_RAD = 0.02
 """An arm within this of a named pose in every joint is at that pose (the sim tracks to ~1 mrad)."""
 
-HOLD, SAFE_POSE = "hold", "safe_pose"
-"""What a canceled run does (``run(after_cancel=...)``): stop the arm where it is at once, or let the
-tree's own failure handling take it to its safe pose (within SAFE_STOP_S), as at the time limit."""
-
-Cancel = threading.Event | Callable[[], bool] | None
 
 
 def load_tree(path: str | Path, /, *, search_path: Sequence[str | Path] = (), namespace: str | None = None,
@@ -156,81 +151,52 @@ def _behaviour_names() -> dict[type, str]:
     return {cls: name for name, cls in BEHAVIOURS.items()}
 
 
-def run(tree: str | Path | Any, params: Mapping[str, Any] | None = None, *,
-        backends: str | Mapping[str, Any] = "sim", clock: Clock | None = None, seed: int = 0,
-        cancel: Cancel = None, inputs: Mapping[str, Any] | None = None, max_sim_time: float = MAX_SIM_TIME,
-        trace: Any = None, record: Any = None, realtime: bool = False, scene: str | None = None,
-        gui: bool = False, inject: str | None = None, search_path: Sequence[str | Path] = (),
-        on_tick: Callable[[TickView], None] | None = None, after_cancel: str = HOLD) -> RunResult:
+def run(tree: str | Path | Any, params: Mapping[str, Any] | None = None, options: RunOptions | None = None,
+        /, **fields: Any) -> RunResult:
     """Run a tree to completion and return its result.
 
     Args:
         tree: a tree file, or a TreeRoot from :func:`load_tree` (then ``params`` must be empty).
         params: the tree's params, typed.
-        backends: a bundle name ('sim', 'fake', ...) or ready setup kwargs (kept open: the caller owns them).
-        clock: the run's clock; default the bundle's, else a fresh SimClock.
-        seed: seeds the backends' rng and the scene.
-        cancel: a threading.Event or a callable; when set or true the run stops with CANCELED.
-        inputs: blackboard values the tree declares as ``inputs``.
-        max_sim_time: limit on clock time, seconds; past it the run fails with TIMEOUT.
-        trace: a JSONL path or a :class:`frida_bt.trace.Trace` to record every tick into.
-        record: an ``.rrd`` path or a Recorder; the tree's status is logged over sim time.
-        realtime: pace sim time to the wall clock (for watching with ``gui``).
-        scene: the sim scene name or file.
-        gui: open the physics window (sim).
-        inject: a failure-injection script (fake).
-        search_path: extra include directories.
-        on_tick: called after every tick with a :class:`TickView`.
-        after_cancel: ``'hold'`` (default): a cancel stops the arm where it is at the next tick;
-            ``'safe_pose'``: the running calls fail and the tree's failure handling takes the arm to
-            its safe pose first (the result is CANCELED either way).
+        options: how to run it (:class:`~frida_bt.run_options.RunOptions`: the backends, seed,
+            cancel, trace, record, time limit, ...); default all defaults (the sim).
+        **fields: RunOptions fields by name, over ``options``: ``run(path, params, backends="fake", seed=3)``.
 
     Returns:
         The :class:`RunResult`.
 
     Raises:
         TreeConfigError: the tree or its params are wrong.
-        UsageError: an unknown backend or scene, a backend missing for a leaf, bad flags.
+        UsageError: an unknown backend, scene or option, a backend missing for a leaf, bad flags.
     """
-    from frida_bt.backends import complete, make_backends
     from frida_bt.recording import NullRecorder
     from frida_bt.trace import Trace
 
-    if after_cancel not in (HOLD, SAFE_POSE):
-        raise UsageError(f"after_cancel must be '{HOLD}' or '{SAFE_POSE}', got {after_cancel!r}")
-    root = tree if not isinstance(tree, (str, Path)) else load_tree(tree, search_path=search_path, **dict(params or {}))
+    opts = RunOptions.of(options, **fields)
+    root = tree if not isinstance(tree, (str, Path)) else load_tree(tree, search_path=opts.search_path,
+                                                                       **dict(params or {}))
     if root is tree and params:
         raise UsageError("params go to load_tree() when run() is given a loaded tree")
-    owned = isinstance(backends, str)
-    kwargs = (make_backends(backends, seed=seed, scene=scene, gui=gui, inject=inject) if owned
-              else complete(dict(backends), seed=seed))
-    _check_script(kwargs.get("script"), root)
-    recorder = _use_recorder(kwargs, record)
-    if clock is not None:
-        kwargs["clock"] = clock
-    tracer = Trace(trace) if isinstance(trace, (str, Path)) else trace
-    if tracer is None and record is not None:
-        tracer = Trace(None, timings=False)  # the recording's tree status comes from the trace's visitor
-    if record is not None:
-        from frida_bt.scene_recording import observe_scene
-
-        observe_scene(tracer, recorder, kwargs)  # the scene: the backends' values and the world, per tick
+    recorder = _recorder(opts.record)
+    bundle = _backends(opts, recorder)
+    tracer = Trace(opts.trace) if isinstance(opts.trace, (str, Path)) else opts.trace
     try:
-        result = _run_loop(root, kwargs, tracer, cancel=cancel, after_cancel=after_cancel, inputs=inputs,
-                           max_sim_time=max_sim_time, realtime=realtime, seed=seed, on_tick=on_tick,
-                           header=_header(tree, root, backends if owned else "custom", params, scene=scene,
-                                          inject=inject, max_sim_time=max_sim_time, search_path=search_path,
-                                          inputs=inputs, realtime=realtime, gui=gui) if tracer is not None else {},
-                           params=params)
+        _check_script(bundle.script, root)
+        if tracer is None and opts.record is not None:
+            tracer = Trace(None, timings=False)  # the recording's tree status comes from the trace's visitor
+        if opts.record is not None:
+            from frida_bt.scene_recording import observe_scene
+
+            observe_scene(tracer, bundle.recorder, bundle)  # the scene: the backends' values and the world, per tick
+        header = _header(tree, root, opts, params) if tracer is not None else {}
+        result = _run_loop(root, bundle, tracer, opts, header=header, params=params)
     finally:
-        if tracer is not None and tracer is not trace:
+        if tracer is not None and tracer is not opts.trace:
             tracer.close()
-        if record is not None and not isinstance(recorder, NullRecorder):
+        if recorder is not None and not isinstance(recorder, NullRecorder):
             recorder.close()
-        if owned:  # what the run built, it ends: the sim's physics client, the ros2 backend's node
-            for name in ("world", "ros2_node"):
-                if kwargs.get(name) is not None:
-                    kwargs[name].close()
+        if opts.owns_backends:  # what the run built, it ends: the sim's physics client, the ros2 backend's node
+            bundle.close()
         if root is not tree:  # the run loaded the tree: its blackboard keys and clients go with it
             from frida_bt.blackboard.access import release
 
@@ -238,28 +204,50 @@ def run(tree: str | Path | Any, params: Mapping[str, Any] | None = None, *,
     return result
 
 
-def _run_loop(root: Any, kwargs: dict[str, Any], tracer: Any, *, cancel: Cancel, after_cancel: str,
-              inputs: Mapping[str, Any] | None, max_sim_time: float, realtime: bool, seed: int, on_tick: Callable[[TickView], None] | None,
-              header: dict[str, Any], params: Mapping[str, Any] | None) -> RunResult:
-    loop = _Loop(root, tracer.wrap_backends(kwargs) if tracer is not None else kwargs, tracer, raw=kwargs)
-    loop.after_cancel = after_cancel
+def _recorder(record: str | Path | Recorder | None) -> Recorder | None:
+    """The run's recorder: a rerun file for a path, the given one, or None (the bundle's NullRecorder)."""
+    if isinstance(record, (str, Path)):
+        from frida_bt.recording import RerunRecorder
+
+        return RerunRecorder(record)
+    return record
+
+
+def _backends(opts: RunOptions, recorder: Recorder | None) -> Backends:
+    """Build the run's bundle (a name), or complete the caller's; with the run's recorder and clock."""
+    from frida_bt.backends import complete, make_backends
+
+    if isinstance(opts.backends, str):
+        bundle = make_backends(opts.backends, opts.for_backends(recorder))
+    else:
+        bundle = complete(opts.backends, seed=opts.seed, recorder=recorder)
+    return bundle.replace(clock=opts.clock) if opts.clock is not None else bundle
+
+
+def _run_loop(root: Any, bundle: Backends, tracer: Any, opts: RunOptions, *, header: dict[str, Any],
+              params: Mapping[str, Any] | None) -> RunResult:
+    tapped = Backends.of(tracer.wrap_backends(bundle)) if tracer is not None else bundle
+    loop = _Loop(root, tapped, tracer, raw=bundle)
+    loop.after_cancel = opts.after_cancel
     loop.params = _params_json(params)  # the oracle judges the run's objects, traced or not
-    loop.start(inputs, header={"tree": root.name, "seed": seed, **header})
+    loop.start(opts.inputs, header={"tree": root.name, "seed": opts.seed, **header})
     try:
-        failure = loop.spin(cancel, max_sim_time, realtime, on_tick)
+        failure = loop.spin(opts.cancel, opts.max_sim_time, opts.realtime, opts.on_tick)
     finally:
-        _make_safe(loop.bt, root, loop.kwargs)
-    return loop.result(failure, seed)
+        _make_safe(loop.bt, root, loop.backends)
+    return loop.result(failure, opts.seed)
 
 
 class _Loop:
     """One run's tick loop: the tree, its backends, clock, trace and timings."""
 
-    def __init__(self, root: Any, kwargs: dict[str, Any], tracer: Any, raw: dict[str, Any]) -> None:
-        self.root, self.kwargs, self.tracer = root, kwargs, tracer
+    def __init__(self, root: Any, backends: Backends, tracer: Any, raw: Backends) -> None:
+        self.root, self.backends, self.tracer = root, backends, tracer
         self.raw = raw
         """The backends without the trace's taps: reading the robot's state is not a call of the run."""
-        self.clock, self.world, self.recorder = kwargs["clock"], kwargs.get("world"), kwargs["recorder"]
+        assert backends.clock is not None, "complete() gives every bundle a clock"
+        self.clock: Clock = backends.clock
+        self.world, self.recorder = backends.world, backends.recorder
         self.period = float(getattr(self.world, "control_period", CONTROL_PERIOD))
         self.bt = py_trees.trees.BehaviourTree(root)
         self.phases = _Phases(root)
@@ -275,7 +263,7 @@ class _Loop:
         """Set the tree up with the backends, write the inputs, start the clocks."""
         if self.tracer is not None:
             self.tracer.attach(self.bt, self.root, getattr(self.root, "namespace", "/"))
-        self.bt.setup(**self.kwargs)
+        self.bt.setup(**self.backends)
         if inputs:
             self.root.set_inputs(dict(inputs))
         if self.tracer is not None:
@@ -372,10 +360,11 @@ def _check_script(script: Any, root: Any) -> None:
 def robot_state(backends: Mapping[str, Any]) -> dict[str, Any] | None:
     """Where the arm is and what the gripper reports: joints, the named pose it is at (or None) and the
     nearest one with its largest joint error, the gripper's opening and contact.  None without a motion backend."""
-    motion, gripper = backends.get("motion"), backends.get("gripper")
-    if motion is None or not hasattr(motion, "joints"):
+    bundle = Backends.of(backends)
+    if not bundle.has("motion") or not hasattr(bundle.motion, "joints"):  # a test's minimal motion
         return None
-    script = backends.get("script")
+    motion, gripper = bundle.motion, bundle.gripper if bundle.has("gripper") else None
+    script = bundle.script
     if script is not None:  # a look at the robot, not a call of the run: it uses up no scripted outcome
         with script.unscripted():
             return _read_robot_state(motion, gripper)
@@ -472,27 +461,15 @@ def compute_holds_time() -> bool:
     return COMPUTE.holding()
 
 
-def _make_safe(bt: py_trees.trees.BehaviourTree, root: Any, kwargs: Mapping[str, Any]) -> None:
+def _make_safe(bt: py_trees.trees.BehaviourTree, root: Any, backends: Backends) -> None:
     """Stop the tree (cancelling running Jobs) and the arm; a safe stop ends with the run."""
     if root.status is Status.RUNNING:
         root.stop(Status.INVALID)
     for node in _actions(root):
         node.safe_stop(None)
-    motion = kwargs.get("motion")
-    if motion is not None:
-        motion.stop()
+    if backends.has("motion"):
+        backends.motion.stop()
     bt.shutdown()
-
-
-def _use_recorder(kwargs: dict[str, Any], record: Any) -> Any:
-    """Install the run's recorder (an .rrd path or a Recorder) in the setup kwargs and the backends."""
-    from frida_bt.recording import RerunRecorder
-
-    if record is None:
-        return kwargs["recorder"]
-    recorder = RerunRecorder(record) if isinstance(record, (str, Path)) else record
-    kwargs["recorder"] = recorder  # leaves get it as a setup kwarg; what backends compute is logged by
-    return recorder                # frida_bt.scene_recording from the tick thread, not from their workers
 
 
 def _canceled(cancel: Cancel) -> bool:
@@ -509,11 +486,13 @@ def _oracle(world: Any, status: str, params: dict[str, Any]) -> dict[str, Any] |
     return dict(world.oracle(status=status, params=params))
 
 
-def _header(tree: Any, root: Any, backend: str, params: Mapping[str, Any] | None, **options: Any) -> dict[str, Any]:
+def _header(tree: Any, root: Any, opts: RunOptions, params: Mapping[str, Any] | None) -> dict[str, Any]:
     """The trace's start record fields: what ran and the options a replay needs (frida_bt.trace.run_options)."""
     from frida_bt.trace import run_options
 
-    return run_options(tree, root, backend=backend, params=_params_json(params), **options)
+    return run_options(tree, root, backend=opts.backend_name(), params=_params_json(params), scene=opts.scene,
+                       inject=opts.inject, max_sim_time=opts.max_sim_time, search_path=opts.search_path,
+                       inputs=opts.inputs, realtime=opts.realtime, gui=opts.gui)
 
 
 def _params_json(params: Mapping[str, Any] | None) -> dict[str, Any]:

@@ -1,27 +1,32 @@
 """Backends: the Protocols in ``base`` and their implementations (sim, fake, ros2).
 
 :func:`make_backends` is the one place that names a concrete backend: it turns
-a short name into the keyword arguments ``BehaviourTree.setup(**kwargs)``
-hands every leaf (``perception``, ``grasping``, ``placing``, ``motion``,
-``gripper``, optionally ``world``, plus ``clock``, ``rng`` and ``recorder``).
+a short name and a :class:`BackendOptions` into a typed :class:`Backends`
+bundle (``perception``, ``grasping``, ``placing``, ``motion``, ``gripper``,
+optionally ``world``, plus ``clock``, ``rng`` and ``recorder``), which sets a
+tree up (``BehaviourTree.setup(**bundle)``).
 Each implementation is imported only when asked for, so ``import frida_bt``
 and ``frida-bt validate`` never load pybullet, open3d or pinocchio.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
 import importlib.util
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import Any
 
+from frida_bt.backends.bundle import BackendOptions, Backends
 from frida_bt.errors import UsageError
+from frida_bt.recording import Recorder
 from frida_bt.registry import Registry, suggest
 
-BackendFactory = Callable[..., dict[str, Any]]
+BackendFactory = Callable[[BackendOptions], "Backends | Mapping[str, Any]"]
 
 BACKENDS: Registry[BackendFactory] = Registry("backend", entry_point_group="frida_bt.backends")
-"""Backend bundles by name; a factory takes ``seed=, scene=, gui=, inject=`` and options."""
+"""Backend bundles by name; a factory takes a :class:`BackendOptions` and returns a :class:`Backends`
+(or a mapping of setup kwargs, which :meth:`Backends.of` turns into one)."""
 
 SIM_BUNDLE = "frida_bt.backends.sim.bundle"
 FAKE_MODULE = "frida_bt.backends.fake"
@@ -47,43 +52,41 @@ def _import(module: str, backend: str) -> Any:
 
 
 @BACKENDS.register("fake")
-def _fake(*, seed: int, scene: str | None = None, gui: bool = False, inject: str | None = None,
-          **options: Any) -> dict[str, Any]:
+def _fake(options: BackendOptions) -> Backends:
     """Deterministic fakes; ``inject`` is a script of failures to inject (see backends/fake.py)."""
-    if options:
-        raise UsageError(f"backend 'fake' takes no options, got: {', '.join(sorted(options))}")
-    if scene is not None:
+    if options.extra:
+        raise UsageError(f"backend 'fake' takes no options, got: {', '.join(sorted(options.extra))}")
+    if options.scene is not None:
         raise UsageError("backend 'fake' has no scenes; drop --scene or use --backend sim")
     fake = _import(FAKE_MODULE, "fake")
-    return dict(fake.make_fake_backends(inject or "", seed))
+    return Backends.of(fake.make_fake_backends(options.inject or "", options.seed))
 
 
 @BACKENDS.register("sim")
-def _sim(*, seed: int, scene: str | None = None, gui: bool = False, inject: str | None = None,
-         **options: Any) -> dict[str, Any]:
+def _sim(options: BackendOptions) -> Backends:
     """The pybullet simulation with open3d perception and pinocchio/OMPL/ruckig motion."""
     from frida_bt.backends import inject as injection
 
-    script = injection.script_for_real_backends(inject) if inject else None  # bad specs fail before pybullet starts
-    if scene is not None:
+    # bad specs fail before pybullet starts
+    script = injection.script_for_real_backends(options.inject) if options.inject else None
+    if options.scene is not None:
         from frida_bt.backends.sim.scenes import load_spec
 
-        load_spec(scene)  # so does a bad scene, with every problem located
+        load_spec(options.scene)  # so does a bad scene, with every problem located
     bundle = _import(SIM_BUNDLE, "sim")
-    kwargs = dict(bundle.make_sim_backends(seed=seed, scene=scene, gui=gui, **options))
-    return {**injection.inject(kwargs, script), "script": script} if script is not None else kwargs
+    built = Backends.of(bundle.make_sim_backends(dataclasses.replace(options, inject=None)))
+    return injection.inject(built, script) if script is not None else built
 
 
 @BACKENDS.register("ros2")
-def _ros2(*, seed: int, scene: str | None = None, gui: bool = False, inject: str | None = None,
-          **options: Any) -> dict[str, Any]:
+def _ros2(options: BackendOptions) -> Backends:
     """FRIDA's nodes over ROS 2 (FRIDA's stack, or ``frida-bt serve sim``); options in backends/ros2/bundle.py."""
-    if scene is not None or gui or inject:
-        flag = "--scene" if scene is not None else "--gui" if gui else "--inject"
+    if options.scene is not None or options.gui or options.inject:
+        flag = "--scene" if options.scene is not None else "--gui" if options.gui else "--inject"
         raise UsageError(f"backend 'ros2' drives the robot's (or a server's) world: {flag} does not apply;"
                          " give the scene to the server (frida-bt serve sim --scene NAME)")
     bundle = _import(ROS2_BUNDLE, "ros2")
-    return dict(bundle.make_ros2_backends(seed=seed, **options))
+    return Backends.of(bundle.make_ros2_backends(seed=options.seed, **options.extra))
 
 
 def sim_available() -> bool:
@@ -113,20 +116,18 @@ def resolve_backend(name: str | None) -> tuple[str, str]:
     return name, ""
 
 
-def make_backends(name: str, *, seed: int, scene: str | None = None, gui: bool = False,
-                  inject: str | None = None, **options: Any) -> dict[str, Any]:
-    """Build the setup kwargs of backend bundle ``name``.
+def make_backends(name: str, options: BackendOptions | None = None, /, **fields: Any) -> Backends:
+    """Build backend bundle ``name``.
 
     Args:
         name: 'sim', 'fake', or a name a plugin registered in ``frida_bt.backends``.
-        seed: seeds the bundle's ``rng`` (and, in sim, the scene when none is given).
-        scene: a scene name or file (sim only).
-        gui: open the physics GUI (sim only).
-        inject: failure-injection script (the fake script grammar; on sim via backends.inject).
-        **options: bundle-specific options.
+        options: what to build it from (:class:`BackendOptions`: seed, scene, gui, inject, recorder
+            and the bundle's own options in ``extra``).
+        **fields: :class:`BackendOptions` fields by name, over ``options``; any other name is a
+            bundle-specific option (``make_backends("ros2", seed=0, wait=10.0)``).
 
     Returns:
-        The kwargs for ``BehaviourTree.setup``; always with ``clock``, ``rng`` and ``recorder`` keys.
+        The :class:`Backends`; always with a ``clock``, an ``rng`` and a ``recorder``.
 
     Raises:
         UsageError: an unknown name, a bad option, or a backend that cannot be built here.
@@ -135,22 +136,23 @@ def make_backends(name: str, *, seed: int, scene: str | None = None, gui: bool =
         hint = suggest(name, BACKENDS.names())
         raise UsageError(f"unknown backend '{name}'" + (f"; {hint}" if hint else "")
                          + f" known: {', '.join(BACKENDS.names())}")
-    kwargs = BACKENDS.get(name)(seed=seed, scene=scene, gui=gui, inject=inject, **options)
-    return complete(kwargs, seed=seed)
+    opts = BackendOptions.of(options, **fields)
+    return complete(Backends.of(BACKENDS.get(name)(opts)), seed=opts.seed, recorder=opts.recorder)
 
 
-def complete(kwargs: dict[str, Any], *, seed: int) -> dict[str, Any]:
-    """Fill in ``clock``, ``rng`` and ``recorder`` when a bundle did not provide them."""
+def complete(backends: Mapping[str, Any], *, seed: int, recorder: Recorder | None = None) -> Backends:
+    """Return ``backends`` as a bundle with a ``clock`` (a SimClock when it has none), ``rng`` (from
+    ``seed`` when it has none) and ``recorder`` (when given)."""
     import numpy as np
 
     from frida_bt.clock import SimClock
-    from frida_bt.recording import NullRecorder
 
-    out = dict(kwargs)
-    if out.get("clock") is None:
-        out["clock"] = SimClock()
-    if out.get("rng") is None:
-        out["rng"] = np.random.default_rng(seed)
-    if out.get("recorder") is None:
-        out["recorder"] = NullRecorder()
-    return out
+    bundle = Backends.of(backends)
+    changes: dict[str, Any] = {}
+    if bundle.clock is None:
+        changes["clock"] = SimClock()
+    if bundle.rng is None:
+        changes["rng"] = np.random.default_rng(seed)
+    if recorder is not None:
+        changes["recorder"] = recorder
+    return bundle.replace(**changes) if changes else bundle

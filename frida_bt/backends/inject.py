@@ -10,18 +10,19 @@ world, e.g. ``detect=miss*2,ok`` makes the sim's first two detections miss.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import replace
 from typing import Any
 
+from frida_bt.backends.bundle import TASK_BACKENDS, Backends
 from frida_bt.backends.fake.script import CALLS, Outcome, Script, parse
 from frida_bt.backends.fake.world import KIND_OF_CODE, MISS_CODE
 from frida_bt.backends.jobs import ChainJob, StepJob, WaitJob, failed
-from frida_bt.clock import Clock
+from frida_bt.clock import Clock, SimClock
 from frida_bt.errors import BackendError, UsageError
 from frida_bt.types import Code, FailureKind, GripperState
 
-WRAPPED = ("perception", "grasping", "placing", "motion", "gripper")
+WRAPPED = TASK_BACKENDS
 """The setup kwargs whose backends calls can be scripted."""
 
 REAL_KINDS = ("ok", "miss", "fail", "raise", "hang")
@@ -45,13 +46,12 @@ def script_for_real_backends(spec: str) -> Script:
     return Script(calls)
 
 
-def inject(backends: dict[str, Any], script: Script) -> dict[str, Any]:
-    """Return ``backends`` with each task backend wrapped to follow ``script``."""
-    out = dict(backends)
-    for name in WRAPPED:
-        if out.get(name) is not None:
-            out[name] = Injected(out[name], script, backends["clock"])
-    return out
+def inject(backends: Mapping[str, Any], script: Script) -> Backends:
+    """Return ``backends`` with each task backend wrapped to follow ``script`` (and ``script`` as its script)."""
+    bundle = Backends.of(backends)
+    clock = bundle.clock or SimClock()
+    wrapped = {name: Injected(bundle[name], script, clock) for name in WRAPPED if bundle.has(name)}
+    return bundle.replace(**wrapped, script=script, clock=clock)
 
 
 class Injected:
@@ -68,13 +68,6 @@ class Injected:
         if not scripted or not callable(attr):
             return attr
         return lambda *args, **kwargs: self._call(name, self._script.next(name), lambda: attr(*args, **kwargs))
-
-    def __setattr__(self, name: str, value: Any) -> None:
-        # The runtime hands backends their recorder by attribute: it belongs to the real backend.
-        if name.startswith("_"):
-            object.__setattr__(self, name, value)
-        else:
-            setattr(self._inner, name, value)
 
     @staticmethod
     def _state(outcome: Outcome, read: Callable[[], GripperState]) -> GripperState:

@@ -25,13 +25,17 @@ import py_trees
 from py_trees.common import Status
 
 from frida_bt.backends.base import Job, JobStatus
+from frida_bt.backends.bundle import BackendMissing, Backends
 from frida_bt.backends.caller import Caller, calling
 from frida_bt.blackboard.access import MissingInput, PortAccess
 from frida_bt.blackboard.keys import LAST_FAILURE, Key
 from frida_bt.clock import Clock, WallClock
-from frida_bt.errors import BackendError, FridaError
+from frida_bt.errors import BackendError
 from frida_bt.registry import Registry
 from frida_bt.types import Code, Failure, FailureKind
+
+NO_BACKENDS = Backends()
+"""A leaf's backends before setup(): every task backend absent."""
 
 BEHAVIOURS: Registry[type[Leaf]] = Registry("behaviour", entry_point_group="frida_bt.behaviours")
 """Every leaf by the short name trees use (``detect``, ``move_joints``, ...)."""
@@ -82,10 +86,6 @@ class Port:
     doc: str = ""
 
 
-class BackendMissing(FridaError):
-    """A leaf's setup() did not receive a backend it needs."""
-
-
 class Leaf(py_trees.behaviour.Behaviour):
     """Base of all frida leaves: params, ports, resources, failure recording."""
 
@@ -107,17 +107,18 @@ class Leaf(py_trees.behaviour.Behaviour):
         self.ports = PortAccess(name, namespace, reads, writes)
         self.failure: Failure | None = None
         self.clock: Clock = WallClock()
-        self.backends: dict[str, Any] = {}
+        self.backends: Backends = NO_BACKENDS
         self._caller: Caller | None = None
 
     # ------------------------------------------------------------------ lifecycle
     def setup(self, **kwargs: Any) -> None:
-        """Take the backends this leaf needs from the tree's setup kwargs."""
-        missing = [n for n in self.needs if kwargs.get(n) is None]
+        """Take the backends from the tree's setup kwargs (``tree.setup(**bundle)``); check the ones it needs."""
+        bundle = Backends.of(kwargs)
+        missing = [n for n in self.needs if not bundle.has(n)]
         if missing:
             raise BackendMissing(f"behaviour '{self.name}' needs backend(s) {', '.join(missing)}")
-        self.backends = {n: kwargs[n] for n in self.needs}
-        self.clock = kwargs.get("clock") or self.clock
+        self.backends = bundle
+        self.clock = bundle.clock or self.clock
 
     def fail(self, failure: Failure) -> Status:
         """Record ``failure`` against this node and return FAILURE."""

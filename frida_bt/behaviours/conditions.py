@@ -72,7 +72,7 @@ class ObjectInGripper(Condition):
 
     def check(self) -> Failure | None:
         """Read the gripper state."""
-        state: GripperState = self.backends["gripper"].state()
+        state: GripperState = self.backends.gripper.state()
         p = self.params
         why = ""
         if not state.contact:
@@ -229,7 +229,7 @@ class ObjectOnTable(Action):
     def start(self) -> Job[Detection]:
         """Look for the object again."""
         held: PickResult = self.ports.get("pick_result")  # type: ignore[assignment]
-        return self.backends["perception"].detect(self.params.label or held.object_name)
+        return self.backends.perception.detect(self.params.label or held.object_name)
 
     def finish(self, value: Detection) -> Failure | None:
         """Check height and position."""
@@ -272,7 +272,7 @@ class ObjectUpright(Action):
     def start(self) -> Job[Cluster]:
         """Cluster the object where it was seen."""
         seen: Detection = self.ports.get("seen")  # type: ignore[assignment]
-        return self.backends["perception"].pick_cloud(seen.label, seen.point)
+        return self.backends.perception.pick_cloud(seen.label, seen.point)
 
     def finish(self, value: Cluster) -> Failure | None:
         """Compare its height with the picked height."""

@@ -31,7 +31,7 @@ class GenerateGrasps(Action):
     def start(self) -> Job[tuple[Grasp, ...]]:
         """Ask the grasp generator."""
         cluster: Cluster = self.ports.get("cluster")  # type: ignore[assignment]
-        return self.backends["grasping"].grasps(cluster, self.params.config, self.params.max_candidates)
+        return self.backends.grasping.grasps(cluster, self.params.config, self.params.max_candidates)
 
     def finish(self, value: tuple[Grasp, ...]) -> Failure | None:
         """Reject an empty list; keep the backend's ranking, sorted defensively by score."""

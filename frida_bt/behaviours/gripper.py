@@ -24,7 +24,7 @@ class OpenGripper(Action):
 
     def start(self) -> Job[GripperState]:
         """Start opening."""
-        return self.backends["gripper"].open()
+        return self.backends.gripper.open()
 
 
 @BEHAVIOURS.register("close_gripper")
@@ -36,4 +36,4 @@ class CloseGripper(Action):
 
     def start(self) -> Job[GripperState]:
         """Start closing."""
-        return self.backends["gripper"].close()
+        return self.backends.gripper.close()

@@ -70,7 +70,7 @@ class MoveJoints(Action):
         target = NAMED_POSES[p.pose] if p.pose else tuple(p.joints)
         if len(target) != 6:
             raise ValueError(f"move_joints needs a named pose or 6 joint values, got {len(target)}")
-        return self.backends["motion"].move_joints(target, MotionOptions(velocity=p.velocity))
+        return self.backends.motion.move_joints(target, MotionOptions(velocity=p.velocity))
 
 
 class PoseMove(Action):
@@ -97,7 +97,7 @@ class PoseMove(Action):
     def start(self) -> Job[object]:
         """Derive the target and start the move."""
         self._target = self.target()
-        return self.backends["motion"].move_to_pose(self._target, self.options())
+        return self.backends.motion.move_to_pose(self._target, self.options())
 
     def finish(self, value: object) -> Failure | None:
         """Record where the arm was sent."""
@@ -256,7 +256,7 @@ class GuardedDescent(Action):
 
     def start(self) -> Job[DescentResult]:
         """Start the descent."""
-        return self.backends["motion"].guarded_descent(self.params.speed, self.distance())
+        return self.backends.motion.guarded_descent(self.params.speed, self.distance())
 
     def finish(self, value: DescentResult) -> Failure | None:
         """Write the result and the pose reached; no contact fails when required."""

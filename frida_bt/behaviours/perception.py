@@ -36,7 +36,7 @@ class Detect(Action):
 
     def start(self) -> Job[Detection]:
         """Ask perception for the label."""
-        return self.backends["perception"].detect(self.params.label)
+        return self.backends.perception.detect(self.params.label)
 
     def finish(self, value: Detection) -> Failure | None:
         """Check the reach (from the arm base, not the camera: FRIDA tested depth) and write the target."""
@@ -60,7 +60,7 @@ class ClusterObject(Action):
     def start(self) -> Job[Cluster]:
         """Ask perception for the cluster at the target's point."""
         target: Detection = self.ports.get("target")  # type: ignore[assignment]
-        return self.backends["perception"].pick_cloud(target.label, target.point)
+        return self.backends.perception.pick_cloud(target.label, target.point)
 
     def finish(self, value: Cluster) -> Failure | None:
         """Reject an empty cluster; write it."""
@@ -89,7 +89,7 @@ class PlacePerception(Action):
         p = self.params
         request = PlaceRequest(table_height=p.table_height, table_height_tolerance=p.table_height_tolerance,
                                is_shelf=p.is_shelf)
-        return self.backends["perception"].place_cloud(request)
+        return self.backends.perception.place_cloud(request)
 
     def finish(self, value: PlaneCloud) -> Failure | None:
         """Reject an empty plane; write it."""
@@ -108,7 +108,7 @@ class _EstimatePose(Action):
 
     def start(self) -> Job[Pose]:
         """Start the estimator."""
-        return getattr(self.backends["perception"], self.method)(self.params.label, self.params.samples)
+        return getattr(self.backends.perception, self.method)(self.params.label, self.params.samples)
 
     def finish(self, value: Any) -> Failure | None:
         """Write the averaged pose."""

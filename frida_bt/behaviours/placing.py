@@ -57,7 +57,7 @@ class HeatmapPlace(Action):
                                side=p.side, clearance=p.clearance, object_radius=p.object_radius,
                                hand=self.hand_points())
         plane: PlaneCloud = self.ports.get("plane")  # type: ignore[assignment]
-        return self.backends["placing"].place_points(plane, request, p.max_candidates)
+        return self.backends.placing.place_points(plane, request, p.max_candidates)
 
     def hand_points(self) -> tuple[tuple[float, float, float], ...]:
         """Return points filling HAND_BOX, turned as the object is held and set where the hand is when
@@ -98,7 +98,7 @@ class SnapToPlane(Action):
         """Ask the placer to snap."""
         point: Point = self.ports.get("point")  # type: ignore[assignment]
         plane: PlaneCloud = self.ports.get("plane")  # type: ignore[assignment]
-        return self.backends["placing"].snap_to_plane(point, plane)
+        return self.backends.placing.snap_to_plane(point, plane)
 
     def finish(self, value: Point) -> Failure | None:
         """Write the snapped point back."""

@@ -102,7 +102,7 @@ class MoveAboveBowl(PoseMove):
 
     def start(self) -> Job[object]:
         """Chain the moves through the waypoints (PoseMove.finish records the target)."""
-        motion = self.backends["motion"]
+        motion = self.backends.motion
         self._target = self.target()
         options = self.options()
         waypoints = [self._target]
@@ -152,7 +152,7 @@ class Pour(Action):
 
     def start(self) -> Job[object]:
         """Chain the tilt segments, the hold and the segments back upright."""
-        motion = self.backends["motion"]
+        motion = self.backends.motion
         plan: PourPlan = self.ports.get("plan")  # type: ignore[assignment]
         p = self.params
         options = MotionOptions(velocity=p.velocity, planner_id="cartesian")

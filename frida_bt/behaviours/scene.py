@@ -35,7 +35,7 @@ class AddCollisionObjects(Action):
         """Add the primitives."""
         cluster: Cluster = self.ports.get("cluster")  # type: ignore[assignment]
         objects = [o for o in cluster.primitives if not (self.params.skip_object and o.id == cluster.label)]
-        return self.backends["motion"].add_objects(objects)
+        return self.backends.motion.add_objects(objects)
 
 
 @BEHAVIOURS.register("remove_collision_objects")
@@ -53,7 +53,7 @@ class RemoveCollisionObjects(Action):
     def start(self) -> Job[None]:
         """Remove them."""
         ids = list(self.params.ids) or None
-        return self.backends["motion"].remove_objects(ids, self.params.include_attached)
+        return self.backends.motion.remove_objects(ids, self.params.include_attached)
 
 
 @BEHAVIOURS.register("clear_scene")
@@ -64,7 +64,7 @@ class ClearScene(Action):
 
     def start(self) -> Job[None]:
         """Remove all."""
-        return self.backends["motion"].remove_objects(None, True)
+        return self.backends.motion.remove_objects(None, True)
 
 
 @BEHAVIOURS.register("clear_octomap")
@@ -75,7 +75,7 @@ class ClearOctomap(Action):
 
     def start(self) -> Job[None]:
         """Clear it."""
-        return self.backends["motion"].clear_octomap()
+        return self.backends.motion.clear_octomap()
 
 
 @BEHAVIOURS.register("scan_environment")
@@ -97,7 +97,7 @@ class ScanEnvironment(Action):
 
     def start(self) -> Job[None]:
         """Chain look, move-and-look at each stop, then return."""
-        motion = self.backends["motion"]
+        motion = self.backends.motion
         home = tuple(motion.joints())
         h, v = math.radians(self.params.horizontal), math.radians(self.params.vertical)
         options = MotionOptions(velocity=self.params.velocity)
@@ -141,7 +141,7 @@ class AttachObject(_AttachBase):
 
     def start(self) -> Job[None]:
         """Attach it."""
-        return self.backends["motion"].attach(self.object_id())
+        return self.backends.motion.attach(self.object_id())
 
 
 @BEHAVIOURS.register("detach_object")
@@ -150,4 +150,4 @@ class DetachObject(_AttachBase):
 
     def start(self) -> Job[None]:
         """Detach it."""
-        return self.backends["motion"].detach(self.object_id())
+        return self.backends.motion.detach(self.object_id())

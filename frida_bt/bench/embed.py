@@ -32,6 +32,8 @@ from typing import Any
 import py_trees
 from py_trees.common import Status
 
+from frida_bt.backends.bundle import Backends
+
 PICK = Path(__file__).resolve().parents[2] / "trees" / "pick.yaml"
 RATE_HZ = 50.0
 """The host's tick rate, wall time."""
@@ -78,7 +80,7 @@ class HostRun:
     ticks: list[HostTick] = field(default_factory=list)
     status: str = "RUNNING"
     pick: Any = None
-    backends: dict[str, Any] = field(default_factory=dict)
+    backends: Backends = field(default_factory=Backends)
     estop_tick: int | None = None
     halted_tick: int | None = None
     """The first host tick after the e-stop at whose end the pick was no longer running."""
@@ -110,7 +112,8 @@ def host_pick(seed: int = 1, obj: str = "bottle", estop_at: int | None = None, m
     host = py_trees.composites.Selector("host", memory=False, children=[estop, task])
     tree = py_trees.trees.BehaviourTree(host)
     backends = make_backends("sim", seed=seed)
-    world, period = backends["world"], 1.0 / rate_hz
+    world, period = backends.world, 1.0 / rate_hz
+    assert world is not None, "the sim bundle has a world"
     out = HostRun(pick=pick, backends=backends, estop_tick=estop_at)
     try:
         tree.setup(**backends)
@@ -152,9 +155,10 @@ def _summary(values: list[float], prefix: str) -> dict[str, float]:
 def run(args: argparse.Namespace) -> dict[str, Any]:
     """Run one host-driven pick; return the host-tick latency figures."""
     result = host_pick(args.seed, args.object, args.estop_at, args.max_wall)
-    world = result.backends["world"]
+    world = result.backends.world
+    assert world is not None, "the sim bundle has a world"
     oracle = dict(world.oracle())
-    world.close()
+    result.backends.close()
     ticks = result.ticks
     loop = [t.loop_ms for t in ticks]
     own = [t.loop_ms - t.queued_ms for t in ticks]

@@ -117,7 +117,7 @@ def _one(trees_dir: Path, tree: str, script: str | None) -> dict[str, Any]:
     from frida_bt.backends.fake.script import Script, parse
     from frida_bt.trace import Trace
 
-    kw = make_fake_backends(None, seed=0)
+    kw = dict(make_fake_backends(None, seed=0))  # its script is replaced below
     world = kw["motion"].world
     inputs = None
     if tree == "place":  # place starts holding what a clean pick picked

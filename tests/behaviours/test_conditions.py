@@ -145,7 +145,7 @@ def test_an_opening_that_fits_no_object_is_not_a_grasp(kit, values) -> None:
         def state(self):
             return GripperState(0.0868, True, False)
 
-    kw = kit.fakes()
+    kw = dict(kit.fakes())
     kw["gripper"] = Stalled()
     assert kit.tick(kit.leaf("object_in_gripper"), kw)[0] is Status.FAILURE
     assert "outside" in kit.get("last_failure").message
@@ -158,7 +158,7 @@ def test_the_opening_must_match_the_grasp_width(kit, values) -> None:
         def state(self):
             return GripperState(0.02, True, True)
 
-    kw = kit.fakes()
+    kw = dict(kit.fakes())
     kw["gripper"] = Narrow()
     kit.put("grasp", values["grasp"])  # expects the bottle's 65 mm
     assert kit.tick(kit.leaf("object_in_gripper"), kw)[0] is Status.FAILURE

@@ -69,7 +69,7 @@ def test_action_succeeds_and_writes_its_output(kit, values, name, params, inputs
 def test_preempting_a_running_action_cancels_its_job_once(kit, values, name, params, inputs, backend, call,
                                                           output) -> None:
     _prepare(kit, values, inputs)
-    kw = kit.fakes(f"{call}=hang")
+    kw = dict(kit.fakes(f"{call}=hang"))
     spy = kit.CancelCounter(kw[backend])
     kw[backend] = spy
     node = kit.leaf(name, **params)

@@ -47,7 +47,7 @@ class _Spy:
 
 def _setup(case, script):
     name, params = case
-    kw = make_fake_backends({"calls": script})
+    kw = dict(make_fake_backends({"calls": script}))
     jobs: list[Any] = []
     for key in ("perception", "grasping", "placing", "motion", "gripper"):
         kw[key] = _Spy(kw[key], jobs)

@@ -64,7 +64,7 @@ class StopLog:
 
 
 def _backends(how: str) -> tuple[dict[str, Any], Buggy, StopLog]:
-    kw = make_fake_backends()
+    kw = dict(make_fake_backends())
     kw["perception"] = buggy = Buggy(kw["perception"], how)
     kw["motion"] = motion = StopLog(kw["motion"])
     return kw, buggy, motion

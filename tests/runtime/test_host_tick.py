@@ -28,7 +28,7 @@ HOST_TICK_MS = 50.0
 
 def test_a_host_ticking_at_50_hz_never_waits_on_a_whole_pick() -> None:
     result = host_pick(seed=1)
-    world = result.backends["world"]
+    world = result.backends.world
     try:
         assert result.status == "SUCCESS", result.pick.last_failure()
         assert world.oracle()["lifted"]
@@ -50,7 +50,7 @@ def test_an_estop_at_a_random_moment_halts_the_pick_within_one_host_tick(moment:
         result = host_pick(seed=1, estop_at=int(rng.integers(5, 600)))
     else:  # while a plan or the grasp search is running in the worker
         result = host_pick(seed=1, estop_in_compute=int(rng.integers(1, 20)))
-    world, motion = result.backends["world"], result.backends["motion"]
+    world, motion = result.backends.world, result.backends.motion
     try:
         estop_at = result.estop_tick
         assert estop_at is not None

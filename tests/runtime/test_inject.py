@@ -17,7 +17,6 @@ class CountingPerception:
 
     def __init__(self) -> None:
         self.calls = 0
-        self.recorder = None
 
     def detect(self, label: str):  # noqa: ANN201 - a Job
         self.calls += 1
@@ -61,12 +60,6 @@ def test_hang_runs_until_canceled_and_latency_waits_on_the_clock() -> None:
     assert late.poll() is JobStatus.RUNNING and inner.calls == 0
     clock.advance(0.5)
     assert late.poll() is JobStatus.SUCCEEDED and late.result() == "bottle" and inner.calls == 1
-
-
-def test_attributes_set_on_the_wrapper_reach_the_backend() -> None:
-    perception, inner = _wrapped("detect=ok")
-    perception.recorder = "rec"
-    assert inner.recorder == "rec"
 
 
 @pytest.mark.parametrize("spec", ["close=slip", "detect=far", "state=hang", "state=far"])

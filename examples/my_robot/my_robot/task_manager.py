@@ -73,7 +73,7 @@ def fetch(obj: str, *, backend: str = "fake", seed: int = 0, scene: str | Path |
     tree = py_trees.trees.BehaviourTree(host)
     options = {"scene": str(scene or KITCHEN)} if backend == "sim" else {}
     backends = make_backends(backend, seed=seed, **options)
-    world = backends.get("world")
+    world = backends.world
     try:
         tree.setup(**backends)
         ticks = 0
@@ -83,7 +83,7 @@ def fetch(obj: str, *, backend: str = "fake", seed: int = 0, scene: str | Path |
             if world is not None:
                 world.step(DT)  # the sim's clock follows its physics
             else:
-                backends["clock"].advance(DT)
+                backends.clock.advance(DT)
         picked = pick.outputs().get("pick_result")
         failure = pick.last_failure() if host.status != Status.SUCCESS else None
         oracle = world.oracle(obj) if world is not None else None

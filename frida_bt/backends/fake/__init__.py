@@ -60,6 +60,7 @@ from typing import Any
 
 import numpy as np
 
+from frida_bt.backends.bundle import Backends
 from frida_bt.backends.fake.robot import FakeGripper, FakeMotion
 from frida_bt.backends.fake.script import Script, parse
 from frida_bt.backends.fake.sensing import FakeGrasping, FakePerception, FakePlacing
@@ -70,15 +71,15 @@ from frida_bt.errors import UsageError
 __all__ = ["DEFAULT_OBJECTS", "FakeObject", "FakeWorld", "make_fake_backends"]
 
 
-def make_fake_backends(script: str | Mapping[str, Any] | None = None, seed: int = 0) -> dict[str, object]:
-    """Return the setup kwargs of a fake run: perception, grasping, placing, motion, gripper, clock.
+def make_fake_backends(script: str | Mapping[str, Any] | None = None, seed: int = 0) -> Backends:
+    """Return the bundle of a fake run: perception, grasping, placing, motion, gripper, clock, script.
 
     Args:
         script: outcomes per call (see the module docstring), a dict, or None for all-ok.
         seed: seeds the millimetre noise on cluster points; same seed, same values.
 
     Returns:
-        Keyword arguments for ``BehaviourTree.setup(**kwargs)``; the runtime advances
+        The :class:`Backends` (``BehaviourTree.setup(**bundle)``); the runtime advances
         ``clock`` (a SimClock) and checks ``script``'s node entries against the tree.
         Every fake has ``.world``, the shared FakeWorld.
     """
@@ -89,12 +90,12 @@ def make_fake_backends(script: str | Mapping[str, Any] | None = None, seed: int 
     clock = SimClock()
     world = FakeWorld(Script(calls, options.get("latency")), clock, objects_from(options.get("objects")))
     rng = np.random.default_rng(seed)
-    return {
-        "perception": FakePerception(world, rng),
-        "grasping": FakeGrasping(world),
-        "placing": FakePlacing(world),
-        "motion": FakeMotion(world),
-        "gripper": FakeGripper(world),
-        "clock": clock,
-        "script": world.script,
-    }
+    return Backends(
+        perception=FakePerception(world, rng),
+        grasping=FakeGrasping(world),
+        placing=FakePlacing(world),
+        motion=FakeMotion(world),
+        gripper=FakeGripper(world),
+        clock=clock,
+        script=world.script,
+    )

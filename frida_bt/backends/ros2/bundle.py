@@ -1,8 +1,8 @@
 """The ros2 backend bundle: the Protocols over FRIDA's nodes, on one rclpy node.
 
-    kwargs = make_ros2_backends()            # or: frida-bt run trees/pick.yaml object=bottle --backend ros2
-    run("trees/pick.yaml", {"object": "bottle"}, backends=kwargs)
-    kwargs["ros2_node"].close()
+    bundle = make_ros2_backends()            # or: frida-bt run trees/pick.yaml object=bottle --backend ros2
+    run("trees/pick.yaml", {"object": "bottle"}, backends=bundle)
+    bundle.close()                           # the node
 
 The same trees run unchanged: every call is a service call or an action goal
 wrapped as a Job (calls.py), values cross the wire through convert.py.  The
@@ -29,6 +29,7 @@ import os
 import time
 from typing import Any
 
+from frida_bt.backends.bundle import Backends
 from frida_bt.backends.ros2.calls import Caller, Deadlines
 from frida_bt.backends.ros2.joints import JointStates
 from frida_bt.backends.ros2.gripper import RosGripper
@@ -105,8 +106,8 @@ def _move_joints_type() -> Any:
     return MoveJoints
 
 
-def make_ros2_backends(*, seed: int = 0, **options: Any) -> dict[str, Any]:
-    """Build the ros2 bundle's setup kwargs on a fresh node.
+def make_ros2_backends(*, seed: int = 0, **options: Any) -> Backends:
+    """Build the ros2 bundle on a fresh node.
 
     Args:
         seed: seeds the bundle's ``rng`` (the robot's answers are not seeded).
@@ -114,7 +115,8 @@ def make_ros2_backends(*, seed: int = 0, **options: Any) -> dict[str, Any]:
             unset ones come from the environment (module docstring).
 
     Returns:
-        perception, grasping, placing, motion, gripper, clock, and ``ros2_node`` (close it when done).
+        The bundle: perception, grasping, placing, motion, gripper, clock, and the node as
+        ``ros2_node`` and in ``owned`` (``bundle.close()`` closes it).
 
     Raises:
         UsageError: an unknown or bad option, or a process not confined to loopback.
@@ -136,15 +138,16 @@ def make_ros2_backends(*, seed: int = 0, **options: Any) -> dict[str, Any]:
         node.close()
         raise
     extensions = bool(opts.get("extensions", True))
-    return {
-        "perception": RosPerception(caller),
-        "grasping": RosGrasping(caller),
-        "placing": RosPlacing(caller),
-        "motion": RosMotion(caller, joints, extensions=extensions),
-        "gripper": RosGripper(caller, joints),
-        "clock": clock,
-        "ros2_node": node,
-    }
+    return Backends(
+        perception=RosPerception(caller),
+        grasping=RosGrasping(caller),
+        placing=RosPlacing(caller),
+        motion=RosMotion(caller, joints, extensions=extensions),
+        gripper=RosGripper(caller, joints),
+        clock=clock,
+        owned=(node,),
+        extra={"ros2_node": node},
+    )
 
 
 __all__ = ["CLOCKS", "OPTIONS", "make_ros2_backends"]

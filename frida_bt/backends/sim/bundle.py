@@ -2,12 +2,12 @@
 
 Composes the pybullet world (arm, gripper, camera, detector) with open3d
 perception, the GPD-style grasp generator, heatmap placing and the
-pinocchio + coal + OMPL + ruckig motion stack, and returns the keyword
-arguments a tree's ``setup(**kwargs)`` takes.  This is the only place that
+pinocchio + coal + OMPL + ruckig motion stack, and returns them as one
+:class:`~frida_bt.backends.bundle.Backends` bundle.  This is the only place that
 names all the concrete sim parts together.
 
-    kwargs = make_sim_backends(seed=3, scene="default")
-    run(root, backends=kwargs)         # or: frida-bt run trees/pick.yaml object=bottle
+    bundle = make_sim_backends(seed=3, scene="default")
+    run(root, backends=bundle)         # or: frida-bt run trees/pick.yaml object=bottle
 
 Two things tie the parts to the world's ground truth:
 
@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from frida_bt.backends.base import Job
+from frida_bt.backends.bundle import BackendOptions, Backends
 from frida_bt.backends.grasping.reach import WristGrasping, ik_reach
 from frida_bt.backends.motion.planner import PlannedMotion
 from frida_bt.backends.perception.camera_perception import CameraPerception
@@ -38,6 +39,7 @@ from frida_bt.backends.sim.furniture import mobile_base_object
 from frida_bt.backends.sim.world import SimConfig, SimWorld
 from frida_bt.clock import SimClock
 from frida_bt.errors import UsageError
+from frida_bt.recording import NullRecorder
 from frida_bt.types import Cluster, Point, Pose
 
 _WORLD_OPTIONS = ("camera_width", "camera_height", "camera_noise", "detector_noise", "target")
@@ -145,42 +147,45 @@ def allow_sleeping(world: SimWorld) -> None:
         p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING, physicsClientId=world.client)
 
 
-def make_sim_backends(*, seed: int = 0, scene: str | None = None, gui: bool = False,
-                      **options: Any) -> dict[str, Any]:
-    """Build the sim world and every backend over it, seeded by ``seed``.
+def make_sim_backends(options: BackendOptions | None = None, /, **fields: Any) -> Backends:
+    """Build the sim world and every backend over it, seeded by ``options.seed``.
 
     Args:
-        seed: seeds the scene layout, sensor noise and every backend's generator.
-        scene: a packaged scene name or a scene YAML file; default ``default``.
-        gui: open the pybullet window.
-        **options: SimConfig fields (``camera_width``, ``camera_height``,
+        options: seed (the scene layout, sensor noise and every backend's generator), scene (a
+            packaged scene name or a scene YAML file; default ``default``), gui (the pybullet
+            window), recorder, and in ``extra`` SimConfig fields (``camera_width``, ``camera_height``,
             ``camera_noise``, ``detector_noise``, ``target``).
+        **fields: :class:`BackendOptions` fields (or SimConfig fields) by name, over ``options``.
 
     Returns:
-        Setup kwargs: world, perception, grasping, placing, motion, gripper, clock, rng.
+        The bundle: world, perception, grasping, placing, motion, gripper, clock, rng, recorder.
 
     Raises:
         UsageError: an unknown option or scene.
     """
-    unknown = sorted(set(options) - set(_WORLD_OPTIONS))
+    opts = BackendOptions.of(options, **fields)
+    unknown = sorted(set(opts.extra) - set(_WORLD_OPTIONS))
     if unknown:
         raise UsageError(f"backend 'sim': unknown option(s) {', '.join(unknown)}; known: {', '.join(_WORLD_OPTIONS)}")
-    world = SimWorld(SimConfig(scene=scene or "default", seed=seed, gui=gui, **options))
+    if opts.inject:
+        raise UsageError("backend 'sim': inject through make_backends('sim', inject=...), which wraps the bundle")
+    world = SimWorld(SimConfig(scene=opts.scene or "default", seed=opts.seed, gui=opts.gui, **opts.extra))
     allow_sleeping(world)
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(opts.seed)
     spawned = dict(zip(_SPAWN_KEYS, rng.spawn(len(_SPAWN_KEYS)), strict=True))
     motion = WorldMotion(world, rng=spawned["motion"])
-    return {
-        "world": world,
-        "perception": WorldPerception(world, rng=spawned["perception"]),
-        "grasping": WristGrasping(motion, spawned["wrist"], rng=spawned["grasping"], time_budget_s=GRASP_BUDGET_S,
-                                  reach=ik_reach(motion, spawned["reach"])),
-        "placing": HeatmapPlacing(),
-        "motion": motion,
-        "gripper": world.gripper,
-        "clock": WorldClock(world),
-        "rng": rng,
-    }
+    return Backends(
+        world=world,
+        perception=WorldPerception(world, rng=spawned["perception"]),
+        grasping=WristGrasping(motion, spawned["wrist"], rng=spawned["grasping"], time_budget_s=GRASP_BUDGET_S,
+                               reach=ik_reach(motion, spawned["reach"])),
+        placing=HeatmapPlacing(),
+        motion=motion,
+        gripper=world.gripper,
+        clock=WorldClock(world),
+        rng=rng,
+        recorder=opts.recorder or NullRecorder(),
+    )
 
 
 __all__ = ["WorldClock", "WorldMotion", "WorldPerception", "WristGrasping", "allow_sleeping", "ik_reach", "make_sim_backends", "robot_model"]
