@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Mapping
-from typing import Any, ClassVar
+from typing import Any, ClassVar, Generic, TypeVar, cast
 
 import py_trees
 from py_trees.common import Status
@@ -33,6 +33,8 @@ from frida_bt.clock import Clock, WallClock
 from frida_bt.errors import BackendError
 from frida_bt.registry import Registry
 from frida_bt.types import Code, Failure, FailureKind
+
+T = TypeVar("T")
 
 NO_BACKENDS = Backends()
 """A leaf's backends before setup(): every task backend absent."""
@@ -77,11 +79,14 @@ def param(default: Any = dataclasses.MISSING, *, doc: str = "", min: float | Non
 
 
 @dataclasses.dataclass(frozen=True)
-class Port:
-    """A named blackboard input or output of a leaf, wired to ``key`` unless the tree remaps it."""
+class Port(Generic[T]):
+    """A named blackboard input or output of a leaf, wired to ``key`` unless the tree remaps it.
+
+    Typed by its key: ``Leaf.read(port)`` returns a ``T`` and ``Leaf.write(port, value)`` takes one.
+    """
 
     name: str
-    key: Key
+    key: Key[T]
     required: bool = True
     doc: str = ""
 
@@ -90,8 +95,8 @@ class Leaf(py_trees.behaviour.Behaviour):
     """Base of all frida leaves: params, ports, resources, failure recording."""
 
     Params: ClassVar[type] = NoParams
-    inputs: ClassVar[tuple[Port, ...]] = ()
-    outputs: ClassVar[tuple[Port, ...]] = ()
+    inputs: ClassVar[tuple[Port[Any], ...]] = ()
+    outputs: ClassVar[tuple[Port[Any], ...]] = ()
     resources: ClassVar[frozenset[str]] = frozenset()
     needs: ClassVar[tuple[str, ...]] = ()
 
@@ -119,6 +124,15 @@ class Leaf(py_trees.behaviour.Behaviour):
             raise BackendMissing(f"behaviour '{self.name}' needs backend(s) {', '.join(missing)}")
         self.backends = bundle
         self.clock = bundle.clock or self.clock
+
+    def read(self, port: Port[T]) -> T:
+        """Return the value wired to input ``port``; MissingInput when nothing has written it."""
+        # set() checks every value against its key's type, so what is read is a T
+        return cast(T, self.ports.get(port.name))
+
+    def write(self, port: Port[T], value: T) -> None:
+        """Write ``value`` to output ``port`` (TypeError when it is not of the port's type)."""
+        self.ports.set(port.name, value)
 
     def fail(self, failure: Failure) -> Status:
         """Record ``failure`` against this node and return FAILURE."""

@@ -19,7 +19,7 @@ from frida_bt.behaviours.base import BEHAVIOURS, FAULTS, Action, Condition, Port
 from frida_bt.blackboard import keys
 from frida_bt.codes import CODES
 from frida_bt.constants import GRIPPER_MAX_OPENING
-from frida_bt.types import Cluster, Code, Detection, Failure, FailureKind, GripperState, PickResult, PlaneCloud, Point
+from frida_bt.types import Cluster, Code, Detection, Failure, FailureKind, GripperState
 
 GRASP_CODES = (Code.GRASP_FAILED, Code.GRASP_SLIPPED, Code.NO_CONTACT)
 OBJECT_DISTURBED = "OBJECT_DISTURBED"
@@ -66,7 +66,8 @@ class ObjectInGripper(Condition):
         width_tolerance: float = param(0.02, doc="allowed difference from the grasp's expected width, m", min=0.0)
         code: str = param(Code.GRASP_FAILED, doc="failure code to report", choices=GRASP_CODES, refers="code")
 
-    inputs = (Port("grasp", keys.GRASP, required=False, doc="the grasp tried, for its expected width"),)
+    GRASP = Port("grasp", keys.GRASP, required=False, doc="the grasp tried, for its expected width")
+    inputs = (GRASP,)
     resources = frozenset({"gripper"})
     needs = ("gripper",)
 
@@ -80,7 +81,7 @@ class ObjectInGripper(Condition):
         elif not p.min_width < state.width < p.max_width:
             why = f"opening {state.width * 1000:.1f} mm outside ({p.min_width * 1000:.0f}, {p.max_width * 1000:.0f}) mm"
         elif self.ports.has("grasp"):
-            expected = self.ports.get("grasp").width  # type: ignore[attr-defined]
+            expected = self.read(self.GRASP).width
             if abs(state.width - expected) > p.width_tolerance:
                 why = f"opening {state.width * 1000:.1f} mm, expected {expected * 1000:.1f} mm"
         if not why:
@@ -103,13 +104,14 @@ class SceneUndisturbed(Condition):
         codes: tuple[str, ...] = param((Code.COLLISION, Code.GRASP_SLIPPED), refers="code",
                                        doc="failure codes that mean the scene may have moved")
 
-    inputs = (Port("failure", keys.LAST_FAILURE, required=False, doc="the failure of the attempt"),)
+    FAILURE = Port("failure", keys.LAST_FAILURE, required=False, doc="the failure of the attempt")
+    inputs = (FAILURE,)
 
     def check(self) -> Failure | None:
         """Compare the last failure's code."""
         if not self.ports.has("failure"):
             return None
-        last: Failure = self.ports.get("failure")  # type: ignore[assignment]
+        last = self.read(self.FAILURE)
         if last.code not in self.params.codes:
             return None
         return Failure(FailureKind.EXECUTION, OBJECT_DISTURBED,
@@ -157,13 +159,14 @@ class FailureIs(Choice):
         at: tuple[str, ...] = param((), doc="match only failures of nodes with these names (path ends); empty = any",
                                     refers="node")
 
-    inputs = (Port("failure", keys.LAST_FAILURE, required=False, doc="the most recent failure"),)
+    FAILURE = Port("failure", keys.LAST_FAILURE, required=False, doc="the most recent failure")
+    inputs = (FAILURE,)
 
     def check(self) -> Failure | None:
         """Compare the last failure's code and node."""
         if not self.ports.has("failure"):
             return Failure(FailureKind.PRECONDITION, NOT_MATCHED, "nothing has failed")
-        last: Failure = self.ports.get("failure")  # type: ignore[assignment]
+        last = self.read(self.FAILURE)
         if self.params.codes and last.code not in self.params.codes:
             return Failure(FailureKind.PRECONDITION, NOT_MATCHED, f"last failure is {last.code}")
         if self.params.at and not any(last.node.split("/")[-1] == name for name in self.params.at):
@@ -197,11 +200,12 @@ class IsTall(Choice):
     class Params:
         min_height: float = param(0.06, doc="minimum object height, m", min=0.0)
 
-    inputs = (Port("cluster", keys.CLUSTER, doc="the object's cluster"),)
+    CLUSTER = Port("cluster", keys.CLUSTER, doc="the object's cluster")
+    inputs = (CLUSTER,)
 
     def check(self) -> Failure | None:
         """Compare the cluster's height."""
-        cluster: Cluster = self.ports.get("cluster")  # type: ignore[assignment]
+        cluster = self.read(self.CLUSTER)
         if cluster.height >= self.params.min_height:
             return None
         return Failure(FailureKind.PRECONDITION, NOT_MATCHED, f"{cluster.height:.3f} m < {self.params.min_height} m")
@@ -217,31 +221,29 @@ class ObjectOnTable(Action):
         tolerance: float = param(0.03, doc="allowed height error, m", min=0.0)
         max_offset: float = param(0.10, doc="allowed horizontal distance from the place point, m", min=0.0)
 
-    inputs = (
-        Port("plane", keys.PLANE, doc="the support plane"),
-        Port("pick_result", keys.PICK_RESULT, doc="the object and its height"),
-        Port("place_point", keys.PLACE_POINT, required=False, doc="where it was placed"),
-    )
-    outputs = (Port("seen", keys.PLACED, doc="the object as re-detected"),)
+    PLANE = Port("plane", keys.PLANE, doc="the support plane")
+    HELD = Port("pick_result", keys.PICK_RESULT, doc="the object and its height")
+    PLACE_POINT = Port("place_point", keys.PLACE_POINT, required=False, doc="where it was placed")
+    SEEN = Port("seen", keys.PLACED, doc="the object as re-detected")
+    inputs = (PLANE, HELD, PLACE_POINT)
+    outputs = (SEEN,)
     resources = frozenset({"camera"})
     needs = ("perception",)
 
     def start(self) -> Job[Detection]:
         """Look for the object again."""
-        held: PickResult = self.ports.get("pick_result")  # type: ignore[assignment]
-        return self.backends.perception.detect(self.params.label or held.object_name)
+        return self.backends.perception.detect(self.params.label or self.read(self.HELD).object_name)
 
     def finish(self, value: Detection) -> Failure | None:
         """Check height and position."""
-        plane: PlaneCloud = self.ports.get("plane")  # type: ignore[assignment]
-        held: PickResult = self.ports.get("pick_result")  # type: ignore[assignment]
-        self.ports.set("seen", value)
+        plane, held = self.read(self.PLANE), self.read(self.HELD)
+        self.write(self.SEEN, value)
         tol, z = self.params.tolerance, value.point.xyz[2]
         if not plane.height - tol <= z <= plane.height + held.object_height + tol:
             return Failure(FailureKind.POSTCONDITION, Code.NOT_PLACED,
                            f"'{value.label}' seen at z={z:.3f} m, not on the surface at {plane.height:.3f} m")
         if self.ports.has("place_point"):
-            point: Point = self.ports.get("place_point")  # type: ignore[assignment]
+            point = self.read(self.PLACE_POINT)
             dx, dy = value.point.xyz[0] - point.xyz[0], value.point.xyz[1] - point.xyz[1]
             if (dx * dx + dy * dy) ** 0.5 > self.params.max_offset:
                 return Failure(FailureKind.POSTCONDITION, Code.NOT_PLACED,
@@ -262,21 +264,20 @@ class ObjectUpright(Action):
         min_ratio: float = param(0.7, doc="least cluster height / picked height (a partly hidden bottom "
                                  "reads lower)", min=0.0, max=1.0)
 
-    inputs = (
-        Port("seen", keys.PLACED, doc="the placed object as re-detected"),
-        Port("pick_result", keys.PICK_RESULT, doc="the object's height when it was picked"),
-    )
+    SEEN = Port("seen", keys.PLACED, doc="the placed object as re-detected")
+    HELD = Port("pick_result", keys.PICK_RESULT, doc="the object's height when it was picked")
+    inputs = (SEEN, HELD)
     resources = frozenset({"camera"})
     needs = ("perception",)
 
     def start(self) -> Job[Cluster]:
         """Cluster the object where it was seen."""
-        seen: Detection = self.ports.get("seen")  # type: ignore[assignment]
+        seen = self.read(self.SEEN)
         return self.backends.perception.pick_cloud(seen.label, seen.point)
 
     def finish(self, value: Cluster) -> Failure | None:
         """Compare its height with the picked height."""
-        held: PickResult = self.ports.get("pick_result")  # type: ignore[assignment]
+        held = self.read(self.HELD)
         if held.object_height <= 0.0 or value.height >= self.params.min_ratio * held.object_height:
             return None
         return Failure(FailureKind.POSTCONDITION, Code.NOT_PLACED,

@@ -13,28 +13,28 @@ from frida_bt.backends.base import Job
 from frida_bt.behaviours.base import BEHAVIOURS, Action, Port, param
 from frida_bt.backends.jobs import WaitJob, done
 from frida_bt.blackboard import keys
-from frida_bt.types import Cluster, Detection, Failure, Grasp, PickResult, Point, Pose
+from frida_bt.types import Failure, PickResult, Point, Pose
 
 MIN_PICK_HEIGHT = 0.001
 """A successful pick never reports a zero pick height (FRIDA's place then guessed 0.10 m), metres."""
+
+
+_PICK_RESULT = Port("pick_result", keys.PICK_RESULT, doc="what place and pour need")
 
 
 @BEHAVIOURS.register("make_pick_result")
 class MakePickResult(Action):
     """Build the PickResult of a cluster grasp: pose, score, grasp height above the object's lowest point."""
 
-    inputs = (
-        Port("target", keys.TARGET, doc="names the object"),
-        Port("grasp", keys.GRASP, doc="the grasp that held"),
-        Port("cluster", keys.CLUSTER, doc="the object's points"),
-    )
-    outputs = (Port("pick_result", keys.PICK_RESULT, doc="what place and pour need"),)
+    TARGET = Port("target", keys.TARGET, doc="names the object")
+    GRASP = Port("grasp", keys.GRASP, doc="the grasp that held")
+    CLUSTER = Port("cluster", keys.CLUSTER, doc="the object's points")
+    inputs = (TARGET, GRASP, CLUSTER)
+    outputs = (_PICK_RESULT,)
 
     def start(self) -> Job[PickResult]:
         """Compute the result now."""
-        target: Detection = self.ports.get("target")  # type: ignore[assignment]
-        grasp: Grasp = self.ports.get("grasp")  # type: ignore[assignment]
-        cluster: Cluster = self.ports.get("cluster")  # type: ignore[assignment]
+        target, grasp, cluster = self.read(self.TARGET), self.read(self.GRASP), self.read(self.CLUSTER)
         lowest = float(cluster.points[:, 2].min())
         height = max(grasp.pose.position[2] - lowest, MIN_PICK_HEIGHT)
         result = PickResult(target.label, grasp.pose, grasp.score, height, cluster.height)
@@ -42,7 +42,7 @@ class MakePickResult(Action):
 
     def finish(self, value: PickResult) -> Failure | None:
         """Write it."""
-        self.ports.set("pick_result", value)
+        self.write(_PICK_RESULT, value)
         return None
 
 
@@ -56,18 +56,19 @@ class MakeFlatPickResult(Action):
         pick_height: float = param(0.005, doc="grasp frame above the object's lowest point, m", min=MIN_PICK_HEIGHT)
         object_height: float = param(0.02, doc="object height, m", min=0.0)
 
-    inputs = (Port("pose", keys.FLAT_POSE, doc="the grasp pose used"),)
-    outputs = (Port("pick_result", keys.PICK_RESULT, doc="what place and pour need"),)
+    POSE = Port("pose", keys.FLAT_POSE, doc="the grasp pose used")
+    inputs = (POSE,)
+    outputs = (_PICK_RESULT,)
 
     def start(self) -> Job[PickResult]:
         """Compute the result now."""
-        pose: Pose = self.ports.get("pose")  # type: ignore[assignment]
+        pose = self.read(self.POSE)
         p = self.params
         return done("make_flat_pick_result", PickResult(p.label, pose, 1.0, p.pick_height, p.object_height))
 
     def finish(self, value: PickResult) -> Failure | None:
         """Write it."""
-        self.ports.set("pick_result", value)
+        self.write(_PICK_RESULT, value)
         return None
 
 
@@ -91,20 +92,22 @@ class HeldPickResult(Action):
         object_height: float = param(0.12, doc="assumed object height, m", min=0.0)
         hold: str = param("top", doc="assumed grasp orientation", choices=tuple(HOLDS))
 
-    inputs = (Port("given", keys.PICK_RESULT, required=False, doc="the caller's pick result, if any"),)
-    outputs = (Port("pick_result", keys.PICK_RESULT, doc="the pick result to use"),)
+    GIVEN = Port("given", keys.PICK_RESULT, required=False, doc="the caller's pick result, if any")
+    PICK_RESULT = Port("pick_result", keys.PICK_RESULT, doc="the pick result to use")
+    inputs = (GIVEN,)
+    outputs = (PICK_RESULT,)
 
     def start(self) -> Job[PickResult]:
         """Use the given result or build the assumed one."""
         if self.ports.has("given"):
-            return done("held_pick_result", self.ports.get("given"))
+            return done("held_pick_result", self.read(self.GIVEN))
         p = self.params
         pose = Pose((0.0, 0.0, 0.0), HOLDS[p.hold])
         return done("held_pick_result", PickResult(p.label, pose, 0.0, p.pick_height, p.object_height))
 
     def finish(self, value: PickResult) -> Failure | None:
         """Write it."""
-        self.ports.set("pick_result", value)
+        self.write(self.PICK_RESULT, value)
         return None
 
 
@@ -116,7 +119,8 @@ class SetPoint(Action):
     class Params:
         xyz: tuple[float, ...] = param(doc="x, y, z in link_base, m")
 
-    outputs = (Port("point", keys.HAND_POINT, doc="the point"),)
+    POINT = Port("point", keys.HAND_POINT, doc="the point")
+    outputs = (POINT,)
 
     def start(self) -> Job[Point]:
         """Validate and build the point."""
@@ -127,7 +131,7 @@ class SetPoint(Action):
 
     def finish(self, value: Point) -> Failure | None:
         """Write it."""
-        self.ports.set("point", value)
+        self.write(self.POINT, value)
         return None
 
 

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from frida_bt.backends.base import Job
 from frida_bt.behaviours.base import BEHAVIOURS, Action, Port, param
 from frida_bt.blackboard import keys
-from frida_bt.types import Cluster, Code, Failure, FailureKind, Grasp
+from frida_bt.types import Code, Failure, FailureKind, Grasp
 
 
 @BEHAVIOURS.register("generate_grasps")
@@ -24,13 +24,15 @@ class GenerateGrasps(Action):
         config: str = param("top", doc="approach config", choices=("top", "frontal", "shelf"))
         max_candidates: int = param(5, doc="keep at most this many, best first", min=1, max=50)
 
-    inputs = (Port("cluster", keys.CLUSTER, doc="the object's cluster"),)
-    outputs = (Port("grasps", keys.GRASPS, doc="ranked grasps, best first"),)
+    CLUSTER = Port("cluster", keys.CLUSTER, doc="the object's cluster")
+    GRASPS = Port("grasps", keys.GRASPS, doc="ranked grasps, best first")
+    inputs = (CLUSTER,)
+    outputs = (GRASPS,)
     needs = ("grasping",)
 
     def start(self) -> Job[tuple[Grasp, ...]]:
         """Ask the grasp generator."""
-        cluster: Cluster = self.ports.get("cluster")  # type: ignore[assignment]
+        cluster = self.read(self.CLUSTER)
         return self.backends.grasping.grasps(cluster, self.params.config, self.params.max_candidates)
 
     def finish(self, value: tuple[Grasp, ...]) -> Failure | None:
@@ -38,5 +40,5 @@ class GenerateGrasps(Action):
         if not value:
             return Failure(FailureKind.PLANNING, Code.NO_GRASP, f"no {self.params.config} grasp found")
         ranked = tuple(sorted(value, key=lambda g: -g.score))[: self.params.max_candidates]
-        self.ports.set("grasps", ranked)
+        self.write(self.GRASPS, ranked)
         return None

@@ -19,7 +19,7 @@ from frida_bt.behaviours import geometry as geo
 from frida_bt.behaviours.base import BEHAVIOURS, Action, Port, param
 from frida_bt.blackboard import keys
 from frida_bt.constants import APPROACH_DISTANCE, GUARDED_DESCENT_SPEED, HAND_OFFSET, NAMED_POSES, SAFETY_HEIGHT
-from frida_bt.types import Code, DescentResult, Detection, Failure, FailureKind, Grasp, MotionOptions, PickResult, Point
+from frida_bt.types import Code, DescentResult, Failure, FailureKind, MotionOptions
 from frida_bt.types import Pose
 
 ARM = frozenset({"arm"})
@@ -101,7 +101,7 @@ class PoseMove(Action):
 
     def finish(self, value: object) -> Failure | None:
         """Record where the arm was sent."""
-        self.ports.set("ee_target", self._target)
+        self.write(_EE_OUT, self._target)
         return None
 
 
@@ -110,12 +110,13 @@ _TARGET_OPT = Port("target", keys.TARGET, required=False, doc="the object the gr
 
 
 class _GraspMove(PoseMove):
-    inputs = (Port("grasp", keys.GRASP, doc="the grasp being tried"), _TARGET_OPT)
+    GRASP = Port("grasp", keys.GRASP, doc="the grasp being tried")
+    inputs = (GRASP, _TARGET_OPT)
     outputs = (_EE_OUT,)
 
     def target(self) -> Pose:
         """Return the grasp pose moved ``offset`` back against the approach direction."""
-        grasp: Grasp = self.ports.get("grasp")  # type: ignore[assignment]
+        grasp = self.read(self.GRASP)
         back = geo.scale(geo.normalised(grasp.approach), -self.params.offset)
         return Pose(geo.add(grasp.pose.position, back), grasp.pose.orientation, grasp.pose.frame)
 
@@ -123,8 +124,7 @@ class _GraspMove(PoseMove):
         """Return the target's id: the fingers touch it when grasping (FRIDA's touch links)."""
         if not self.ports.has("target"):
             return ()
-        target: Detection = self.ports.get("target")  # type: ignore[assignment]
-        return (target.label,)
+        return (self.read(_TARGET_OPT).label,)
 
 
 @BEHAVIOURS.register("approach")
@@ -155,12 +155,13 @@ class MoveAbove(PoseMove):
         turn: float = param(0.0, doc="turn about the approach axis, deg (180: the symmetric grasp)",
                             min=-180.0, max=180.0)
 
-    inputs = (Port("pose", keys.FLAT_POSE, doc="the grasp pose to stand off from"),)
+    POSE = Port("pose", keys.FLAT_POSE, doc="the grasp pose to stand off from")
+    inputs = (POSE,)
     outputs = (_EE_OUT,)
 
     def target(self) -> Pose:
         """Return the (turned) pose backed off along its approach axis."""
-        pose: Pose = self.ports.get("pose")  # type: ignore[assignment]
+        pose = self.read(self.POSE)
         return geo.offset_along_approach(geo.turned(pose, math.radians(self.params.turn)), self.params.offset)
 
 
@@ -173,22 +174,21 @@ class Lift(PoseMove):
         height: float = param(SAFETY_HEIGHT, doc="rise, m", min=0.0, max=0.5)
         allow_held: bool = param(False, doc="the fingers may touch the pick result's object (retreat after a place)")
 
-    inputs = (
-        Port("ee_target", keys.EE_TARGET, doc="where the arm was last sent"),
-        Port("held", keys.PICK_RESULT, required=False, doc="names the object allow_held lets the fingers touch"),
-    )
+    START = Port("ee_target", keys.EE_TARGET, doc="where the arm was last sent")
+    HELD = Port("held", keys.PICK_RESULT, required=False, doc="names the object allow_held lets the fingers touch")
+    inputs = (START, HELD)
     outputs = (_EE_OUT,)
 
     def allowed(self) -> tuple[str, ...]:
         """Return the just-released object when ``allow_held``: the open fingers still surround it."""
         if not (self.params.allow_held and self.ports.has("held")):
             return ()
-        held: PickResult = self.ports.get("held")  # type: ignore[assignment]
+        held = self.read(self.HELD)
         return (held.object_name,)
 
     def target(self) -> Pose:
         """Return the last commanded pose raised by ``height``."""
-        start: Pose = self.ports.get("ee_target")  # type: ignore[assignment]
+        start = self.read(self.START)
         return geo.raised(start, self.params.height)
 
 
@@ -201,16 +201,14 @@ class MoveToPlace(PoseMove):
         above: float = param(0.0, doc="extra height over the resting pose, m", min=0.0, max=0.5)
         clearance: float = param(0.01, doc="gap left under the object at above=0, m", min=0.0, max=0.1)
 
-    inputs = (
-        Port("place_point", keys.PLACE_POINT, doc="the point on the surface"),
-        Port("pick_result", keys.PICK_RESULT, doc="how the object is held"),
-    )
+    PLACE_POINT = Port("place_point", keys.PLACE_POINT, doc="the point on the surface")
+    HELD = Port("pick_result", keys.PICK_RESULT, doc="how the object is held")
+    inputs = (PLACE_POINT, HELD)
     outputs = (_EE_OUT,)
 
     def target(self) -> Pose:
         """Return the pose that rests the held object ``clearance`` (+ ``above``) over the point."""
-        point: Point = self.ports.get("place_point")  # type: ignore[assignment]
-        held: PickResult = self.ports.get("pick_result")  # type: ignore[assignment]
+        point, held = self.read(self.PLACE_POINT), self.read(self.HELD)
         rise = held.object_pick_height + self.params.clearance + self.params.above
         return Pose(geo.add(point.xyz, (0.0, 0.0, rise)), held.pick_pose.orientation, point.frame)
 
@@ -234,23 +232,21 @@ class GuardedDescent(Action):
                                        "(needs place_point and pick_result), m; 0 = max_distance alone",
                                        min=0.0, max=0.1)
 
-    inputs = (
-        Port("ee_target", keys.EE_TARGET, doc="where the descent starts"),
-        Port("place_point", keys.PLACE_POINT, required=False, doc="the surface point the held object goes to"),
-        Port("held", keys.PICK_RESULT, required=False, doc="how high above its bottom the object is held"),
-    )
-    outputs = (Port("descent", keys.DESCENT, doc="how far it went"), _EE_OUT)
+    START = Port("ee_target", keys.EE_TARGET, doc="where the descent starts")
+    PLACE_POINT = Port("place_point", keys.PLACE_POINT, required=False, doc="the surface point the held object goes to")
+    HELD = Port("held", keys.PICK_RESULT, required=False, doc="how high above its bottom the object is held")
+    DESCENT = Port("descent", keys.DESCENT, doc="how far it went")
+    inputs = (START, PLACE_POINT, HELD)
+    outputs = (DESCENT, _EE_OUT)
     resources = ARM
     needs = ("motion",)
 
     def distance(self) -> float:
         """Return the descent's limit: ``max_distance``, or less for a set-down (``beyond_expected``)."""
-        p = self.params
+        p: GuardedDescent.Params = self.params
         if p.beyond_expected <= 0.0 or not (self.ports.has("place_point") and self.ports.has("held")):
             return p.max_distance
-        start: Pose = self.ports.get("ee_target")  # type: ignore[assignment]
-        point: Point = self.ports.get("place_point")  # type: ignore[assignment]
-        held: PickResult = self.ports.get("held")  # type: ignore[assignment]
+        start, point, held = self.read(self.START), self.read(self.PLACE_POINT), self.read(self.HELD)
         gap = start.position[2] - (point.xyz[2] + held.object_pick_height)
         return min(p.max_distance, max(gap, 0.0) + p.beyond_expected)
 
@@ -260,9 +256,8 @@ class GuardedDescent(Action):
 
     def finish(self, value: DescentResult) -> Failure | None:
         """Write the result and the pose reached; no contact fails when required."""
-        self.ports.set("descent", value)
-        start: Pose = self.ports.get("ee_target")  # type: ignore[assignment]
-        self.ports.set("ee_target", geo.raised(start, -value.descended))
+        self.write(self.DESCENT, value)
+        self.write(_EE_OUT, geo.raised(self.read(self.START), -value.descended))
         if self.params.require_contact and not value.contact:
             return Failure(FailureKind.EXECUTION, Code.NO_CONTACT,
                            f"no contact after {value.descended:.3f} m of descent")
@@ -284,12 +279,13 @@ class GoToHand(PoseMove):
         angle: float = param(0.0, doc="stand-off direction about the vertical, deg from the robot side",
                              min=-180.0, max=180.0)
 
-    inputs = (Port("hand_point", keys.HAND_POINT, doc="the hand, in link_base"),)
+    HAND = Port("hand_point", keys.HAND_POINT, doc="the hand, in link_base")
+    inputs = (HAND,)
     outputs = (_EE_OUT,)
 
     def target(self) -> Pose:
         """Return the stand-off pose facing the hand."""
-        hand: Point = self.ports.get("hand_point")  # type: ignore[assignment]
+        hand = self.read(self.HAND)
         x, y, _ = hand.xyz
         toward_robot = geo.normalised((-x, -y, 0.0))
         a = math.radians(self.params.angle)

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from collections.abc import Callable
 
 from frida_bt.backends.base import Job
 from frida_bt.behaviours.base import BEHAVIOURS, Action, Port, param
@@ -30,7 +30,8 @@ class Detect(Action):
         label: str = param(doc="object label to find, e.g. 'bottle'")
         max_distance: float = param(PICK_MAX_DISTANCE, doc="reject detections farther from link_base, m", min=0.0)
 
-    outputs = (Port("target", keys.TARGET, doc="the detection"),)
+    TARGET = Port("target", keys.TARGET, doc="the detection")
+    outputs = (TARGET,)
     resources = CAMERA
     needs = ("perception",)
 
@@ -44,7 +45,7 @@ class Detect(Action):
         if distance > self.params.max_distance:
             return Failure(FailureKind.PERCEPTION, Code.OUT_OF_REACH,
                            f"'{value.label}' is {distance:.2f} m away, beyond {self.params.max_distance:.2f} m")
-        self.ports.set("target", value)
+        self.write(self.TARGET, value)
         return None
 
 
@@ -52,21 +53,23 @@ class Detect(Action):
 class ClusterObject(Action):
     """Cluster the detected object from a fresh cloud: points, table plane, primitives."""
 
-    inputs = (Port("target", keys.TARGET, doc="the object to cluster"),)
-    outputs = (Port("cluster", keys.CLUSTER, doc="its cluster"),)
+    TARGET = Port("target", keys.TARGET, doc="the object to cluster")
+    CLUSTER = Port("cluster", keys.CLUSTER, doc="its cluster")
+    inputs = (TARGET,)
+    outputs = (CLUSTER,)
     resources = CAMERA
     needs = ("perception",)
 
     def start(self) -> Job[Cluster]:
         """Ask perception for the cluster at the target's point."""
-        target: Detection = self.ports.get("target")  # type: ignore[assignment]
+        target = self.read(self.TARGET)
         return self.backends.perception.pick_cloud(target.label, target.point)
 
     def finish(self, value: Cluster) -> Failure | None:
         """Reject an empty cluster; write it."""
         if len(value.points) == 0:
             return Failure(FailureKind.PERCEPTION, Code.NO_CLUSTER, f"empty cluster for '{value.label}'")
-        self.ports.set("cluster", value)
+        self.write(self.CLUSTER, value)
         return None
 
 
@@ -80,7 +83,8 @@ class PlacePerception(Action):
         table_height_tolerance: float = param(0.0, doc="accepted deviation from table_height, m", min=0.0)
         is_shelf: bool = param(False, doc="the surface is a shelf level")
 
-    outputs = (Port("plane", keys.PLANE, doc="the support plane cloud"),)
+    PLANE = Port("plane", keys.PLANE, doc="the support plane cloud")
+    outputs = (PLANE,)
     resources = CAMERA
     needs = ("perception",)
 
@@ -95,8 +99,11 @@ class PlacePerception(Action):
         """Reject an empty plane; write it."""
         if len(value.points) == 0:
             return Failure(FailureKind.PERCEPTION, Code.NO_PLANE, "the support plane has no points")
-        self.ports.set("plane", value)
+        self.write(self.PLANE, value)
         return None
+
+
+_POSE = Port("pose", keys.FLAT_POSE, doc="the averaged gripper_grasp_frame pose")
 
 
 class _EstimatePose(Action):
@@ -108,11 +115,12 @@ class _EstimatePose(Action):
 
     def start(self) -> Job[Pose]:
         """Start the estimator."""
-        return getattr(self.backends.perception, self.method)(self.params.label, self.params.samples)
+        estimate: Callable[[str, int], Job[Pose]] = getattr(self.backends.perception, self.method)
+        return estimate(self.params.label, self.params.samples)
 
-    def finish(self, value: Any) -> Failure | None:
+    def finish(self, value: Pose) -> Failure | None:
         """Write the averaged pose."""
-        self.ports.set("pose", value)
+        self.write(_POSE, value)
         return None
 
 
@@ -126,7 +134,7 @@ class FlatGrasp(_EstimatePose):
         samples: int = param(FLAT_GRASP_SAMPLES, doc="frames averaged", min=10, max=100)
 
     method = "flat_grasp"
-    outputs = (Port("pose", keys.FLAT_POSE, doc="the averaged gripper_grasp_frame pose"),)
+    outputs = (_POSE,)
 
 
 @BEHAVIOURS.register("rim_grasp")
@@ -139,4 +147,4 @@ class RimGrasp(_EstimatePose):
         samples: int = param(FLAT_GRASP_SAMPLES, doc="frames averaged", min=1, max=100)
 
     method = "rim_grasp"
-    outputs = (Port("pose", keys.FLAT_POSE, doc="the averaged gripper_grasp_frame pose"),)
+    outputs = (_POSE,)

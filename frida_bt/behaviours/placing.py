@@ -17,7 +17,7 @@ from frida_bt.behaviours import geometry as geo
 from frida_bt.behaviours.base import BEHAVIOURS, Action, Port, param
 from frida_bt.blackboard import keys
 from frida_bt.constants import HAND_BOX
-from frida_bt.types import Code, Detection, Failure, FailureKind, PickResult, PlaceRequest, PlaneCloud, Point
+from frida_bt.types import Code, Failure, FailureKind, PlaceRequest, Point
 
 SIDES = ("", "close", "front", "back", "left", "right")
 HAND_SPACING = 0.02
@@ -37,13 +37,13 @@ class HeatmapPlace(Action):
         clearance: float = param(0.03, doc="free radius around the object beyond its own, m", min=0.0)
         object_radius: float = param(0.04, doc="footprint radius of the held object, m", min=0.0)
 
-    inputs = (
-        Port("plane", keys.PLANE, doc="the support plane"),
-        Port("close_to", keys.CLOSE_TARGET, required=False, doc="detection of the close_to object"),
-        Port("held", keys.PICK_RESULT, required=False,
-             doc="how the object is held: the hand that sets it down must fit too"),
-    )
-    outputs = (Port("place_points", keys.PLACE_POINTS, doc="ranked place points"),)
+    PLANE = Port("plane", keys.PLANE, doc="the support plane")
+    CLOSE_TO = Port("close_to", keys.CLOSE_TARGET, required=False, doc="detection of the close_to object")
+    HELD = Port("held", keys.PICK_RESULT, required=False,
+                doc="how the object is held: the hand that sets it down must fit too")
+    PLACE_POINTS = Port("place_points", keys.PLACE_POINTS, doc="ranked place points")
+    inputs = (PLANE, CLOSE_TO, HELD)
+    outputs = (PLACE_POINTS,)
     needs = ("placing",)
 
     def start(self) -> Job[tuple[Point, ...]]:
@@ -51,29 +51,28 @@ class HeatmapPlace(Action):
         p = self.params
         close_point = None
         if p.close_to:
-            near: Detection = self.ports.get("close_to")  # type: ignore[assignment]
-            close_point = near.point
+            close_point = self.read(self.CLOSE_TO).point
         request = PlaceRequest(prefer_closest=p.prefer_closest, close_to=p.close_to, close_point=close_point,
                                side=p.side, clearance=p.clearance, object_radius=p.object_radius,
                                hand=self.hand_points())
-        plane: PlaneCloud = self.ports.get("plane")  # type: ignore[assignment]
-        return self.backends.placing.place_points(plane, request, p.max_candidates)
+        return self.backends.placing.place_points(self.read(self.PLANE), request, p.max_candidates)
 
     def hand_points(self) -> tuple[tuple[float, float, float], ...]:
         """Return points filling HAND_BOX, turned as the object is held and set where the hand is when
         the object stands on the surface (the grasp frame its pick height above), or () when unknown."""
         if not self.ports.has("held"):
             return ()
-        held: PickResult = self.ports.get("held")  # type: ignore[assignment]
+        held = self.read(self.HELD)
         axes = [_spaced(lo, hi, HAND_SPACING) for lo, hi in HAND_BOX]
         lift = (0.0, 0.0, held.object_pick_height)
-        return tuple(geo.add(geo.rotate(held.pick_pose.orientation, v), lift) for v in itertools.product(*axes))
+        return tuple(geo.add(geo.rotate(held.pick_pose.orientation, (x, y, z)), lift)
+                     for x, y, z in itertools.product(*axes))
 
     def finish(self, value: tuple[Point, ...]) -> Failure | None:
         """Reject an empty answer; write the ranked points."""
         if not value:
             return Failure(FailureKind.PLANNING, Code.NO_PLACE_POINT, "the heatmap found no free place")
-        self.ports.set("place_points", tuple(value))
+        self.write(self.PLACE_POINTS, tuple(value))
         return None
 
 
@@ -87,20 +86,18 @@ def _spaced(lo: float, hi: float, spacing: float) -> tuple[float, ...]:
 class SnapToPlane(Action):
     """Move the place point onto the support plane under it."""
 
-    inputs = (
-        Port("point", keys.PLACE_POINT, doc="the point to snap"),
-        Port("plane", keys.PLANE, doc="the support plane"),
-    )
-    outputs = (Port("snapped", keys.PLACE_POINT, doc="the snapped point"),)
+    POINT = Port("point", keys.PLACE_POINT, doc="the point to snap")
+    PLANE = Port("plane", keys.PLANE, doc="the support plane")
+    SNAPPED = Port("snapped", keys.PLACE_POINT, doc="the snapped point")
+    inputs = (POINT, PLANE)
+    outputs = (SNAPPED,)
     needs = ("placing",)
 
     def start(self) -> Job[Point]:
         """Ask the placer to snap."""
-        point: Point = self.ports.get("point")  # type: ignore[assignment]
-        plane: PlaneCloud = self.ports.get("plane")  # type: ignore[assignment]
-        return self.backends.placing.snap_to_plane(point, plane)
+        return self.backends.placing.snap_to_plane(self.read(self.POINT), self.read(self.PLANE))
 
     def finish(self, value: Point) -> Failure | None:
         """Write the snapped point back."""
-        self.ports.set("snapped", value)
+        self.write(self.SNAPPED, value)
         return None

@@ -14,7 +14,10 @@ way; a failed pour fails the node.
 
 from __future__ import annotations
 
+import functools
 import math
+from collections.abc import Callable
+from typing import Any
 from dataclasses import dataclass
 
 from frida_bt.backends.base import Job
@@ -23,7 +26,7 @@ from frida_bt.behaviours.base import BEHAVIOURS, Action, Port, param
 from frida_bt.backends.jobs import ChainJob, WaitJob, done
 from frida_bt.behaviours.motion import PoseMove, StraightMoveParams
 from frida_bt.blackboard import keys
-from frida_bt.types import Cluster, Failure, MotionOptions, PickResult, Pose, PourPlan
+from frida_bt.types import Failure, MotionOptions, Pose, PourPlan
 
 DEFAULT_YAWS = (0.0, 45.0, -45.0, 90.0, -90.0, 135.0, -135.0, 180.0)
 """Turns of the hold about the vertical tried for the pour pose, deg (smallest first: least wrist travel)."""
@@ -48,20 +51,19 @@ class PourPlans(Action):
                                   max=0.1)
         radius: float = param(0.036, doc="container radius when there is no cluster, m", min=0.005, max=0.2)
 
-    inputs = (
-        Port("bowl", keys.BOWL_CLUSTER, doc="the bowl's cluster"),
-        Port("pick_result", keys.PICK_RESULT, doc="how the container is held"),
-        Port("container", keys.CLUSTER, required=False, doc="the container's cluster before the grasp"),
-    )
-    outputs = (Port("pour_plans", keys.POUR_PLANS, doc="ranked pour plans, best first"),)
+    BOWL = Port("bowl", keys.BOWL_CLUSTER, doc="the bowl's cluster")
+    HELD = Port("pick_result", keys.PICK_RESULT, doc="how the container is held")
+    CONTAINER = Port("container", keys.CLUSTER, required=False, doc="the container's cluster before the grasp")
+    PLANS = Port("pour_plans", keys.POUR_PLANS, doc="ranked pour plans, best first")
+    inputs = (BOWL, HELD, CONTAINER)
+    outputs = (PLANS,)
 
     def start(self) -> Job[tuple[PourPlan, ...]]:
         """Derive the plans now (geometry only)."""
-        held: PickResult = self.ports.get("pick_result")  # type: ignore[assignment]
-        bowl: Cluster = self.ports.get("bowl")  # type: ignore[assignment]
+        held, bowl = self.read(self.HELD), self.read(self.BOWL)
         p = self.params
         if self.ports.has("container"):
-            cup = pg.cylinder_of(self.ports.get("container"))  # type: ignore[arg-type]
+            cup = pg.cylinder_of(self.read(self.CONTAINER))
         else:
             cup = pg.held_cylinder(held, p.radius)
         yaws = tuple(math.radians(y) for y in p.yaws)
@@ -71,7 +73,7 @@ class PourPlans(Action):
 
     def finish(self, value: tuple[PourPlan, ...]) -> Failure | None:
         """Write them."""
-        self.ports.set("pour_plans", value)
+        self.write(self.PLANS, value)
         return None
 
 
@@ -89,16 +91,14 @@ class MoveAboveBowl(PoseMove):
 
     Params = StraightMoveParams  # max_tilt: a planned carry keeps the held container's up within it
 
-    inputs = (
-        Port("plan", keys.POUR_PLAN, doc="the pour plan being tried"),
-        Port("start", keys.EE_TARGET, required=False, doc="where the arm was last sent (the lift)"),
-    )
+    PLAN = Port("plan", keys.POUR_PLAN, doc="the pour plan being tried")
+    START = Port("start", keys.EE_TARGET, required=False, doc="where the arm was last sent (the lift)")
+    inputs = (PLAN, START)
     outputs = (Port("ee_target", keys.EE_TARGET, doc="the upright pour pose"),)
 
     def target(self) -> Pose:
         """Return the plan's upright pose."""
-        plan: PourPlan = self.ports.get("plan")  # type: ignore[assignment]
-        return plan.upright
+        return self.read(self.PLAN).upright
 
     def start(self) -> Job[object]:
         """Chain the moves through the waypoints (PoseMove.finish records the target)."""
@@ -107,8 +107,8 @@ class MoveAboveBowl(PoseMove):
         options = self.options()
         waypoints = [self._target]
         if self.params.planner == "cartesian" and self.ports.has("start"):
-            waypoints = _carry(self.ports.get("start"), self._target)  # type: ignore[arg-type]
-        return ChainJob("move_above_bowl", [lambda w=w: motion.move_to_pose(w, options) for w in waypoints])
+            waypoints = _carry(self.read(self.START), self._target)
+        return ChainJob("move_above_bowl", [functools.partial(motion.move_to_pose, w, options) for w in waypoints])
 
 
 def _carry(start: Pose, goal: Pose) -> list[Pose]:
@@ -146,20 +146,21 @@ class Pour(Action):
         hold: float = param(2.0, doc="time tilted, s (injected clock)", min=0.0)
         velocity: float = param(0.3, doc="velocity scaling 0..1", min=0.0, max=1.0)
 
-    inputs = (Port("plan", keys.POUR_PLAN, doc="the pour plan the arm holds"),)
+    PLAN = Port("plan", keys.POUR_PLAN, doc="the pour plan the arm holds")
+    inputs = (PLAN,)
     resources = frozenset({"arm"})
     needs = ("motion",)
 
     def start(self) -> Job[object]:
         """Chain the tilt segments, the hold and the segments back upright."""
         motion = self.backends.motion
-        plan: PourPlan = self.ports.get("plan")  # type: ignore[assignment]
+        plan = self.read(self.PLAN)
         p = self.params
         options = MotionOptions(velocity=p.velocity, planner_id="cartesian")
         tilt = math.radians(p.tilt)
         angles = [tilt * k / p.steps for k in range(1, p.steps + 1)]
         angles += [tilt * k / p.steps for k in range(p.steps - 1, -1, -1)]
         poses = [pg.tilted(plan, a) for a in angles]
-        moves = [lambda pose=pose: motion.move_to_pose(pose, options) for pose in poses]
-        hold = lambda: WaitJob("pour_hold", self.clock, p.hold)  # noqa: E731
-        return ChainJob("pour", moves[:p.steps] + [hold] + moves[p.steps:])
+        moves: list[Callable[[], Job[Any]]] = [functools.partial(motion.move_to_pose, pose, options) for pose in poses]
+        hold = functools.partial(WaitJob, "pour_hold", self.clock, p.hold)
+        return ChainJob("pour", [*moves[:p.steps], hold, *moves[p.steps:]])

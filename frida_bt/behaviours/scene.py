@@ -7,15 +7,18 @@ label when no ``object_id`` is given.
 
 from __future__ import annotations
 
+import functools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 from frida_bt.backends.base import Job
 from frida_bt.behaviours.base import BEHAVIOURS, Action, Port, param
 from frida_bt.backends.jobs import ChainJob
 from frida_bt.blackboard import keys
 from frida_bt.constants import SCAN_ANGLE_HORIZONTAL, SCAN_ANGLE_VERTICAL
-from frida_bt.types import Cluster, Detection, MotionOptions, PickResult
+from frida_bt.types import MotionOptions
 
 ARM = frozenset({"arm"})
 
@@ -28,12 +31,13 @@ class AddCollisionObjects(Action):
     class Params:
         skip_object: bool = param(False, doc="leave the target itself out of the scene")
 
-    inputs = (Port("cluster", keys.CLUSTER, doc="the cluster whose primitives to add"),)
+    CLUSTER = Port("cluster", keys.CLUSTER, doc="the cluster whose primitives to add")
+    inputs = (CLUSTER,)
     needs = ("motion",)
 
     def start(self) -> Job[None]:
         """Add the primitives."""
-        cluster: Cluster = self.ports.get("cluster")  # type: ignore[assignment]
+        cluster = self.read(self.CLUSTER)
         objects = [o for o in cluster.primitives if not (self.params.skip_object and o.id == cluster.label)]
         return self.backends.motion.add_objects(objects)
 
@@ -101,13 +105,13 @@ class ScanEnvironment(Action):
         home = tuple(motion.joints())
         h, v = math.radians(self.params.horizontal), math.radians(self.params.vertical)
         options = MotionOptions(velocity=self.params.velocity)
-        steps = [motion.update_octomap]
+        steps: list[Callable[[], Job[Any]]] = [motion.update_octomap]
         for dj1, dj5 in ((h, 0.0), (-h, 0.0), (0.0, -v)):
             q = list(home)
             q[0] += dj1
             q[4] += dj5
-            steps += [lambda q=tuple(q): motion.move_joints(q, options), motion.update_octomap]
-        steps.append(lambda: motion.move_joints(home, options))
+            steps += [functools.partial(motion.move_joints, tuple(q), options), motion.update_octomap]
+        steps.append(functools.partial(motion.move_joints, home, options))
         return ChainJob("scan_environment", steps)
 
 
@@ -118,21 +122,19 @@ class _AttachBase(Action):
     class Params:
         object_id: str = param("", doc="scene object id; '' = the target's label or the pick result's object")
 
-    inputs = (
-        Port("target", keys.TARGET, required=False, doc="names the object when object_id is ''"),
-        Port("pick_result", keys.PICK_RESULT, required=False, doc="names it when there is no target"),
-    )
+    TARGET = Port("target", keys.TARGET, required=False, doc="names the object when object_id is ''")
+    HELD = Port("pick_result", keys.PICK_RESULT, required=False, doc="names it when there is no target")
+    inputs = (TARGET, HELD)
     needs = ("motion",)
 
     def object_id(self) -> str:
         """Return the id to act on."""
-        if self.params.object_id:
-            return self.params.object_id
+        given: str = self.params.object_id
+        if given:
+            return given
         if self.ports.has("target"):
-            target: Detection = self.ports.get("target")  # type: ignore[assignment]
-            return target.label
-        held: PickResult = self.ports.get("pick_result")  # type: ignore[assignment]
-        return held.object_name
+            return self.read(self.TARGET).label
+        return self.read(self.HELD).object_name
 
 
 @BEHAVIOURS.register("attach_object")

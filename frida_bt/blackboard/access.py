@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import weakref
 from collections.abc import Mapping
+from typing import Any
 
 import py_trees
 
@@ -59,8 +60,8 @@ class PortAccess:
         self,
         owner: str,
         namespace: str,
-        reads: Mapping[str, tuple[str, Key]],
-        writes: Mapping[str, tuple[str, Key]],
+        reads: Mapping[str, tuple[str, Key[Any]]],
+        writes: Mapping[str, tuple[str, Key[Any]]],
     ) -> None:
         """Register the keys; ``reads``/``writes`` map port -> (relative key name, declared Key)."""
         self._client = py_trees.blackboard.Client(name=owner)
