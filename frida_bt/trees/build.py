@@ -38,7 +38,7 @@ def new_namespace(tree: str) -> str:
 class Builder:
     """Instantiates a plan under one run namespace."""
 
-    def __init__(self, namespace: str, types: Mapping[str, Key]) -> None:
+    def __init__(self, namespace: str, types: Mapping[str, Key[Any]]) -> None:
         """Keys are created under ``namespace``; ``types`` gives each run-level key its Key."""
         self.namespace = namespace
         self.types = types
@@ -46,13 +46,13 @@ class Builder:
 
     def build(self, p: PlanNode) -> Behaviour:
         """Return the py_trees node of plan node ``p`` and its subtree (its node type builds it)."""
-        node = self._leaf(p) if p.cls is not None else NODE_TYPES.get(p.type).build(self, p, [
+        node: Behaviour = self._leaf(p) if p.cls is not None else NODE_TYPES.get(p.type).build(self, p, [
             self.build(c) for c in p.children])
-        if p.included:
-            node.frida_included = p.included  # what render --collapse-includes draws it as
+        if p.included:  # what render --collapse-includes draws it as (read back with getattr)
+            node.frida_included = p.included  # type: ignore[attr-defined]  # an attribute py_trees does not declare
         return node
 
-    def key(self, name: str, *, many: bool) -> Key:
+    def key(self, name: str, *, many: bool) -> Key[Any]:
         """Return the Key of run-level key ``name`` (for a node type that reads or writes keys itself)."""
         # A key no port declares still gets a Key so writes go through PortAccess.
         return self.types.get(name) or Key(name, object, many=many)

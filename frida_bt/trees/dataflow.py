@@ -21,6 +21,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from itertools import combinations
+from typing import Any
 
 from frida_bt.blackboard.keys import ALL_KEYS, Key
 from frida_bt.errors import Problem, SourceMark
@@ -37,7 +38,7 @@ __all__ = ["Keys", "meet", "union", "check_flow", "check_key_types", "check_try_
 class Use:
     """One use of a key by a port, for type checking and messages."""
 
-    key: Key
+    key: Key[Any]
     mark: SourceMark
     who: str
 
@@ -57,7 +58,7 @@ def key_uses(plan: PlanNode) -> dict[str, list[Use]]:
     return uses
 
 
-def key_types(plan: PlanNode) -> dict[str, Key]:
+def key_types(plan: PlanNode) -> dict[str, Key[Any]]:
     """Return the declared Key of every run-level key: the first port's, else the well-known one."""
     out = {name: uses[0].key for name, uses in key_uses(plan).items()}
     for name, key in ALL_KEYS.items():
@@ -148,7 +149,7 @@ def check_key_types(plan: PlanNode) -> list[Problem]:
     return problems
 
 
-def check_try_each(plan: PlanNode, types: dict[str, Key]) -> list[Problem]:
+def check_try_each(plan: PlanNode, types: dict[str, Key[Any]]) -> list[Problem]:
     """Return problems with try_each keys: candidates must be a tuple whose items fit ``item``."""
     problems = []
     for p in plan.walk():

@@ -36,8 +36,8 @@ class _Records:
     clock: Clock
     failure: Failure | None
 
-    def _init_records(self, name: str, namespace: str, reads: dict[str, tuple[str, Key]] | None = None,
-                      writes: dict[str, tuple[str, Key]] | None = None) -> None:
+    def _init_records(self, name: str, namespace: str, reads: dict[str, tuple[str, Key[Any]]] | None = None,
+                      writes: dict[str, tuple[str, Key[Any]]] | None = None) -> None:
         self.namespace = namespace
         record = {_RECORD: (LAST_FAILURE.name, LAST_FAILURE)}
         self.ports = PortAccess(name, namespace, reads or {}, {**(writes or {}), **record})
@@ -50,7 +50,7 @@ class _Records:
 
     def record(self, failure: Failure) -> Status:
         """Record ``failure`` against this node and return FAILURE."""
-        self.failure = failure.at(node_path(self))  # type: ignore[arg-type]
+        self.failure = failure.at(node_path(self))  # type: ignore[arg-type]  # a mixin of py_trees decorators: self is a Behaviour
         self.feedback_message = f"{failure.code}: {failure.message}"
         self.ports.set(_RECORD, self.failure)
         return Status.FAILURE
@@ -106,7 +106,7 @@ class TryEach(_Records, py_trees.decorators.Decorator):
     """Run the child once per candidate (best first) until it succeeds."""
 
     def __init__(self, name: str, child: py_trees.behaviour.Behaviour, *, namespace: str,
-                 candidates: tuple[str, Key], item: tuple[str, Key], max_tries: int | None = None,
+                 candidates: tuple[str, Key[Any]], item: tuple[str, Key[Any]], max_tries: int | None = None,
                  budget: float | None = None, exhausted_code: str = Code.CANDIDATES_EXHAUSTED) -> None:
         """``candidates``/``item``: (key name, Key) read from and written to under ``namespace``."""
         super().__init__(name=name, child=child)

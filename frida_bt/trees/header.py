@@ -58,7 +58,8 @@ def items(node: yaml.Node, file: str, problems: list[Problem], what: str) -> lis
     if not isinstance(node, yaml.MappingNode):
         problems.append(Problem(mark_of(file, node.start_mark), f"{what} must be a mapping"))
         return []
-    out, seen = [], {}
+    out: list[Any] = []
+    seen: dict[str, Any] = {}
     for k, v in node.value:
         if not isinstance(k, yaml.ScalarNode) or not isinstance(plain(k, file), str) or not k.value:
             problems.append(Problem(mark_of(file, k.start_mark), f"keys of {what} must be names"))

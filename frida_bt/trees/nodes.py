@@ -104,7 +104,7 @@ class NodeReader:
         spec = NodeSpec(ntype, name, fields, children, mark, explicit, wiring["inputs"], wiring["outputs"],
                         labels=labels)
         if ntype == INCLUDE:
-            spec = self._resolve_include(spec)
+            return self._resolve_include(spec)
         return spec
 
     def _entries(self, ntype: str, kind: NodeType | None, mark: SourceMark,
@@ -140,6 +140,7 @@ class NodeReader:
             return None
         flat: list[NodeSpec] = []
         for slot, value in zip(wanted, got):
+            assert value is not None  # a missing slot returned above
             flat.extend(value[0] if slot == CASES else (value,))
         return self._named(tuple(flat))
 

@@ -36,14 +36,18 @@ class View:
         return self.depth is None and not self.collapse_includes and not self.details
 
 
-class Folded(py_trees.behaviours.Dummy):
-    """A subtree drawn as one box: an included file, or what lies below the drawing's depth."""
+class Folded(py_trees.behaviour.Behaviour):
+    """A subtree drawn as one box: an included file, or what lies below the drawing's depth (never ticked)."""
 
     def __init__(self, node: Behaviour, note: str) -> None:
         """``note``: '[look_and_grasp.yaml]' or '(+23 nodes)'."""
         super().__init__(name=node.name)
         self.note = note
         self.folded = node
+
+    def update(self) -> py_trees.common.Status:
+        """Stay RUNNING, as the py_trees Dummy it stands in for (a drawing is never ticked)."""
+        return py_trees.common.Status.RUNNING
 
 
 def prune(top: Behaviour, view: View) -> Behaviour:

@@ -13,7 +13,7 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
-from frida_bt.behaviours.base import BEHAVIOURS
+from frida_bt.behaviours.base import BEHAVIOURS, Leaf
 from frida_bt.errors import Problem, SourceMark
 from frida_bt.trees.header import closest, unknown
 from frida_bt.trees.refs import REFERS_CODE, REFERS_NODE, NodeRef, code_problems
@@ -36,7 +36,7 @@ class PlanNode:
     scope: Scope
     settings: dict[str, Any] = field(default_factory=dict)
     children: list[PlanNode] = field(default_factory=list)
-    cls: type | None = None
+    cls: type[Leaf] | None = None
     params: Any = None
     """The leaf's Params instance; None at validate time while a param is unbound."""
     wiring: dict[str, str] = field(default_factory=dict)
@@ -242,7 +242,7 @@ class Planner:
                 self.problems.append(Problem(spec.mark, f"'{spec.type}' is missing required field '{name}'", hint))
         return values, exact
 
-    def _wiring(self, spec: NodeSpec, cls: type, scope: Scope) -> dict[str, str]:
+    def _wiring(self, spec: NodeSpec, cls: type[Leaf], scope: Scope) -> dict[str, str]:
         wiring: dict[str, str] = {}
         for direction, ports, given in (("input", cls.inputs, spec.inputs), ("output", cls.outputs, spec.outputs)):
             by_name = {p.name: p for p in ports}

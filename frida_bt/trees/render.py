@@ -69,11 +69,13 @@ def render(root: TreeRoot | Behaviour | Path | str, fmt: str, *,
     if fmt in ("dot", "svg", "png"):
         graph = _dot_graph(top, name)
         if fmt == "dot":
-            return graph.to_string()
+            text: str = graph.to_string()
+            return text
         if shutil.which("dot") is None:
             raise UsageError(f"rendering {fmt} needs Graphviz's 'dot' program, which is not installed "
                              "(hint: apt-get install graphviz)")
-        return graph.create(prog="dot", format=fmt)
+        image: bytes = graph.create(prog="dot", format=fmt)
+        return image
     raise UsageError(f"unknown render format '{fmt}'; use one of {', '.join(FORMATS)}")
 
 
@@ -128,14 +130,14 @@ def _dot_graph(top: Behaviour, name: str) -> Any:
     def visit(node: Behaviour, path: str, node_id: str) -> None:
         kind = "folded" if isinstance(node, Folded) else _kind(node)[0]
         label = _label(node, words=True).replace("<br/>", "\\n").replace('"', "'")
-        graph.add_node(pydot.Node(f'"{node_id}"', label=f'"{label}"', **_DOT_STYLE[kind]))
+        graph.add_node(pydot.Node(f'"{node_id}"', None, label=f'"{label}"', **_DOT_STYLE[kind]))
         slots = _slot_names(node)
         for i, child in enumerate(node.children):
             child_path = f"{path}/{child.name}"
             child_id = _unique_id(_ident(child_path), ids, child_path)
             edge = pydot.Edge(f'"{node_id}"', f'"{child_id}"')
             if i < len(slots):
-                edge.set_label(slots[i])
+                edge.set("label", slots[i])
             graph.add_edge(edge)
             visit(child, child_path, child_id)
 
@@ -205,9 +207,9 @@ def _label(node: Behaviour, *, words: bool = False) -> str:
     if isinstance(node, py_trees.decorators.Decorator):
         detail = _decorator_detail(node)
         return detail if detail.split(" ")[0] == node.name else f"{node.name}<br/>{detail}"
-    kind = _behaviour_name(node)
+    leaf = _behaviour_name(node)
     params = _key_params(node, sep="<br/>" if words else ", ")
-    head = node.name if node.name == kind else f"{node.name}<br/>{kind}"
+    head = node.name if node.name == leaf else f"{node.name}<br/>{leaf}"
     return head + (f"<br/>{params}" if params else "")
 
 

@@ -31,7 +31,7 @@ class TreeRoot(py_trees.decorators.Decorator):
     """Node paths (``Failure.node``, traces) start below this wrapper."""
 
     def __init__(self, child: py_trees.behaviour.Behaviour, spec: TreeSpec, namespace: str,
-                 key_types: Mapping[str, Key] | None = None) -> None:
+                 key_types: Mapping[str, Key[Any]] | None = None) -> None:
         """Wrap the built ``child`` of ``spec``; keys live under ``namespace``."""
         super().__init__(name=spec.name, child=child)
         self.spec = spec

@@ -14,7 +14,7 @@ import types
 import typing
 from typing import Any
 
-from frida_bt.behaviours.base import BEHAVIOURS
+from frida_bt.behaviours.base import BEHAVIOURS, Leaf
 from frida_bt.trees.header import IDENTIFIER, PARAM_NAME
 from frida_bt.trees.nodetypes import CASES, CHILDREN, NODE_TYPES, REQUIRED, NodeType, Rule
 from frida_bt.trees.spec import PARAM_TYPES
@@ -111,7 +111,7 @@ def _rule_type(rule: Rule) -> dict[str, Any]:
     return out
 
 
-def _leaf(cls: type, fields: dict[str, FieldInfo]) -> dict[str, Any]:
+def _leaf(cls: type[Leaf], fields: dict[str, FieldInfo]) -> dict[str, Any]:
     props: dict[str, Any] = dict(_COMMON)
     for f in fields.values():
         schema = _type(f.annotation)

@@ -13,6 +13,7 @@ import dataclasses
 import functools
 import types
 import typing
+from collections.abc import Mapping
 from typing import Any
 
 import yaml
@@ -131,7 +132,8 @@ def _parse_cli_list(text: str, ptype: str) -> tuple[Any, ...]:
             raise Mismatch(f"expected {ptype}, got {text!r}")
         if item == "str":
             raw = [v if isinstance(v, str) else str(v) for v in raw]
-        return coerce_param(raw, ptype)
+        listed: tuple[Any, ...] = coerce_param(raw, ptype)
+        return listed
     parts = [p.strip() for p in stripped.split(",")] if stripped else []
     return tuple(parse_cli_value(p, item) for p in parts)
 
@@ -160,7 +162,7 @@ def params_fields(params_cls: type) -> dict[str, FieldInfo]:
     hints = typing.get_type_hints(params_cls)
     out = {}
     for f in dataclasses.fields(params_cls):
-        meta = f.metadata or {}
+        meta: Mapping[str, Any] = f.metadata or {}
         required = f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING
         out[f.name] = FieldInfo(f.name, hints.get(f.name, Any), required, meta.get("doc", ""),
                                 meta.get("min"), meta.get("max"), meta.get("choices"), meta.get("refers", ""))
@@ -228,7 +230,8 @@ def _coerce_tuple(value: Any, tp: Any, args: tuple[Any, ...]) -> tuple[Any, ...]
     if args and args[-1] is not Ellipsis and len(args) != len(value):
         raise Mismatch(f"expected {type_name(tp)}, got a list of {len(value)}")
     if not args:
-        return _freeze(value)
+        frozen: tuple[Any, ...] = _freeze(value)
+        return frozen
     types_ = [args[0]] * len(value) if args[-1] is Ellipsis else list(args)
     out = []
     for i, (v, a) in enumerate(zip(value, types_)):

@@ -8,6 +8,7 @@ can build a cyclic or exponentially large document.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import yaml
@@ -35,6 +36,7 @@ class _Refusing:
     """Composer hook refusing tags, anchors and aliases (mixed into a loader before its Composer)."""
 
     file = "<string>"
+    peek_event: Callable[[], Any]  # the loader's, which this is mixed into
 
     def compose_node(self, parent: Any, index: Any) -> Any:  # noqa: D102 - PyYAML hook
         event = self.peek_event()
@@ -49,7 +51,7 @@ class _Refusing:
         if tag not in (None, "!"):
             raise YamlRejected(Problem(where, f"YAML tags are not allowed ('{tag}')",
                                        "trees are plain data: remove the tag"))
-        return super().compose_node(parent, index)  # type: ignore[misc]
+        return super().compose_node(parent, index)  # type: ignore[misc]  # the Composer after this mixin in the loader's MRO
 
 
 class _PlainLoader(_Refusing, yaml.SafeLoader):
@@ -63,7 +65,7 @@ except ImportError:  # PyYAML built without libyaml: the pure-Python parser is u
 
 if CParser is not None:
 
-    class _FastLoader(_Refusing, yaml.composer.Composer, CParser, yaml.resolver.Resolver):  # type: ignore[misc]
+    class _FastLoader(_Refusing, yaml.composer.Composer, CParser, yaml.resolver.Resolver):
         """libyaml's parser (about 3x faster) under PyYAML's Python composer, which keeps the marks."""
 
         def __init__(self, stream: str) -> None:

@@ -96,7 +96,7 @@ def meet(a: Keys, b: Keys) -> Keys:
     return a & b
 
 
-def in_turn(analysis, p, s: frozenset[str], *, go_on_success: bool) -> tuple[Keys, Keys]:  # noqa: ANN001
+def in_turn(analysis: Any, p: Any, s: frozenset[str], *, go_on_success: bool) -> tuple[Keys, Keys]:
     """Data flow of children run in turn (a sequence goes on while they succeed, a selector while they fail).
 
     The outcome that moves on to the next child threads its key set through the children; the
@@ -121,7 +121,8 @@ def union(a: Keys, b: Keys) -> Keys:
 
 def pass_through(analysis: Any, p: Any, s: frozenset[str]) -> tuple[Keys, Keys]:
     """The flow rule of a decorator that keeps its child's outcomes (retry, repeat)."""
-    return analysis.run(p.children[0], s)
+    child: tuple[Keys, Keys] = analysis.run(p.children[0], s)
+    return child
 
 
 def tick_chosen(node: Any, child: Any) -> Iterator[Any]:

@@ -2,18 +2,20 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import py_trees
 
 from frida_bt.trees.nodetypes.base import NODE_TYPES, Keys, NodeType, meet
 
 
-def flow(analysis, p, s: frozenset[str]) -> tuple[Keys, Keys]:  # noqa: ANN001 - see base.FlowFn
+def flow(analysis: Any, p: Any, s: frozenset[str]) -> tuple[Keys, Keys]:  # see base.FlowFn
     """Fails with what both outcomes wrote; never succeeds."""
     ok, fail = analysis.run(p.children[0], s)
     return None, meet(ok, fail)
 
 
-def build(builder, p, kids):  # noqa: ANN001, ANN201 - see base.BuildFn
+def build(builder: Any, p: Any, kids: list[Any]) -> Any:  # see base.BuildFn
     """py_trees' own SuccessIsFailure."""
     return py_trees.decorators.SuccessIsFailure(p.name, kids[0])
 

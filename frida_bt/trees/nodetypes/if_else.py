@@ -9,6 +9,8 @@ condition under ``invert`` in a sibling, which wrote the condition twice.
 
 from __future__ import annotations
 
+from typing import Any
+
 from collections.abc import Iterator
 
 import py_trees
@@ -48,7 +50,7 @@ class IfThenElse(py_trees.composites.Composite):
         yield from tick_chosen(self, self._branch)
 
 
-def flow(analysis, p, s: frozenset[str]) -> tuple[Keys, Keys]:  # noqa: ANN001 - see base.FlowFn
+def flow(analysis: Any, p: Any, s: frozenset[str]) -> tuple[Keys, Keys]:  # see base.FlowFn
     """``then`` starts from the condition's success set, ``else`` from its failure set."""
     cond_ok, cond_fail = analysis.run(p.children[0], s)
     then_ok, then_fail = analysis.run(p.children[1], cond_ok)
@@ -58,7 +60,7 @@ def flow(analysis, p, s: frozenset[str]) -> tuple[Keys, Keys]:  # noqa: ANN001 -
     return meet(then_ok, else_ok), meet(then_fail, else_fail)
 
 
-def build(builder, p, kids):  # noqa: ANN001, ANN201 - see base.BuildFn
+def build(builder: Any, p: Any, kids: list[Any]) -> Any:  # see base.BuildFn
     """An IfThenElse of the built condition and branches."""
     return IfThenElse(p.name, *kids)
 

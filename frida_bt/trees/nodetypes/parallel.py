@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import py_trees
 from py_trees.common import ParallelPolicy
 
 from frida_bt.trees.nodetypes.base import CHILDREN, NODE_TYPES, Keys, NodeType, Rule, meet, union
 
 
-def flow(analysis, p, s: frozenset[str]) -> tuple[Keys, Keys]:  # noqa: ANN001 - see base.FlowFn
+def flow(analysis: Any, p: Any, s: frozenset[str]) -> tuple[Keys, Keys]:  # see base.FlowFn
     """Every child starts from the same set; with policy all, success is their union."""
     outs = [analysis.run(c, s) for c in p.children]
     ok: Keys = None
@@ -22,7 +24,7 @@ def flow(analysis, p, s: frozenset[str]) -> tuple[Keys, Keys]:  # noqa: ANN001 -
     return ok if outs else s, fail
 
 
-def build(builder, p, kids):  # noqa: ANN001, ANN201 - see base.BuildFn
+def build(builder: Any, p: Any, kids: list[Any]) -> Any:  # see base.BuildFn
     """py_trees' own Parallel with SuccessOnAll or SuccessOnOne."""
     s = p.settings
     policy = (ParallelPolicy.SuccessOnOne() if s["policy"] == "one"

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import py_trees
 
 from frida_bt.trees.nodetypes.base import NODE_TYPES, NodeType, Rule, pass_through
 
 
-def build(builder, p, kids):  # noqa: ANN001, ANN201 - see base.BuildFn
+def build(builder: Any, p: Any, kids: list[Any]) -> Any:  # see base.BuildFn
     """py_trees' own Retry."""
     return py_trees.decorators.Retry(p.name, kids[0], num_failures=p.settings["attempts"])
 

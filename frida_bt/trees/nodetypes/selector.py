@@ -2,17 +2,19 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import py_trees
 
 from frida_bt.trees.nodetypes.base import CHILDREN, NODE_TYPES, Keys, NodeType, Rule, in_turn
 
 
-def flow(analysis, p, s: frozenset[str]) -> tuple[Keys, Keys]:  # noqa: ANN001 - see base.FlowFn
+def flow(analysis: Any, p: Any, s: frozenset[str]) -> tuple[Keys, Keys]:  # see base.FlowFn
     """Failure threads the children's failure sets; success is the meet of where each could succeed."""
     return in_turn(analysis, p, s, go_on_success=False)
 
 
-def build(builder, p, kids):  # noqa: ANN001, ANN201 - see base.BuildFn
+def build(builder: Any, p: Any, kids: list[Any]) -> Any:  # see base.BuildFn
     """py_trees' own Selector."""
     return py_trees.composites.Selector(p.name, memory=p.settings["memory"], children=kids)
 

@@ -2,17 +2,19 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import py_trees
 
 from frida_bt.trees.nodetypes.base import CHILDREN, NODE_TYPES, Keys, NodeType, Rule, in_turn
 
 
-def flow(analysis, p, s: frozenset[str]) -> tuple[Keys, Keys]:  # noqa: ANN001 - see base.FlowFn
+def flow(analysis: Any, p: Any, s: frozenset[str]) -> tuple[Keys, Keys]:  # see base.FlowFn
     """Success threads the children's success sets; failure is the meet of where each could fail."""
     return in_turn(analysis, p, s, go_on_success=True)
 
 
-def build(builder, p, kids):  # noqa: ANN001, ANN201 - see base.BuildFn
+def build(builder: Any, p: Any, kids: list[Any]) -> Any:  # see base.BuildFn
     """py_trees' own Sequence."""
     return py_trees.composites.Sequence(p.name, memory=p.settings["memory"], children=kids)
 

@@ -17,6 +17,8 @@ the switch starts and kept while it runs.
 
 from __future__ import annotations
 
+from typing import Any
+
 from collections.abc import Iterator
 
 import py_trees
@@ -66,7 +68,7 @@ class Switch(py_trees.composites.Composite):
         yield from tick_chosen(self, self._case)
 
 
-def flow(analysis, p, s: frozenset[str]) -> tuple[Keys, Keys]:  # noqa: ANN001 - see base.FlowFn
+def flow(analysis: Any, p: Any, s: frozenset[str]) -> tuple[Keys, Keys]:  # see base.FlowFn
     """Any case may run, from what was written before; without a default, no match fails at once."""
     ok: Keys = None
     fail: Keys = None if len(p.children) > len(p.spec.labels) else s
@@ -76,7 +78,7 @@ def flow(analysis, p, s: frozenset[str]) -> tuple[Keys, Keys]:  # noqa: ANN001 -
     return ok, fail
 
 
-def check(spec, settings) -> list[Problem]:  # noqa: ANN001 - see base.CheckFn
+def check(spec: Any, settings: Any) -> list[Problem]:  # see base.CheckFn
     """``match: failure`` labels must be registered failure codes; ``match: value`` needs a value."""
     if settings.get("match") == ON_FAILURE:
         return [p for f in spec.labels for p in code_problems(f, "switch", f.value)]
@@ -85,14 +87,14 @@ def check(spec, settings) -> list[Problem]:  # noqa: ANN001 - see base.CheckFn
     return []
 
 
-def build(builder, p, kids):  # noqa: ANN001, ANN201 - see base.BuildFn
+def build(builder: Any, p: Any, kids: list[Any]) -> Any:  # see base.BuildFn
     """A Switch over the built cases."""
     labels = tuple(f.value for f in p.spec.labels)
     return Switch(p.name, kids, labels, value=p.settings.get("value"), on_failure=p.settings["match"] == ON_FAILURE,
                   has_default=len(kids) > len(labels), namespace=builder.namespace)
 
 
-def label(node) -> str:  # noqa: ANN001
+def label(node: Any) -> str:
     """'switch on failure' or "switch 'top'"."""
     return "switch on failure" if node.on_failure else f"switch {node.value!r}"
 

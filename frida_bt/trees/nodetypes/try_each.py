@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 from frida_bt.trees.decorators import TryEach
 from frida_bt.trees.nodetypes.base import LF, NODE_TYPES, Keys, NodeType, Rule
 from frida_bt.types import Code
 
 
-def flow(analysis, p, s: frozenset[str]) -> tuple[Keys, Keys]:  # noqa: ANN001 - see base.FlowFn
+def flow(analysis: Any, p: Any, s: frozenset[str]) -> tuple[Keys, Keys]:  # see base.FlowFn
     """The candidates must be written before; the child also sees the item; failing writes last_failure."""
     if "candidates" in p.keys:
         analysis.require(p.keys["candidates"], s, p.spec.field_mark("candidates"), f"try_each '{p.path}'")
@@ -16,7 +18,7 @@ def flow(analysis, p, s: frozenset[str]) -> tuple[Keys, Keys]:  # noqa: ANN001 -
     return ok, s | {LF}
 
 
-def build(builder, p, kids):  # noqa: ANN001, ANN201 - see base.BuildFn
+def build(builder: Any, p: Any, kids: list[Any]) -> Any:  # see base.BuildFn
     """Frida's TryEach, reading and writing the run-level keys the plan resolved."""
     s = p.settings
     cand, item = p.keys["candidates"], p.keys["item"]
@@ -25,7 +27,7 @@ def build(builder, p, kids):  # noqa: ANN001, ANN201 - see base.BuildFn
                    max_tries=s["max"], budget=s["budget"], exhausted_code=s["exhausted_code"])
 
 
-def label(node) -> str:  # noqa: ANN001
+def label(node: Any) -> str:
     """'try_each grasps (max 5, budget 120 s)'."""
     limits = [f"max {node.max_tries}"] if node.max_tries else []
     limits += [f"budget {node.budget:g} s"] if node.budget else []
