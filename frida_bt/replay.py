@@ -161,7 +161,7 @@ def _differing_field(i: int, old: dict[str, Any], new: dict[str, Any]) -> Differ
             path = next(p for p in [*a, *(p for p in b if p not in a)] if a.get(p) != b.get(p))
             return Difference(i, kind, tick, path, key, a.get(path), b.get(path))
         if isinstance(a, list) and isinstance(b, list):
-            j = next((j for j in range(max(len(a), len(b))) if j >= len(a) or j >= len(b) or a[j] != b[j]))
+            j = next(j for j in range(max(len(a), len(b))) if j >= len(a) or j >= len(b) or a[j] != b[j])
             item = a[j] if j < len(a) else b[j]
             node = item.get("node") if isinstance(item, dict) else None
             return Difference(i, kind, tick, node, f"{key}[{j}]", a[j] if j < len(a) else None,

@@ -48,7 +48,7 @@ def run_tree(name: str, params: dict | None = None, script=None, kw=None, inputs
     tree.setup(**kw)
     if inputs:
         root.set_inputs(inputs)
-    for ticks in range(1, max_ticks + 1):
+    for ticks in range(1, max_ticks + 1):  # noqa: B007 - returned after the loop
         tree.tick()
         if root.status in (Status.SUCCESS, Status.FAILURE):
             break

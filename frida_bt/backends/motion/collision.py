@@ -253,7 +253,6 @@ class CollisionChecker:
         gm = pin.GeometryModel()
         for go in self.robot.geometry.geometryObjects:
             gm.addGeometryObject(pin.GeometryObject(go.name, go.parentJoint, go.parentFrame, go.placement, go.geometry))
-        n_robot = gm.ngeoms
         pad = self.scene.padding
         env: list[tuple[str, int]] = []  # (object id, geometry index)
         for obj in self.scene.objects.values():
