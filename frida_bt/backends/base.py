@@ -225,6 +225,25 @@ class ArmDriver(Protocol):
         ...
 
 
+class TaskEvents(Protocol):
+    """Told by the task backends what the task is about, as it happens (the sim's oracle follows it).
+
+    A backend that takes one calls it and never depends on what it does; ``None`` is no listener.
+    """
+
+    def picking(self, label: str, near: tuple[float, float, float] | None) -> None:
+        """Perception is asked for the pick cloud (or a flat grasp) of ``label``, at ``near`` when known."""
+        ...
+
+    def attached(self, object_id: str) -> None:
+        """The planning scene now carries ``object_id`` with the gripper."""
+        ...
+
+    def detached(self, object_id: str) -> None:
+        """The planning scene left ``object_id`` where it is."""
+        ...
+
+
 class World(Protocol):
     """The simulated world (sim only): time, ground truth and oracles."""
 

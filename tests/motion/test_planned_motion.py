@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -154,6 +155,19 @@ def test_scene_edits_and_their_preconditions(motion) -> None:
     assert motion.remove_objects(["box"]).poll() is JobStatus.SUCCEEDED and "box" not in motion.scene.objects
     cone = motion.add_objects([CollisionObject("c", "cone", Pose((0, 0, 0)), (1.0,))])
     assert cone.poll() is JobStatus.FAILED and "unknown shape 'cone'" in cone.failure.message
+
+
+def test_attach_and_detach_are_told_once_the_planning_scene_has_them(robot, arm) -> None:
+    from frida_bt.backends.motion.planner import PlannedMotion
+
+    told: list[tuple[str, str]] = []
+    events = SimpleNamespace(attached=lambda i: told.append(("attached", i)),
+                             detached=lambda i: told.append(("detached", i)))
+    box = CollisionObject("box", "box", Pose((0.3, -0.6, 0.05)), (0.1, 0.1, 0.1))
+    motion = PlannedMotion(robot, arm, rng=np.random.default_rng(1), objects=[box], events=events)
+    assert motion.attach("ghost").poll() is JobStatus.FAILED and told == []  # a refused edit tells nothing
+    assert motion.attach("box").poll() is JobStatus.SUCCEEDED and told == [("attached", "box")]
+    assert motion.detach("box").poll() is JobStatus.SUCCEEDED and told[-1] == ("detached", "box")
 
 
 def test_cancel_cancels_execution_and_stops_the_driver(motion, arm) -> None:

@@ -25,7 +25,7 @@ from typing import Any, TypeVar
 
 import numpy as np
 
-from frida_bt.backends.base import ArmDriver, FrameSource, Job
+from frida_bt.backends.base import ArmDriver, FrameSource, Job, TaskEvents
 from frida_bt.backends.jobs import StepJob
 from frida_bt.backends.motion.cartesian import cartesian_path
 from frida_bt.backends.motion.collision import CollisionChecker
@@ -103,14 +103,16 @@ class PlannedMotion(SceneEdits):
         descent: guarded-descent tuning.
         recorder: optional recorder (``log_trajectory``): planned grasp-frame paths go to
             ``motion/planned``.
+        events: told of each attach and detach once the planning scene has it (the sim's oracle).
     """
 
     def __init__(self, model: RobotModel, driver: ArmDriver, *, rng: np.random.Generator,
                  frames: FrameSource | None = None, now: Callable[[], float] | None = None,
                  objects: Sequence[CollisionObject] = (), fixed: Sequence[CollisionObject] = (),
                  config: MotionConfig | None = None, descent: DescentConfig | None = None,
-                 recorder: Any = None) -> None:
+                 recorder: Any = None, events: TaskEvents | None = None) -> None:
         self.model, self.driver, self.rng, self.frames = model, driver, rng, frames
+        self.events = events
         self.config = config or MotionConfig()
         self.descent_config = descent or DescentConfig()
         self._now = now if now is not None else TickClock().now

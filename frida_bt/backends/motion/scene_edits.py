@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from frida_bt.backends.base import Job
+from frida_bt.backends.base import Job, TaskEvents
 from frida_bt.backends.jobs import COMPUTE, StepJob, done, failed
 from frida_bt.backends.motion.scene import PlanningScene
 from frida_bt.errors import BackendError
@@ -27,6 +27,7 @@ class SceneEdits:
     driver: Any
     model: Any
     frames: Any
+    events: TaskEvents | None
 
     def add_objects(self, objects: Sequence[CollisionObject]) -> Job[None]:
         """Add or replace collision objects by id."""
@@ -50,6 +51,8 @@ class SceneEdits:
                                    f"cannot attach '{object_id}': not in the planning scene (known: "
                                    f"{', '.join(sorted(self.scene.objects)) or 'none'})")
             self.scene.attach(object_id, self._wrist())
+            if self.events is not None:
+                self.events.attached(object_id)
 
         return _scene_edit("attach", attach)
 
@@ -59,6 +62,8 @@ class SceneEdits:
             if object_id not in self.scene.attached:
                 raise BackendError(FailureKind.PRECONDITION, Code.BACKEND_ERROR, f"'{object_id}' is not attached")
             self.scene.detach(object_id, self._wrist())
+            if self.events is not None:
+                self.events.detached(object_id)
 
         return _scene_edit("detach", detach)
 

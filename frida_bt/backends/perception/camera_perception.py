@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from frida_bt.backends.base import Detector, FrameSource
+from frida_bt.backends.base import Detector, FrameSource, TaskEvents
 from frida_bt.backends.jobs import ComputeJob, StepJob
 from frida_bt.backends.perception import cloud, flat_grasp, pick, place
 from frida_bt.backends.perception.config import PerceptionConfig
@@ -31,7 +31,7 @@ class CameraPerception:
     """Perception from a camera and a detector: pick and place clouds, flat and rim grasps."""
 
     def __init__(self, source: FrameSource, detector: Detector, config: PerceptionConfig | None = None,
-                 rng: np.random.Generator | None = None) -> None:
+                 rng: np.random.Generator | None = None, events: TaskEvents | None = None) -> None:
         """Keep the camera, detector, settings and random generator; set open3d's thread count.
 
         Args:
@@ -39,7 +39,9 @@ class CameraPerception:
             detector: finds a label in a frame.
             config: perception settings (defaults: FRIDA's numbers, tuned).
             rng: seeds every RANSAC; defaults to ``np.random.default_rng(0)``.
+            events: told which object a pick cloud or a flat grasp is asked for (the sim's oracle target).
         """
+        self.events = events
         self.source = source
         self.detector = detector
         self.config = config if config is not None else PerceptionConfig()
@@ -67,6 +69,8 @@ class CameraPerception:
 
     def pick_cloud(self, label: str, point: Point) -> ComputeJob[Cluster]:
         """Cluster the object at ``point`` from a fresh cloud.  Fails with NO_CLUSTER or NO_PLANE."""
+        if self.events is not None:
+            self.events.picking(label, point.xyz)
         return ComputeJob(f"pick_cloud {label}", lambda: self._pick(label, point))
 
     def _place(self, request: PlaceRequest) -> PlaneCloud:
@@ -85,6 +89,8 @@ class CameraPerception:
         The first ``GIVE_UP_AFTER`` frames failing alike for a reason other than a missed
         detection (a plate is NOT_ELONGATED in every frame) fail the job at once.
         """
+        if self.events is not None:
+            self.events.picking(label, None)
         return self._sampling_job(f"flat_grasp {label}", label, samples, self._flat_sample, flat_grasp.average_flat)
 
     def rim_grasp(self, label: str, samples: int) -> StepJob[Pose]:

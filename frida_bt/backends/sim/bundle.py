@@ -13,10 +13,12 @@ Two things tie the parts to the world's ground truth:
 
 * the clock reads the world's sim time, so timeouts, the guarded descent and
   the run's ``sim_time_s`` all use the time physics has really advanced;
-* the object a pick clusters (or flat-grasps) while nothing is held, and the
-  object attached in the planning scene, become the world's target: its oracle
-  judges the object the task commanded, whatever the scene's default, and does
-  not count finger contacts on it as arm collisions.
+* perception and motion tell an :class:`~frida_bt.backends.sim.target.OracleTarget`
+  what the task is about (``TaskEvents``): the object a pick clusters (or
+  flat-grasps) while nothing is held, and the object attached in the planning
+  scene, become the world's target, so its oracle judges the object the task
+  commanded, whatever the scene's default, and does not count finger contacts on
+  it as arm collisions.  The backends themselves are the plain stacks.
 
 The robot model (about 1 s to build) is cached per process, so bench workers
 pay for it once.
@@ -29,18 +31,18 @@ from typing import Any
 
 import numpy as np
 
-from frida_bt.backends.base import Job
+from frida_bt.backends.base import TaskEvents
 from frida_bt.backends.bundle import BackendOptions, Backends
 from frida_bt.backends.grasping.reach import WristGrasping, ik_reach
 from frida_bt.backends.motion.planner import PlannedMotion
 from frida_bt.backends.perception.camera_perception import CameraPerception
 from frida_bt.backends.perception.heatmap import HeatmapPlacing
 from frida_bt.backends.sim.furniture import mobile_base_object
+from frida_bt.backends.sim.target import OracleTarget
 from frida_bt.backends.sim.world import SimConfig, SimWorld
 from frida_bt.clock import SimClock
 from frida_bt.errors import UsageError
 from frida_bt.recording import NullRecorder
-from frida_bt.types import Cluster, Point, Pose
 
 _WORLD_OPTIONS = ("camera_width", "camera_height", "camera_noise", "detector_noise", "target")
 """``make_sim_backends`` options that go to :class:`SimConfig`."""
@@ -74,61 +76,10 @@ def robot_model() -> Any:
     return RobotModel.load()
 
 
-class WorldMotion(PlannedMotion):
-    """PlannedMotion whose attach/detach also tell the sim world (for its oracles)."""
-
-    def __init__(self, world: SimWorld, **kwargs: Any) -> None:
-        super().__init__(robot_model(), world.arm, frames=world.camera, now=lambda: float(world.now),
-                         fixed=(mobile_base_object(),), **kwargs)
-        self.world = world
-
-    def attach(self, object_id: str, link: str = "gripper_grasp_frame") -> Job[None]:
-        """Attach in the planning scene; the world then judges and ignores contacts with ``object_id``."""
-        job = super().attach(object_id, link)
-        if job.failure is None and object_id in self.world.objects:
-            self.world.attach(object_id)
-            self.world.target = object_id
-        return job
-
-    def detach(self, object_id: str) -> Job[None]:
-        """Detach in the planning scene and in the world's bookkeeping."""
-        job = super().detach(object_id)
-        if job.failure is None:
-            self.world.detach(object_id)
-        return job
-
-
-class WorldPerception(CameraPerception):
-    """CameraPerception that tells the world which object the task is about, for its oracle.
-
-    Clustering a label for a pick (or estimating a flat grasp of it) while the
-    gripper carries nothing makes the nearest object with that label the
-    oracle's target, so ``object=can`` in the default scene is judged on the can.
-    """
-
-    def __init__(self, world: SimWorld, **kwargs: Any) -> None:
-        super().__init__(world.camera, world.detector, **kwargs)
-        self.world = world
-
-    def pick_cloud(self, label: str, point: Point) -> Job[Cluster]:
-        """Cluster the object at ``point``; it becomes the oracle's target when nothing is held."""
-        self._target(label, point.xyz)
-        return super().pick_cloud(label, point)
-
-    def flat_grasp(self, label: str, samples: int) -> Job[Pose]:
-        """Estimate a flat grasp of ``label``; it becomes the oracle's target when nothing is held."""
-        self._target(label, None)
-        return super().flat_grasp(label, samples)
-
-    def _target(self, label: str, near: tuple[float, float, float] | None) -> None:
-        if self.world.attached:
-            return
-        named = [(n, o) for n, o in self.world.objects.items() if o.label == label]
-        if not named:
-            return
-        if near is not None:
-            named.sort(key=lambda item: float(np.linalg.norm(np.subtract(item[1].pose().position, near))))
-        self.world.target = named[0][0]
+def world_motion(world: SimWorld, rng: np.random.Generator, events: TaskEvents | None = None) -> PlannedMotion:
+    """Return the motion stack on the sim's arm and camera, with the mobile base as a fixed obstacle."""
+    return PlannedMotion(robot_model(), world.arm, frames=world.camera, now=lambda: float(world.now),
+                         fixed=(mobile_base_object(),), rng=rng, events=events)
 
 
 def allow_sleeping(world: SimWorld) -> None:
@@ -173,10 +124,11 @@ def make_sim_backends(options: BackendOptions | None = None, /, **fields: Any) -
     allow_sleeping(world)
     rng = np.random.default_rng(opts.seed)
     spawned = dict(zip(_SPAWN_KEYS, rng.spawn(len(_SPAWN_KEYS)), strict=True))
-    motion = WorldMotion(world, rng=spawned["motion"])
+    target = OracleTarget(world)
+    motion = world_motion(world, spawned["motion"], target)
     return Backends(
         world=world,
-        perception=WorldPerception(world, rng=spawned["perception"]),
+        perception=CameraPerception(world.camera, world.detector, rng=spawned["perception"], events=target),
         grasping=WristGrasping(motion, spawned["wrist"], rng=spawned["grasping"], time_budget_s=GRASP_BUDGET_S,
                                reach=ik_reach(motion, spawned["reach"])),
         placing=HeatmapPlacing(),
@@ -188,4 +140,5 @@ def make_sim_backends(options: BackendOptions | None = None, /, **fields: Any) -
     )
 
 
-__all__ = ["WorldClock", "WorldMotion", "WorldPerception", "WristGrasping", "allow_sleeping", "ik_reach", "make_sim_backends", "robot_model"]
+__all__ = ["WorldClock", "WristGrasping", "allow_sleeping", "ik_reach", "make_sim_backends", "robot_model",
+           "world_motion"]
