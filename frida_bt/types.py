@@ -149,8 +149,9 @@ class Pose:
             v[k] = (r[k, i] + r[i, k]) / s
             q = (v[0], v[1], v[2], (r[k, j] - r[j, k]) / s)
         n = float(np.linalg.norm(q))
-        quat = tuple(float(c) / n for c in q)
-        return Pose(tuple(float(c) for c in m[:3, 3]), quat, frame)  # type: ignore[arg-type]
+        qx, qy, qz, qw = (float(c) / n for c in q)
+        x, y, z = (float(c) for c in m[:3, 3])
+        return Pose((x, y, z), (qx, qy, qz, qw), frame)
 
 
 @dataclass(frozen=True)

@@ -213,7 +213,8 @@ def _quat(r: np.ndarray) -> np.ndarray:
 def _rot(q: np.ndarray) -> np.ndarray:
     from frida_bt.types import Pose
 
-    return Pose((0.0, 0.0, 0.0), tuple(q)).matrix()[:3, :3]  # type: ignore[arg-type]
+    x, y, z, w = (float(c) for c in q)
+    return Pose((0.0, 0.0, 0.0), (x, y, z, w)).matrix()[:3, :3]
 
 
 def _slerp(a: np.ndarray, b: np.ndarray, s: float) -> np.ndarray:

@@ -80,11 +80,11 @@ def objects_from(spec: Mapping[str, Any] | None) -> dict[str, FakeObject]:
     out = {}
     for label, fields in spec.items():
         try:
-            size = tuple(float(v) for v in fields.get("size", (0.06, 0.06, 0.12)))
+            sx, sy, sz = (float(v) for v in fields.get("size", (0.06, 0.06, 0.12)))
             x, y = (float(v) for v in fields["xy"])
         except (KeyError, TypeError, ValueError) as e:
             raise UsageError(f"fake script: object '{label}' needs xy: [x, y] and optional size: [sx, sy, sz]") from e
-        out[label] = _on_table(label, x, y, size)  # type: ignore[arg-type]
+        out[label] = _on_table(label, x, y, (sx, sy, sz))
     return out
 
 
@@ -162,15 +162,16 @@ class FakeWorld:
         """Record a new commanded TCP pose; a held object moves with it."""
         self.tcp = pose
         if self.held is not None and pose is not None:
-            c = tuple(pose.position[i] + self.hold_offset[i] for i in range(3))
-            self.objects[self.held] = replace(self.objects[self.held], centroid=c)  # type: ignore[arg-type]
+            (x, y, z), (dx, dy, dz) = pose.position, self.hold_offset
+            self.objects[self.held] = replace(self.objects[self.held], centroid=(x + dx, y + dy, z + dz))
 
     def grab(self, label: str) -> None:
         """Hold ``label`` at its current offset from the TCP."""
         assert self.tcp is not None
         self.held = label
         o = self.objects[label]
-        self.hold_offset = tuple(o.centroid[i] - self.tcp.position[i] for i in range(3))  # type: ignore[assignment]
+        (x, y, z), (tx, ty, tz) = o.centroid, self.tcp.position
+        self.hold_offset = (x - tx, y - ty, z - tz)
 
     def release(self) -> None:
         """Drop the held object onto the surface under it."""

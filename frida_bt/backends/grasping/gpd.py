@@ -284,9 +284,9 @@ def _grasp(found: GraspSet, i: int, score: float, config: str) -> Grasp:
     m = np.eye(4)
     m[:3, :3] = found.rotation[i]
     m[:3, 3] = found.position[i]
-    approach = tuple(float(v) for v in found.rotation[i][:, 2])
+    ax, ay, az = (float(v) for v in found.rotation[i][:, 2])
     return Grasp(pose=Pose.from_matrix(m), width=float(found.width[i]), score=float(score),
-                 approach=approach, config=config)  # type: ignore[arg-type]
+                 approach=(ax, ay, az), config=config)
 
 
 def _empty(stats: dict[str, float]) -> GraspSet:

@@ -89,7 +89,7 @@ def make_cluster(shape: str, dims: tuple[float, ...], position: tuple[float, flo
     """
     draw = count * 3 if viewpoint is not None else count
     if shape == "box":
-        pts, normals = box_surface(dims, draw, rng)  # type: ignore[arg-type]
+        pts, normals = box_surface((dims[0], dims[1], dims[2]), draw, rng)
     elif shape == "cylinder":
         pts, normals = cylinder_surface(dims[0], dims[1], draw, rng)
     elif shape == "tube":

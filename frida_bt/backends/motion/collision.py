@@ -75,7 +75,7 @@ class CollisionChecker:
         self.exact_checks = 0
         if "spheres" not in robot.cache:
             robot.cache["spheres"] = _robot_spheres(robot)
-        self._robot_spheres: sph.SphereSet = robot.cache["spheres"]  # type: ignore[assignment]
+        self._robot_spheres: sph.SphereSet = robot.cache["spheres"]  # type: ignore[assignment]  # the model's cache holds any value
         self._built: tuple[int, frozenset[str]] | None = None
         self._free_edges: dict[tuple[object, ...], bool] = {}
         self._allowed: frozenset[str] = frozenset(allowed)

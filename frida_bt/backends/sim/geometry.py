@@ -27,7 +27,8 @@ def rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
 
 def quat_matrix(q: Sequence[float]) -> np.ndarray:
     """Return the 3x3 rotation of an xyzw quaternion."""
-    return Pose((0.0, 0.0, 0.0), tuple(float(c) for c in q)).matrix()[:3, :3]  # type: ignore[arg-type]
+    x, y, z, w = (float(c) for c in q)
+    return Pose((0.0, 0.0, 0.0), (x, y, z, w)).matrix()[:3, :3]
 
 
 def matrix_quat(r: np.ndarray) -> tuple[float, float, float, float]:

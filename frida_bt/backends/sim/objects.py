@@ -183,7 +183,8 @@ def name_base(entry: dict[str, Any]) -> str:
 def _scale(value: Any) -> tuple[float, float, float]:
     if isinstance(value, (int, float)):
         return float(value), float(value), float(value)
-    return tuple(float(v) for v in value)  # type: ignore[return-value]
+    x, y, z = (float(v) for v in value)
+    return x, y, z
 
 
 @functools.lru_cache(maxsize=256)
@@ -196,8 +197,9 @@ def _file_spec(kind: str, path: str, scale: tuple[float, float, float], mass: fl
         mass = DEFAULT_FILE_MASS if kind == "mesh" else urdf_mass(path)
     lo, hi = bounds(points)
     centre = (lo + hi) / 2
-    source = FileSource(kind, path, scale, tuple(float(c) for c in -centre))  # type: ignore[arg-type]
-    return ObjectSpec(kind, label, "box", tuple(float(d) for d in hi - lo), (),  # type: ignore[arg-type]
+    cx, cy, cz = (float(c) for c in -centre)
+    source = FileSource(kind, path, scale, (cx, cy, cz))
+    return ObjectSpec(kind, label, "box", tuple(float(d) for d in hi - lo), (),
                       float(mass),
                       friction=1.0 if friction is None else float(friction), source=source)
 
@@ -235,7 +237,8 @@ class SimObject:
     def pose(self) -> Pose:
         """Return the ground-truth pose of the object's centre in link_base."""
         pos, orn = self._p.getBasePositionAndOrientation(self.body_id, physicsClientId=self._client)
-        return Pose(tuple(float(c) for c in pos), tuple(float(c) for c in orn))  # type: ignore[arg-type]
+        (x, y, z), (qx, qy, qz, qw) = pos, orn
+        return Pose((float(x), float(y), float(z)), (float(qx), float(qy), float(qz), float(qw)))
 
     def velocity(self) -> tuple[float, float]:
         """Return the linear (m/s) and angular (rad/s) speed."""

@@ -280,9 +280,10 @@ def _check_scale(entry: dict[str, Any], at: Path_, kind: str, bad: Bad) -> bool:
     value, where = entry["scale"], (*at, "scale")
     values = value if isinstance(value, list) and kind == "mesh" and len(value) == 3 else [value]
     numbers = [_number(v, where, bad, "a scale factor") for v in values]
-    if any(n is None for n in numbers):
+    positive = [n for n in numbers if n is not None]
+    if len(positive) < len(numbers):
         return False
-    if any(n <= 0 for n in numbers):  # type: ignore[operator]
+    if any(n <= 0 for n in positive):
         bad(where, f"scale must be positive, got {value!r}", "1.0 for a mesh in metres, 0.001 for millimetres")
         return False
     return True
