@@ -2,10 +2,12 @@
 
 A leaf declares, as class attributes, what validation needs without running
 anything: its ``Params`` (a frozen dataclass), its input and output
-``Port``s (each with a default blackboard key), the ``resources`` it commands
-(arm, gripper, camera) and the backends it ``needs``.  ``__init__`` is cheap
-and offline so every tree builds and renders without a simulator;
-``setup(**backends)`` receives the backends; ``initialise()`` starts a Job,
+``Port``s (each with a default blackboard key, and typed by it: a class
+attribute ``CLUSTER = Port("cluster", keys.CLUSTER)`` makes ``self.read(self.CLUSTER)``
+a Cluster), the ``resources`` it commands (arm, gripper, camera) and the
+backends it ``needs``.  ``__init__`` is cheap and offline so every tree builds
+and renders without a simulator; ``setup(**backends)`` receives the backends
+(kept as ``self.backends``, a typed :class:`~frida_bt.backends.bundle.Backends`); ``initialise()`` starts a Job,
 ``update()`` polls it and never blocks, ``terminate()`` cancels it.
 
 Failures are data: a failing leaf records a :class:`Failure` on itself and
