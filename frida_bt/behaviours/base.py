@@ -2,10 +2,12 @@
 
 A leaf declares, as class attributes, what validation needs without running
 anything: its ``Params`` (a frozen dataclass), its input and output
-``Port``s (each with a default blackboard key), the ``resources`` it commands
-(arm, gripper, camera) and the backends it ``needs``.  ``__init__`` is cheap
-and offline so every tree builds and renders without a simulator;
-``setup(**backends)`` receives the backends; ``initialise()`` starts a Job,
+``Port``s (each with a default blackboard key, and typed by it: a class
+attribute ``CLUSTER = Port("cluster", keys.CLUSTER)`` makes ``self.read(self.CLUSTER)``
+a Cluster), the ``resources`` it commands (arm, gripper, camera) and the
+backends it ``needs``.  ``__init__`` is cheap and offline so every tree builds
+and renders without a simulator; ``setup(**backends)`` receives the backends
+(kept as ``self.backends``, a typed :class:`~frida_bt.backends.bundle.Backends`); ``initialise()`` starts a Job,
 ``update()`` polls it and never blocks, ``terminate()`` cancels it.
 
 Failures are data: a failing leaf records a :class:`Failure` on itself and
@@ -19,19 +21,25 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Mapping
-from typing import Any, ClassVar
+from typing import Any, ClassVar, Generic, TypeVar, cast
 
 import py_trees
 from py_trees.common import Status
 
 from frida_bt.backends.base import Job, JobStatus
+from frida_bt.backends.bundle import BackendMissing, Backends
 from frida_bt.backends.caller import Caller, calling
 from frida_bt.blackboard.access import MissingInput, PortAccess
 from frida_bt.blackboard.keys import LAST_FAILURE, Key
 from frida_bt.clock import Clock, WallClock
-from frida_bt.errors import BackendError, FridaError
+from frida_bt.errors import BackendError
 from frida_bt.registry import Registry
 from frida_bt.types import Code, Failure, FailureKind
+
+T = TypeVar("T")
+
+NO_BACKENDS = Backends()
+"""A leaf's backends before setup(): every task backend absent."""
 
 BEHAVIOURS: Registry[type[Leaf]] = Registry("behaviour", entry_point_group="frida_bt.behaviours")
 """Every leaf by the short name trees use (``detect``, ``move_joints``, ...)."""
@@ -73,25 +81,24 @@ def param(default: Any = dataclasses.MISSING, *, doc: str = "", min: float | Non
 
 
 @dataclasses.dataclass(frozen=True)
-class Port:
-    """A named blackboard input or output of a leaf, wired to ``key`` unless the tree remaps it."""
+class Port(Generic[T]):
+    """A named blackboard input or output of a leaf, wired to ``key`` unless the tree remaps it.
+
+    Typed by its key: ``Leaf.read(port)`` returns a ``T`` and ``Leaf.write(port, value)`` takes one.
+    """
 
     name: str
-    key: Key
+    key: Key[T]
     required: bool = True
     doc: str = ""
-
-
-class BackendMissing(FridaError):
-    """A leaf's setup() did not receive a backend it needs."""
 
 
 class Leaf(py_trees.behaviour.Behaviour):
     """Base of all frida leaves: params, ports, resources, failure recording."""
 
     Params: ClassVar[type] = NoParams
-    inputs: ClassVar[tuple[Port, ...]] = ()
-    outputs: ClassVar[tuple[Port, ...]] = ()
+    inputs: ClassVar[tuple[Port[Any], ...]] = ()
+    outputs: ClassVar[tuple[Port[Any], ...]] = ()
     resources: ClassVar[frozenset[str]] = frozenset()
     needs: ClassVar[tuple[str, ...]] = ()
 
@@ -107,17 +114,27 @@ class Leaf(py_trees.behaviour.Behaviour):
         self.ports = PortAccess(name, namespace, reads, writes)
         self.failure: Failure | None = None
         self.clock: Clock = WallClock()
-        self.backends: dict[str, Any] = {}
+        self.backends: Backends = NO_BACKENDS
         self._caller: Caller | None = None
 
     # ------------------------------------------------------------------ lifecycle
     def setup(self, **kwargs: Any) -> None:
-        """Take the backends this leaf needs from the tree's setup kwargs."""
-        missing = [n for n in self.needs if kwargs.get(n) is None]
+        """Take the backends from the tree's setup kwargs (``tree.setup(**bundle)``); check the ones it needs."""
+        bundle = Backends.of(kwargs)
+        missing = [n for n in self.needs if not bundle.has(n)]
         if missing:
             raise BackendMissing(f"behaviour '{self.name}' needs backend(s) {', '.join(missing)}")
-        self.backends = {n: kwargs[n] for n in self.needs}
-        self.clock = kwargs.get("clock") or self.clock
+        self.backends = bundle
+        self.clock = bundle.clock or self.clock
+
+    def read(self, port: Port[T]) -> T:
+        """Return the value wired to input ``port``; MissingInput when nothing has written it."""
+        # set() checks every value against its key's type, so what is read is a T
+        return cast(T, self.ports.get(port.name))
+
+    def write(self, port: Port[T], value: T) -> None:
+        """Write ``value`` to output ``port`` (TypeError when it is not of the port's type)."""
+        self.ports.set(port.name, value)
 
     def fail(self, failure: Failure) -> Status:
         """Record ``failure`` against this node and return FAILURE."""

@@ -7,15 +7,18 @@ label when no ``object_id`` is given.
 
 from __future__ import annotations
 
+import functools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 from frida_bt.backends.base import Job
 from frida_bt.behaviours.base import BEHAVIOURS, Action, Leaf, Port, param
 from frida_bt.backends.jobs import ChainJob
 from frida_bt.blackboard import keys
 from frida_bt.constants import SCAN_ANGLE_HORIZONTAL, SCAN_ANGLE_VERTICAL
-from frida_bt.types import Cluster, Detection, MotionOptions, PickResult
+from frida_bt.types import MotionOptions
 
 ARM = frozenset({"arm"})
 
@@ -28,14 +31,15 @@ class AddCollisionObjects(Action):
     class Params:
         skip_object: bool = param(False, doc="leave the target itself out of the scene")
 
-    inputs = (Port("cluster", keys.CLUSTER, doc="the cluster whose primitives to add"),)
+    CLUSTER = Port("cluster", keys.CLUSTER, doc="the cluster whose primitives to add")
+    inputs = (CLUSTER,)
     needs = ("motion",)
 
     def start(self) -> Job[None]:
         """Add the primitives."""
-        cluster: Cluster = self.ports.get("cluster")  # type: ignore[assignment]
+        cluster = self.read(self.CLUSTER)
         objects = [o for o in cluster.primitives if not (self.params.skip_object and o.id == cluster.label)]
-        return self.backends["motion"].add_objects(objects)
+        return self.backends.motion.add_objects(objects)
 
 
 @BEHAVIOURS.register("remove_collision_objects")
@@ -53,7 +57,7 @@ class RemoveCollisionObjects(Action):
     def start(self) -> Job[None]:
         """Remove them."""
         ids = list(self.params.ids) or None
-        return self.backends["motion"].remove_objects(ids, self.params.include_attached)
+        return self.backends.motion.remove_objects(ids, self.params.include_attached)
 
 
 @BEHAVIOURS.register("clear_scene")
@@ -64,7 +68,7 @@ class ClearScene(Action):
 
     def start(self) -> Job[None]:
         """Remove all."""
-        return self.backends["motion"].remove_objects(None, True)
+        return self.backends.motion.remove_objects(None, True)
 
 
 @BEHAVIOURS.register("clear_octomap")
@@ -75,7 +79,7 @@ class ClearOctomap(Action):
 
     def start(self) -> Job[None]:
         """Clear it."""
-        return self.backends["motion"].clear_octomap()
+        return self.backends.motion.clear_octomap()
 
 
 @BEHAVIOURS.register("scan_environment")
@@ -100,37 +104,35 @@ class ScanEnvironment(Action):
 
     def start(self) -> Job[None]:
         """Chain look, move-and-look at each stop, then return."""
-        motion = self.backends["motion"]
+        motion = self.backends.motion
         home = tuple(motion.joints())
         h, v = math.radians(self.params.horizontal), math.radians(self.params.vertical)
         options = MotionOptions(velocity=self.params.velocity)
-        steps = [motion.update_octomap]
+        steps: list[Callable[[], Job[Any]]] = [motion.update_octomap]
         for dj1, dj5 in ((h, 0.0), (-h, 0.0), (0.0, -v)):
             q = list(home)
             q[0] += dj1
             q[4] += dj5
-            steps += [lambda q=tuple(q): motion.move_joints(q, options), motion.update_octomap]
-        steps.append(lambda: motion.move_joints(home, options))
+            steps += [functools.partial(motion.move_joints, tuple(q), options), motion.update_octomap]
+        steps.append(functools.partial(motion.move_joints, home, options))
         return ChainJob("scan_environment", steps)
 
 
-OBJECT_PORTS = (
-    Port("target", keys.TARGET, required=False, doc="names the object when object_id is ''"),
-    Port("pick_result", keys.PICK_RESULT, required=False, doc="names it when there is no target"),
-)
+OBJECT_TARGET = Port("target", keys.TARGET, required=False, doc="names the object when object_id is ''")
+OBJECT_HELD = Port("pick_result", keys.PICK_RESULT, required=False, doc="names it when there is no target")
+OBJECT_PORTS = (OBJECT_TARGET, OBJECT_HELD)
 """The ports that name a scene object when a leaf's ``object_id`` is '' (see :func:`object_named`)."""
 
 
 def object_named(leaf: Leaf) -> str:
     """The leaf's ``object_id``, else the target's label, else the pick result's object; '' with none of them."""
-    if leaf.params.object_id:
-        return leaf.params.object_id
+    given: str = leaf.params.object_id
+    if given:
+        return given
     if leaf.ports.has("target"):
-        target: Detection = leaf.ports.get("target")  # type: ignore[assignment]
-        return target.label
+        return leaf.read(OBJECT_TARGET).label
     if leaf.ports.has("pick_result"):
-        held: PickResult = leaf.ports.get("pick_result")  # type: ignore[assignment]
-        return held.object_name
+        return leaf.read(OBJECT_HELD).object_name
     return ""
 
 
@@ -146,7 +148,7 @@ class _AttachBase(Action):
 
     def object_id(self) -> str:
         """Return the id to act on (reading the unwritten pick_result when nothing names one: MISSING_INPUT)."""
-        return object_named(self) or self.ports.get("pick_result").object_name  # type: ignore[attr-defined]
+        return object_named(self) or self.read(OBJECT_HELD).object_name
 
 
 @BEHAVIOURS.register("attach_object")
@@ -155,7 +157,7 @@ class AttachObject(_AttachBase):
 
     def start(self) -> Job[None]:
         """Attach it."""
-        return self.backends["motion"].attach(self.object_id())
+        return self.backends.motion.attach(self.object_id())
 
 
 @BEHAVIOURS.register("detach_object")
@@ -164,4 +166,4 @@ class DetachObject(_AttachBase):
 
     def start(self) -> Job[None]:
         """Detach it."""
-        return self.backends["motion"].detach(self.object_id())
+        return self.backends.motion.detach(self.object_id())
