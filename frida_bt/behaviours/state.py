@@ -43,7 +43,7 @@ class IsAttached(Choice):
 
     def check(self) -> Failure | None:
         """Ask the motion backend which objects are attached."""
-        attached: tuple[str, ...] = self.backends["motion"].attached()
+        attached: tuple[str, ...] = self.backends.motion.attached()
         wanted = object_named(self)
         if (wanted in attached) if wanted else bool(attached):
             return None
@@ -71,7 +71,7 @@ class IsHolding(Choice):
 
     def check(self) -> Failure | None:
         """Read the gripper state."""
-        state: GripperState = self.backends["gripper"].state()
+        state: GripperState = self.backends.gripper.state()
         p = self.params
         if not state.contact_known:
             raise BackendError(FailureKind.PRECONDITION, STATE_UNKNOWN,
