@@ -10,6 +10,7 @@ disconnects from it.
 
 from __future__ import annotations
 
+import multiprocessing
 import os
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -104,7 +105,9 @@ def run_jobs(fn: Callable[..., Any], jobs: Sequence[Job], *, workers: int, ray: 
             advance()
         return out
     results: list[Any] = [None] * len(jobs)
-    with ProcessPoolExecutor(max_workers=workers) as pool:
+    # forkserver, not fork: a process with threads (a compute worker, an rclpy spin, a host's own)
+    # forked mid-lock deadlocks the child -- a sim bench started from pytest hung so for 20 minutes
+    with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("forkserver")) as pool:
         futures = {pool.submit(fn, *job): i for i, job in enumerate(jobs)}
         for fut in as_completed(futures):
             results[futures[fut]] = fut.result()
