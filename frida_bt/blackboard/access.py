@@ -8,7 +8,7 @@ under the run's namespace and checks value types on write.
 from __future__ import annotations
 
 import weakref
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 
 import py_trees
 
@@ -52,6 +52,45 @@ def release(namespace: str) -> None:
             meta.exclusive -= ids
 
 
+def _run_client(owner: str, namespace: str) -> py_trees.blackboard.Client:
+    """A py_trees client of the run under ``namespace``, kept so that :func:`release` takes it back."""
+    client = py_trees.blackboard.Client(name=owner)
+    _CLIENTS.setdefault(namespace.rstrip("/"), weakref.WeakSet()).add(client)
+    return client
+
+
+class RunKeys:
+    """Whole-key reads and writes of a tree's own nodes (its root, a ``switch``) in one run's namespace.
+
+    Through a py_trees client like a leaf's ports, not ``Blackboard.storage``: the keys are
+    registered, show in py_trees' blackboard views, and go with the run's :func:`release`.
+    """
+
+    def __init__(self, owner: str, namespace: str, names: Iterable[str]) -> None:
+        """Register write (and so read) access to each relative key in ``names``."""
+        self._client = _run_client(owner, namespace)
+        self._full = {name: absolute(namespace, name) for name in names}
+        for full in self._full.values():
+            self._client.register_key(key=full, access=py_trees.common.Access.WRITE)
+
+    def exists(self, name: str) -> bool:
+        """Return whether key ``name`` holds a value."""
+        return self._client.exists(self._full[name])
+
+    def find(self, name: str) -> object | None:
+        """Return the value of key ``name``, or None when it has none."""
+        full = self._full[name]
+        return self._client.get(full) if self._client.exists(full) else None
+
+    def set(self, name: str, value: object) -> None:
+        """Write ``value`` to key ``name``."""
+        self._client.set(self._full[name], value, overwrite=True)
+
+    def unset(self, name: str) -> None:
+        """Remove key ``name``'s value (nothing when it has none)."""
+        self._client.unset(self._full[name])
+
+
 class PortAccess:
     """Typed reads and writes of one behaviour's ports."""
 
@@ -63,8 +102,7 @@ class PortAccess:
         writes: Mapping[str, tuple[str, Key]],
     ) -> None:
         """Register the keys; ``reads``/``writes`` map port -> (relative key name, declared Key)."""
-        self._client = py_trees.blackboard.Client(name=owner)
-        _CLIENTS.setdefault(namespace.rstrip("/"), weakref.WeakSet()).add(self._client)
+        self._client = _run_client(owner, namespace)
         self._reads = {port: (absolute(namespace, name), key) for port, (name, key) in reads.items()}
         self._writes = {port: (absolute(namespace, name), key) for port, (name, key) in writes.items()}
         for full, _ in self._reads.values():
@@ -82,6 +120,11 @@ class PortAccess:
         if not self._client.exists(full):
             raise MissingInput(f"input '{port}' reads '{full}', which nothing has written")
         return self._client.get(full)
+
+    def current(self, port: str) -> object | None:
+        """Return what the key of port ``port`` (input or output) holds now, or None when nothing."""
+        full = self.key_of(port)
+        return self._client.get(full) if self._client.exists(full) else None
 
     def set(self, port: str, value: object) -> None:
         """Write ``value`` to output ``port``; TypeError when it is not of the port's type."""

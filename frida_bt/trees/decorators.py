@@ -21,7 +21,7 @@ import py_trees
 from py_trees.common import Status
 
 from frida_bt.behaviours.base import node_path
-from frida_bt.blackboard.access import PortAccess, absolute
+from frida_bt.blackboard.access import PortAccess
 from frida_bt.blackboard.keys import LAST_FAILURE, Key
 from frida_bt.clock import Clock, WallClock
 from frida_bt.types import Code, Failure, FailureKind
@@ -57,7 +57,7 @@ class _Records:
 
     def stored_failure(self) -> Failure | None:
         """Return the run's current ``last_failure`` (None when unset)."""
-        value = py_trees.blackboard.Blackboard.storage.get(absolute(self.namespace, LAST_FAILURE.name))
+        value = self.ports.current(_RECORD)
         return value if isinstance(value, Failure) else None
 
 

@@ -15,13 +15,11 @@ from typing import Any
 import py_trees
 from py_trees.common import Status
 
-from frida_bt.blackboard.access import absolute
+from frida_bt.blackboard.access import RunKeys, absolute
 from frida_bt.blackboard.keys import LAST_FAILURE, Key
 from frida_bt.errors import UsageError
 from frida_bt.trees.spec import TreeSpec
 from frida_bt.types import Code, Failure, FailureKind
-
-_STORE = py_trees.blackboard.Blackboard
 
 
 class TreeRoot(py_trees.decorators.Decorator):
@@ -37,7 +35,8 @@ class TreeRoot(py_trees.decorators.Decorator):
         self.spec = spec
         self.namespace = namespace
         self._types = dict(key_types or {})
-        self._failure_key = absolute(namespace, LAST_FAILURE.name)
+        names = dict.fromkeys((LAST_FAILURE.name, *spec.input_keys, *spec.output_keys))
+        self._keys = RunKeys(spec.name, namespace, names)
 
     def tick(self) -> Iterator[py_trees.behaviour.Behaviour]:
         """Start a run (clear last_failure, check inputs), then tick the tree.
@@ -59,10 +58,10 @@ class TreeRoot(py_trees.decorators.Decorator):
 
     def _start_run(self) -> bool:
         """Clear last_failure and check the declared inputs; False (with a failure recorded) if any is missing."""
-        _STORE.unset(self._failure_key)
-        missing = [k for k in self.spec.input_keys if not _STORE.exists(absolute(self.namespace, k))]
+        self._keys.unset(LAST_FAILURE.name)
+        missing = [k for k in self.spec.input_keys if not self._keys.exists(k)]
         if missing:
-            _STORE.set(self._failure_key, Failure(
+            self._keys.set(LAST_FAILURE.name, Failure(
                 FailureKind.PRECONDITION, Code.MISSING_INPUT,
                 f"tree '{self.spec.name}' needs input(s) {', '.join(missing)}; use set_inputs()", self.name))
             self.feedback_message = f"missing input(s): {', '.join(missing)}"
@@ -84,15 +83,14 @@ class TreeRoot(py_trees.decorators.Decorator):
             if declared_type is not None and not declared_type.accepts(value):
                 raise UsageError(f"input '{key}' of tree '{self.spec.name}' takes {declared_type.type_name}, "
                                  f"got {type(value).__name__}")
-            _STORE.set(absolute(self.namespace, key), value)
+            self._keys.set(key, value)
 
     def outputs(self) -> dict[str, Any]:
         """Return the declared ``outputs`` keys that hold a value, by key name."""
         out = {}
         for key in self.spec.output_keys:
-            full = absolute(self.namespace, key)
-            if _STORE.exists(full):
-                out[key] = _STORE.get(full)
+            if self._keys.exists(key):
+                out[key] = self._keys.find(key)
         return out
 
     def last_failure(self) -> Failure | None:
@@ -103,7 +101,7 @@ class TreeRoot(py_trees.decorators.Decorator):
         """
         if self.status == Status.SUCCESS:
             return None
-        value = _STORE.storage.get(self._failure_key)
+        value = self._keys.find(LAST_FAILURE.name)
         return value if isinstance(value, Failure) else None
 
     def key(self, name: str) -> str:

@@ -22,7 +22,7 @@ from collections.abc import Iterator
 import py_trees
 from py_trees.common import Status
 
-from frida_bt.blackboard.access import absolute
+from frida_bt.blackboard.access import RunKeys
 from frida_bt.errors import Problem
 from frida_bt.blackboard.keys import LAST_FAILURE
 from frida_bt.trees.nodetypes.base import CASES, NODE_TYPES, Keys, NodeType, Rule, meet, tick_chosen
@@ -40,14 +40,14 @@ class Switch(py_trees.composites.Composite):
         """``value``: the fixed value to match; ``on_failure``: match the last failure's code instead."""
         super().__init__(name, children)
         self.labels, self.value, self.on_failure, self.has_default = labels, value, on_failure, has_default
-        self._failure_key = absolute(namespace, LAST_FAILURE.name)
+        self._keys = RunKeys(name, namespace, [LAST_FAILURE.name])
         self._case: py_trees.behaviour.Behaviour | None = None
 
     def chosen(self) -> py_trees.behaviour.Behaviour | None:
         """The case to run now: the one labelled with the value (or code), else the default, else None."""
         key = self.value
         if self.on_failure:
-            failure = py_trees.blackboard.Blackboard.storage.get(self._failure_key)
+            failure = self._keys.find(LAST_FAILURE.name)
             key = failure.code if isinstance(failure, Failure) else None
         if key in self.labels:
             return self.children[self.labels.index(key)]
