@@ -94,7 +94,7 @@ root:
       - force_success:
           name: detach_if_attached
           doc: a flat (cutlery) pick or an assumed hold attached nothing
-          child: detach_object
+          child: {include: {name: released, tree: detach_or_remove.yaml}}
       - force_success:
           name: retreat_up
           doc: >

@@ -63,7 +63,19 @@ root:
                       - move_above_bowl: {name: carry_straight}
                       - move_above_bowl: {name: carry_planned, planner: RRTConnect, max_tilt: 10.0}
                 - pour: {hold: $hold, tilt: $tilt, velocity: $tilt_velocity}
-      - object_in_gripper: {name: still_held, code: GRASP_SLIPPED}
+      - selector:
+          name: held_or_let_go
+          children:
+            - object_in_gripper: {name: still_held, code: GRASP_SLIPPED}
+            - force_failure:
+                name: let_go
+                doc: the container slipped during the pour; the pour fails on the slip, with the hand open and nothing attached
+                child:
+                  sequence:
+                    name: open_and_detach
+                    children:
+                      - open_gripper: {name: open_after_slip}
+                      - force_success: {child: {include: {name: released, tree: detach_or_remove.yaml}}}
       - force_success:
           name: return
           child:

@@ -151,3 +151,17 @@ class DetachObject(_AttachBase):
     def start(self) -> Job[None]:
         """Detach it."""
         return self.backends["motion"].detach(self.object_id())
+
+
+@BEHAVIOURS.register("remove_object")
+class RemoveObject(_AttachBase):
+    """Take the object out of the planning scene, attached or not.
+
+    What a failed detach falls back on once the gripper has let go: the object must not stay
+    attached to a hand that no longer holds it (planning would carry it, and the next
+    attach of the same object would fail).
+    """
+
+    def start(self) -> Job[None]:
+        """Remove it, attached included."""
+        return self.backends["motion"].remove_objects([self.object_id()], True)
