@@ -25,6 +25,7 @@ pay for it once.
 from __future__ import annotations
 
 import functools
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -95,6 +96,14 @@ class WorldMotion(PlannedMotion):
             self.world.detach(object_id)
         return job
 
+    def remove_objects(self, ids: Sequence[str] | None, include_attached: bool = False) -> Job[None]:
+        """Remove from the planning scene; attached ones that go are no longer attached in the world either."""
+        job = super().remove_objects(ids, include_attached)
+        if job.failure is None and include_attached:
+            for name in set(self.world.attached) if ids is None else set(ids) & self.world.attached:
+                self.world.detach(name)
+        return job
+
 
 class WorldPerception(CameraPerception):
     """CameraPerception that tells the world which object the task is about, for its oracle.
@@ -146,13 +155,14 @@ def allow_sleeping(world: SimWorld) -> None:
 
 
 def make_sim_backends(*, seed: int = 0, scene: str | None = None, gui: bool = False,
-                      **options: Any) -> dict[str, Any]:
+                      grasp_budget_s: float = GRASP_BUDGET_S, **options: Any) -> dict[str, Any]:
     """Build the sim world and every backend over it, seeded by ``seed``.
 
     Args:
         seed: seeds the scene layout, sensor noise and every backend's generator.
         scene: a packaged scene name or a scene YAML file; default ``default``.
         gui: open the pybullet window.
+        grasp_budget_s: wall-time cap of one grasp search (:data:`GRASP_BUDGET_S`).
         **options: SimConfig fields (``camera_width``, ``camera_height``,
             ``camera_noise``, ``detector_noise``, ``target``).
 
@@ -173,7 +183,7 @@ def make_sim_backends(*, seed: int = 0, scene: str | None = None, gui: bool = Fa
     return {
         "world": world,
         "perception": WorldPerception(world, rng=spawned["perception"]),
-        "grasping": WristGrasping(motion, spawned["wrist"], rng=spawned["grasping"], time_budget_s=GRASP_BUDGET_S,
+        "grasping": WristGrasping(motion, spawned["wrist"], rng=spawned["grasping"], time_budget_s=grasp_budget_s,
                                   reach=ik_reach(motion, spawned["reach"])),
         "placing": HeatmapPlacing(),
         "motion": motion,
