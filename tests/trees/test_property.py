@@ -10,6 +10,7 @@ import tempfile
 from pathlib import Path
 
 import py_trees
+import pytest
 import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -150,3 +151,11 @@ def test_deeply_nested_document_is_a_problem_not_a_crash() -> None:
     nested = "tree: t\nroot:\n" + "".join("  " * (i + 1) + "invert:\n" + "  " * (i + 2) + "child:\n"
                                           for i in range(300)) + "  " * 302 + "t_script\n"
     load_and_tick(nested, None)
+
+
+@pytest.mark.slow
+@settings(PROPERTY, max_examples=10_000)
+@given(st.one_of(DOCS, WELL_DOCS), CALL_PARAMS, st.booleans())
+def test_ten_thousand_generated_documents_and_param_sets_load_or_report(doc: dict, params: dict | None,
+                                                                         flow: bool) -> None:
+    load_and_tick(yaml.safe_dump(doc, allow_unicode=True, default_flow_style=flow), params)
