@@ -29,7 +29,7 @@ from frida_bt.constants import LINK_EEF
 from frida_bt.errors import UsageError
 from frida_bt.types import Pose
 
-from . import oracles
+from . import heap, oracles
 from .camera import CameraNoise, SimCamera
 from .detector import DetectorNoise, SimDetector
 from .furniture import Shelf, Table, build_floor, build_mobile_base, build_shelf, build_table
@@ -289,12 +289,13 @@ class SimWorld:
         return oracles.evaluate(self, self.monitor, target, status=status, params=params)
 
     def close(self) -> None:
-        """Disconnect the physics client; idempotent."""
+        """Disconnect the physics client and give the freed heap back to the OS (:mod:`.heap`); idempotent."""
         if self.client >= 0:
             try:
                 self.p.disconnect(physicsClientId=self.client)
             finally:
                 self.client = -1
+                heap.trim()
 
     def __enter__(self) -> SimWorld:
         return self
