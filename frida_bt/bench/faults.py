@@ -47,8 +47,9 @@ SIM_GRASP_BUDGET_S = 120.0
 faults do, so a machine loaded enough to spend 5 s on a 0.3 s search must not fail its clean runs."""
 KINDS = {"fail": "miss", "timeout": "fail:TIMEOUT", "exception": "raise", "hang": "hang", "slip": "slip"}
 LIMIT_S = 600.0
-SHORT_DEADLINE_S = 3.0
-"""Every leaf's deadline during the matrix: the rule is the same, and hung runs take hundreds of ticks."""
+SHORT_DEADLINE_S = {"fake": 3.0, "sim": 30.0}
+"""Every leaf's deadline during the matrix, by backend: the rule is the same, and a hung call then ends in
+fewer ticks.  The sim's real moves and perception take seconds of sim time (at 3 s its clean pick failed)."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -86,7 +87,7 @@ def faults_of(leaves: list[tuple[str, bool]], kinds: list[str], *, diagonal: boo
 def matrix(trees_dir: Path, tree: str, kinds: list[str], *, backend: str = "fake",
            diagonal: bool = False) -> dict[str, Any]:
     """The matrix of one tree: outcomes by fault, problems, exercised and unreached nodes."""
-    with _short_deadlines():
+    with _short_deadlines(backend):
         clean_nodes, all_nodes = _clean_run(trees_dir, tree, backend)
         faulted: set[str] = set()
         outcomes: dict[str, int] = {}
@@ -117,11 +118,11 @@ def branches(paths: set[str]) -> list[str]:
 
 
 @contextlib.contextmanager
-def _short_deadlines() -> Iterator[None]:
+def _short_deadlines(backend: str = "fake") -> Iterator[None]:
     from frida_bt.behaviours.base import DEADLINE_S
 
     saved = dict(DEADLINE_S)
-    DEADLINE_S.update(dict.fromkeys(DEADLINE_S, SHORT_DEADLINE_S))
+    DEADLINE_S.update(dict.fromkeys(DEADLINE_S, SHORT_DEADLINE_S[backend]))
     try:
         yield
     finally:

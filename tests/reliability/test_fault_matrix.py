@@ -12,6 +12,7 @@ from pathlib import Path
 
 import pytest
 
+from frida_bt.backends import sim_available
 from frida_bt.bench import faults
 
 TREES_DIR = Path(__file__).resolve().parents[2] / "trees"
@@ -79,6 +80,8 @@ def test_the_whole_matrix_on_the_fakes_ends_safe() -> None:
 
 
 @pytest.mark.slow
+@pytest.mark.sim
+@pytest.mark.skipif(not sim_available(), reason="needs the sim backend")
 def test_every_leaf_faulted_once_on_the_sim_ends_safe() -> None:
     out = _matrix(",".join(faults.TREES), backend="sim", one_kind_per_leaf=True)
     assert out["problems"] == []
