@@ -12,8 +12,8 @@ physics step (1/240 s) at a time.  The arm's stop time is the sim time until
 it stops moving on past where it was when the cancel fired (the peak of its
 distance from there, ``overshoot_mrad``, largest joint); the position hold then
 pulls it back and it settles (``settle_ms``: no joint faster than
-``STILL_RAD_S``).  ``within_one_tick`` counts the runs that stopped within one
-control period (20 ms); the hold drift is how far the arm creeps in the 0.5 s
+``STILL_RAD_S``).  ``within_one_tick`` counts the runs that stopped within the
+physics of one tick (5 steps, 20.8 ms); the hold drift is how far the arm creeps in the 0.5 s
 after it settled.
 """
 
@@ -31,8 +31,9 @@ STILL_RAD_S = 0.01
 """Every joint slower than this: the arm has stopped."""
 STOP_CAP_S = 0.5
 """Stop watching the arm after this much sim time (an arm still moving on then has not stopped)."""
-TICK_S = 0.02
-"""The runtime's control period on the sim: one tick."""
+TICK_S = 5 / 240
+"""One tick on the sim: its control period (``CONTROL_PERIOD`` in backends/sim/world.py), 5 physics
+steps of 1/240 s, 20.8 ms."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

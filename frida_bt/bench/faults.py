@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -75,11 +75,16 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     return out
 
 
-def faults_of(leaves: list[tuple[str, bool]], kinds: list[str], *, diagonal: bool = False) -> list[tuple[str, str]]:
-    """(leaf, kind) runs: every kind that applies to each leaf, or with ``diagonal`` one each, in turn."""
+def faults_of(leaves: list[tuple[str, bool]], kinds: list[str], *, diagonal: bool = False,
+              playable: Callable[[str], bool] = lambda _script: True) -> list[tuple[str, str]]:
+    """(leaf, kind) runs: every kind that applies to each leaf, or with ``diagonal`` one each, in turn.
+
+    Slip applies to leaves that read the gripper; ``playable(script)`` says whether the backend can
+    play a fault at all (the sim's injection cannot make a gripper close slip, only its state read).
+    """
     runs = []
     for i, (leaf, reads_gripper) in enumerate(leaves):
-        applies = [k for k in kinds if k != "slip" or reads_gripper]
+        applies = [k for k in kinds if (k != "slip" or reads_gripper) and playable(f"{leaf}={KINDS[k]}")]
         runs += [(leaf, applies[i % len(applies)])] if diagonal and applies else [(leaf, k) for k in applies]
     return runs
 
@@ -94,7 +99,7 @@ def matrix(trees_dir: Path, tree: str, kinds: list[str], *, backend: str = "fake
         problems: list[str] = []
         runs = at_pose = skipped = 0
         leaves = _leaves(trees_dir, tree)
-        for leaf, kind in faults_of(leaves, kinds, diagonal=diagonal):
+        for leaf, kind in faults_of(leaves, kinds, diagonal=diagonal, playable=_playable(backend)):
             verdict = _guarded(trees_dir, tree, f"{leaf}={KINDS[kind]}", backend)
             if verdict["outcome"].startswith("SKIPPED"):
                 skipped += 1
@@ -110,6 +115,22 @@ def matrix(trees_dir: Path, tree: str, kinds: list[str], *, backend: str = "fake
             "problems": problems, "nodes": len(all_nodes), "exercised_by_faults_only": len(exercised),
             "recovery_branches": branches(exercised), "unreached_branches": branches(unreached),
             "exercised": sorted(exercised), "unreached": sorted(unreached)}
+
+
+def _playable(backend: str) -> Callable[[str], bool]:
+    """Whether ``backend`` can play a fault script (the fakes play every kind)."""
+    if backend == "fake":
+        return lambda _script: True
+    from frida_bt.backends.inject import script_for_real_backends
+    from frida_bt.errors import UsageError
+
+    def playable(script: str) -> bool:
+        try:
+            script_for_real_backends(script)
+        except UsageError:
+            return False
+        return True
+    return playable
 
 
 def branches(paths: set[str]) -> list[str]:
