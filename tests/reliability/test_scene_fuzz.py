@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 import yaml
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from frida_bt.backends.sim import scenes
@@ -82,6 +82,7 @@ def _check(doc: dict, seed: int, flow: bool) -> None:
 
 @FAST
 @given(DOCS, st.integers(0, 2**32 - 1), st.booleans())
+@example({"objects": [{"kind": [0.0, 0.0]}]}, 0, False)  # found by the 10,000: an unhashable kind raised TypeError
 def test_a_generated_scene_loads_or_reports_located_problems(doc: dict, seed: int, flow: bool) -> None:
     _check(doc, seed, flow)
 

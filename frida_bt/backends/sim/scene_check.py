@@ -210,7 +210,7 @@ def _check_objects(objects: Any, table: dict[str, Any] | None, shelf: dict[str, 
             continue
         _check_keys(entry, at, OBJECT_KEYS, bad)
         kind = entry.get("kind")
-        if kind not in LIBRARY and kind not in FILE_KINDS:
+        if not isinstance(kind, str) or (kind not in LIBRARY and kind not in FILE_KINDS):  # a list is unhashable
             hint = suggest(str(kind), [*LIBRARY, *FILE_KINDS])
             bad((*at, "kind"), f"unknown object kind {kind!r}",
                 hint or f"known: {', '.join(LIBRARY)}, or mesh / urdf for a file")
