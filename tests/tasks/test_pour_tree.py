@@ -14,7 +14,7 @@ def test_a_container_lost_during_the_pour_fails_the_tree_with_grasp_slipped() ->
     r = run(TREE, {"object": "bottle", "hold": 0.1}, backends="fake", inject="state=ok*2,slip")
     assert r.status == "FAILURE"
     assert (r.failure.kind.value, r.failure.code, r.failure.node) == ("POSTCONDITION", "GRASP_SLIPPED",
-                                                                       "pour/still_held")
+                                                                       "pour/held_or_let_go/still_held")
 
 
 def test_an_unreachable_pour_pose_moves_on_to_the_next_candidate(tmp_path: Path) -> None:
