@@ -25,6 +25,19 @@ NOT_BENCHES = {"tree"}
 """Modules here that are reached by a tree path, not by name."""
 
 
+def add_tree_arguments(parser: argparse.ArgumentParser) -> None:
+    """The flags of a bench that runs one tree many times: ``--tree`` (default pick) and its ``k=v`` params."""
+    parser.add_argument("--tree", type=Path, default=Path("trees/pick.yaml"))
+    parser.add_argument("params", nargs="*", default=["object=bottle"], help="tree params k=v")
+
+
+def tree_params(args: argparse.Namespace) -> dict[str, Any]:
+    """The checked params of ``args.tree`` from ``args.params`` (UsageError, located, when bad)."""
+    from frida_bt import trees
+
+    return trees.parse_cli_params(trees.load_spec(args.tree), args.params)
+
+
 def available() -> list[str]:
     """Return the names of the component benches in this package."""
     names = [m.name for m in pkgutil.iter_modules(__path__) if not m.name.startswith("_")]

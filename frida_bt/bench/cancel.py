@@ -25,6 +25,8 @@ from typing import Any
 
 import numpy as np
 
+from frida_bt.bench import add_tree_arguments, tree_params
+
 MOVING_RAD_S = 0.05
 """A joint faster than this: the arm is moving (a cancel at this tick lands during motion)."""
 STILL_RAD_S = 0.01
@@ -41,18 +43,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--runs", type=int, default=100, help="canceled runs")
     parser.add_argument("--seed", type=int, default=0, help="first scene seed; also seeds the cancel moments")
     parser.add_argument("--latest", type=float, default=12.0, help="latest cancel moment, sim seconds")
-    parser.add_argument("--tree", type=Path, default=Path("trees/pick.yaml"))
-    parser.add_argument("params", nargs="*", default=["object=bottle"], help="tree params k=v")
+    add_tree_arguments(parser)
 
 
 def run(args: argparse.Namespace) -> dict[str, Any]:
     """Run the cancels; return the JSON line."""
-    from frida_bt import trees
     from frida_bt.errors import UsageError
 
     if args.runs < 1:
         raise UsageError("--runs: at least 1 run")
-    params = trees.parse_cli_params(trees.load_spec(args.tree), args.params)
+    params = tree_params(args)
     stops = [one(args.tree, params, args.seed + i, np.random.default_rng([args.seed, i]), args.latest)
              for i in range(args.runs)]
     fired = [s for s in stops if s is not None]

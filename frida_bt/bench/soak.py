@@ -15,26 +15,26 @@ import argparse
 import os
 import sys
 import threading
-from pathlib import Path
 from typing import Any
+
+from frida_bt.bench import add_tree_arguments, tree_params
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Flags of ``frida-bt bench soak``."""
     parser.add_argument("--runs", type=int, default=50, help="runs in this process")
     parser.add_argument("--backend", default="fake", help="fake | sim")
-    parser.add_argument("--tree", type=Path, default=Path("trees/pick.yaml"))
-    parser.add_argument("params", nargs="*", default=["object=bottle"], help="tree params k=v")
+    add_tree_arguments(parser)
 
 
 def run(args: argparse.Namespace) -> dict[str, Any]:
     """Run the soak; return its JSON line."""
-    from frida_bt import runtime, trees
+    from frida_bt import runtime
     from frida_bt.errors import UsageError
 
     if args.runs < 2:
         raise UsageError("--runs: a soak needs at least 2 runs")
-    params = trees.parse_cli_params(trees.load_spec(args.tree), args.params)
+    params = tree_params(args)
     samples, ok = [], 0
     for seed in range(args.runs):
         result = runtime.run(args.tree, params, backends=args.backend, seed=seed)
