@@ -41,7 +41,16 @@ class SceneEdits:
 
     def remove_objects(self, ids: Sequence[str] | None, include_attached: bool = False) -> Job[None]:
         """Remove the named objects (all when None)."""
-        return _scene_edit("remove_objects", lambda: self.scene.remove(ids, include_attached))
+        def remove() -> None:
+            leaving = set(self.scene.attached) if include_attached else set()
+            if ids is not None:
+                leaving &= set(ids)
+            self.scene.remove(ids, include_attached)
+            if self.events is not None:  # an attached object removed is no longer carried
+                for object_id in sorted(leaving):
+                    self.events.detached(object_id)
+
+        return _scene_edit("remove_objects", remove)
 
     def attach(self, object_id: str, link: str = "gripper_grasp_frame") -> Job[None]:
         """Carry a scene object with the wrist from now on (it must be in the scene)."""

@@ -27,6 +27,7 @@ pay for it once.
 from __future__ import annotations
 
 import functools
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -46,6 +47,8 @@ from frida_bt.recording import NullRecorder
 
 _WORLD_OPTIONS = ("camera_width", "camera_height", "camera_noise", "detector_noise", "target")
 """``make_sim_backends`` options that go to :class:`SimConfig`."""
+_BUNDLE_OPTIONS = ("grasp_budget_s",)
+"""``make_sim_backends`` options of the backends themselves: the grasp search's wall-time cap."""
 GRASP_BUDGET_S = 5.0
 """Wall-time cap of one grasp search, seconds: far above its ~0.3 s, so that a loaded
 machine never cuts the search short and the same seed gives the same grasps."""
@@ -105,7 +108,8 @@ def make_sim_backends(options: BackendOptions | None = None, /, **fields: Any) -
         options: seed (the scene layout, sensor noise and every backend's generator), scene (a
             packaged scene name or a scene YAML file; default ``default``), gui (the pybullet
             window), recorder, and in ``extra`` SimConfig fields (``camera_width``, ``camera_height``,
-            ``camera_noise``, ``detector_noise``, ``target``).
+            ``camera_noise``, ``detector_noise``, ``target``) and ``grasp_budget_s`` (the grasp
+            search's wall-time cap, :data:`GRASP_BUDGET_S`).
         **fields: :class:`BackendOptions` fields (or SimConfig fields) by name, over ``options``.
 
     Returns:
@@ -115,12 +119,15 @@ def make_sim_backends(options: BackendOptions | None = None, /, **fields: Any) -
         UsageError: an unknown option or scene.
     """
     opts = BackendOptions.of(options, **fields)
-    unknown = sorted(set(opts.extra) - set(_WORLD_OPTIONS))
+    known = _WORLD_OPTIONS + _BUNDLE_OPTIONS
+    unknown = sorted(set(opts.extra) - set(known))
     if unknown:
-        raise UsageError(f"backend 'sim': unknown option(s) {', '.join(unknown)}; known: {', '.join(_WORLD_OPTIONS)}")
+        raise UsageError(f"backend 'sim': unknown option(s) {', '.join(unknown)}; known: {', '.join(known)}")
+    world_options = {k: v for k, v in opts.extra.items() if k in _WORLD_OPTIONS}
+    grasp_budget_s = float(opts.extra.get("grasp_budget_s", GRASP_BUDGET_S))
     if opts.inject:
         raise UsageError("backend 'sim': inject through make_backends('sim', inject=...), which wraps the bundle")
-    world = SimWorld(SimConfig(scene=opts.scene or "default", seed=opts.seed, gui=opts.gui, **opts.extra))
+    world = SimWorld(SimConfig(scene=opts.scene or "default", seed=opts.seed, gui=opts.gui, **world_options))
     allow_sleeping(world)
     rng = np.random.default_rng(opts.seed)
     spawned = dict(zip(_SPAWN_KEYS, rng.spawn(len(_SPAWN_KEYS)), strict=True))
@@ -129,7 +136,7 @@ def make_sim_backends(options: BackendOptions | None = None, /, **fields: Any) -
     return Backends(
         world=world,
         perception=CameraPerception(world.camera, world.detector, rng=spawned["perception"], events=target),
-        grasping=WristGrasping(motion, spawned["wrist"], rng=spawned["grasping"], time_budget_s=GRASP_BUDGET_S,
+        grasping=WristGrasping(motion, spawned["wrist"], rng=spawned["grasping"], time_budget_s=grasp_budget_s,
                                reach=ik_reach(motion, spawned["reach"])),
         placing=HeatmapPlacing(),
         motion=motion,
