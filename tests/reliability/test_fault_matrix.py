@@ -26,8 +26,12 @@ def test_every_cutlery_leaf_under_every_fault_ends_safe() -> None:
     out = _matrix("cutlery")
     assert out["problems"] == []
     cutlery = out["trees"]["cutlery"]
-    assert cutlery["runs"] == 48 and cutlery["at_named_pose"] == 48
-    assert cutlery["exercised_by_faults_only"] > 0 and cutlery["unreached"] == []
+    assert cutlery["runs"] == 56 and cutlery["at_named_pose"] == 56
+    # The let-go both attempt trees share (back_off.yaml) detaches what is_attached finds attached;
+    # a flat grasp attaches nothing, so on the cutlery path its detach is never reached.
+    let_go = "from_pre_grasp/back_off/let_go_and_retreat/let_go/detach_if_attached/detach_object"
+    assert cutlery["exercised_by_faults_only"] > 0
+    assert cutlery["unreached"] == [f"cutlery_pick/flat_attempts/{a}/{let_go}" for a in ("as_estimated", "turned_180")]
     # The recovery branches are reported by their top node (e.g. a flat attempt's back-off), each one
     # a node that ran only under faults below a node that ran in the clean run too.
     branches = cutlery["recovery_branches"]

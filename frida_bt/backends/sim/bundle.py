@@ -27,7 +27,6 @@ pay for it once.
 from __future__ import annotations
 
 import functools
-from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
