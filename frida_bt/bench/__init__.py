@@ -52,6 +52,8 @@ def main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser(prog=f"frida-bt bench {argv[0]}", description=(module.__doc__ or "").strip())
     parser.add_argument("--json", dest="json_out", default="-", metavar="PATH|-",
                         help="where to write the JSON line (default '-': stdout)")
+    parser.add_argument("--plot", default=None, metavar="OUT.png|OUT.svg",
+                        help="also draw the result: success by seed or object, or the latency distribution")
     rest = argv[1:]
     if name == "tree":
         parser.add_argument("tree", type=Path, help="the tree file")
@@ -62,6 +64,9 @@ def main(argv: list[str]) -> int:
         from frida_bt.cli_checks import check_seed
 
         check_seed(args.seed)
+    from frida_bt.bench._plot import check_plot
+
+    check_plot(args.plot, name)
     data = module.run(args)
     line = json.dumps(data, sort_keys=False)
     if args.json_out == "-":
@@ -72,4 +77,8 @@ def main(argv: list[str]) -> int:
         with open(args.json_out, "a") as f:  # append: one line per bench run
             f.write(line + "\n")
         print(line, file=sys.stderr)
+    if args.plot:  # after the line is written: a finished result is never lost to a drawing
+        from frida_bt.bench._plot import write_plot
+
+        write_plot(data, args.plot)
     return 0

@@ -32,6 +32,8 @@ from typing import Any
 import py_trees
 from py_trees.common import Status
 
+from frida_bt.bench._latency import histogram
+
 PICK = Path(__file__).resolve().parents[2] / "trees" / "pick.yaml"
 RATE_HZ = 50.0
 """The host's tick rate, wall time."""
@@ -163,4 +165,5 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
             "compute_ticks": sum(t.computing for t in ticks),
             "compute_own_max_ms": round(max((t.loop_ms - t.queued_ms for t in ticks if t.computing), default=0.0), 3),
             **_summary(loop, "tick"), **_summary([t.tick_ms for t in ticks], "tree_tick"), **_summary(own, "own"),
-            "estop_tick": result.estop_tick, "halted_tick": result.halted_tick}
+            "estop_tick": result.estop_tick, "halted_tick": result.halted_tick,
+            "latency": {"host tick + world step": histogram(loop), "of which the host's own": histogram(own)}}

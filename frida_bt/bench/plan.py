@@ -35,6 +35,7 @@ from typing import Any
 
 import numpy as np
 
+from frida_bt.bench._latency import histogram
 from frida_bt.types import CollisionObject, Pose
 
 RESOLUTION = 0.02
@@ -104,6 +105,9 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         if out["peer"]["p50_ms"]:
             out["speedup_p50"] = round(out["peer"]["p50_ms"] / max(out["p50_ms"], 1e-9), 1)
             out["speedup_cpu_p50"] = round(out["peer"]["cpu_p50_ms"] / max(out["cpu_p50_ms"], 1e-9), 1)
+    out["latency"] = {"frida": histogram(ours["total"])}
+    if args.vs == "pyroboplan":
+        out["latency"][out["peer"]["name"]] = histogram(peer["total"])
     return out
 
 

@@ -35,6 +35,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from frida_bt.bench._latency import histogram
+
 READY_TEXT = "serve sim: ready"
 START_TIMEOUT_S = 120.0
 """How long the served sim may take to build its world and announce itself, seconds."""
@@ -180,14 +182,16 @@ def wait_future(future: Any, timeout: float, what: str) -> Any:
 # --------------------------------------------------------------------------- bench ros2
 
 
-def _timed(n: int, call: Callable[[], Any]) -> dict[str, float]:
+def _timed(n: int, call: Callable[[], Any]) -> dict[str, Any]:
+    """Time ``n`` calls: p50, p95 and min in ms, and their ``histogram`` (moved to the line's ``latency``)."""
     ms = []
     for _ in range(n):
         t0 = time.perf_counter()
         call()
         ms.append((time.perf_counter() - t0) * 1e3)
     q = statistics.quantiles(ms, n=100, method="inclusive") if len(ms) > 1 else [ms[0]] * 99
-    return {"n": n, "p50_ms": round(q[49], 2), "p95_ms": round(q[94], 2), "min_ms": round(min(ms), 2)}
+    return {"n": n, "p50_ms": round(q[49], 2), "p95_ms": round(q[94], 2), "min_ms": round(min(ms), 2),
+            "histogram": histogram(ms)}
 
 
 def _goal(control: SimControl, positions: list[float]) -> None:
@@ -252,8 +256,9 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         finally:
             control.close()
         domain = server.domain
+    latency = {kind: figures.pop("histogram") for kind, figures in results.items()}
     return {"bench": "ros2", "scene": args.scene, "seed": args.seed, "calls": args.calls, "domain": domain,
-            "round_trips": results}
+            "round_trips": results, "latency": latency}
 
 
 # --------------------------------------------------------------------------- bench TREE --backend ros2

@@ -26,6 +26,7 @@ from typing import Any
 import py_trees
 from py_trees.common import Status
 
+from frida_bt.bench._latency import histogram
 from frida_bt.trees.nodetypes.if_else import IfThenElse
 
 DEFAULT_TREE = Path("trees/pick.yaml")
@@ -198,4 +199,5 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         "frida_us_per_tick": round(f_med, 3), "py_trees_us_per_tick": round(p_med, 3),
         "frida_p95_us": round(_pct(fr, 95), 3), "py_trees_p95_us": round(_pct(pt, 95), 3),
         "ratio": round(f_med / p_med, 4), "target_ratio": 1.15,
+        "latency": {"frida": histogram(fr, "us"), "py_trees": histogram(pt, "us")},
     }
