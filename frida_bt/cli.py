@@ -275,8 +275,9 @@ def render(
     depth: int = typer.Option(None, "--depth", min=1, help="Fold what lies deeper than N levels into one box."),
     collapse: bool = typer.Option(False, "--collapse-includes", help="Draw each included tree as one box."),
     details: bool = typer.Option(False, "--details", help="Leaves with their params and the keys they read/write."),
+    trace: Path = typer.Option(None, "--trace", help="Draw the path a run of this tree took: its trace (.jsonl)."),
 ) -> None:
-    """Draw a tree (no backends needed)."""
+    """Draw a tree (no backends needed); with --trace, the path a run took through it."""
     from frida_bt.trees.outline import View
     from frida_bt.trees.render import render as render_tree
 
@@ -284,7 +285,9 @@ def render(
         raise UsageError(f"unknown format '{fmt}'; known: {', '.join(FORMATS)}")
     _check_tree_file(tree)
     view = View(depth=depth, collapse_includes=collapse, details=details)
-    drawn = render_tree(tree, fmt, search_path=include_dirs or [], view=view)
+    statuses = None if trace is None else _run_statuses(tree, trace, include_dirs or [])
+    colour = statuses is not None and out_file is None and sys.stdout.isatty()
+    drawn = render_tree(tree, fmt, search_path=include_dirs or [], view=view, statuses=statuses, colour=colour)
     if out_file is not None:
         if isinstance(drawn, bytes):
             out_file.write_bytes(drawn)
@@ -295,6 +298,16 @@ def render(
         raise UsageError(f"--format {fmt} is binary: give --out FILE")
     else:
         sys.stdout.write(drawn if drawn.endswith("\n") else drawn + "\n")
+
+
+def _run_statuses(tree: Path, trace: Path, include_dirs: list[Path]) -> dict[str, str]:
+    """The last status of each node in ``trace``, checked to be a run of ``tree``."""
+    from frida_bt.executed import executed_statuses
+    from frida_bt.trace import node_paths
+    from frida_bt.trees.render import load_for_render
+
+    root = load_for_render(tree, search_path=include_dirs)
+    return executed_statuses(trace, root.spec.name, list(node_paths(root).values()))
 
 
 @app.command("list")

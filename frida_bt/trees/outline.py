@@ -13,6 +13,7 @@ lists every key with its writers and readers.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import py_trees
@@ -90,18 +91,41 @@ _SYMBOLS = {"Sequence": "-", "Selector": "o", "Parallel": "/_/", "composite": "-
 """As py_trees draws them: {-} a sequence with memory, [-] a reactive one, {o} / [o] selectors."""
 
 
-def text(top: Behaviour, fmt: str, view: View) -> str:
+RUN_TAGS = {"unicode": {"SUCCESS": "✔ success", "FAILURE": "✘ failure", "RUNNING": "● running",
+                        "INVALID": "– stopped", "NO": "○ no", None: "· not run"},
+            "ascii": {"SUCCESS": "[S] success", "FAILURE": "[F] failure", "RUNNING": "[R] running",
+                      "INVALID": "[-] stopped", "NO": "[n] no", None: "[ ] not run"}}
+"""What a run did at each node, as ``render --trace`` writes it after the node's name: its last status in the
+trace (INVALID: stopped by its parent; NO: a branch choice that answered no), or that it never ran."""
+ANSI = {"SUCCESS": "\x1b[32m", "FAILURE": "\x1b[31m", "RUNNING": "\x1b[33m", "INVALID": "\x1b[2m",
+        "NO": "\x1b[36m", None: "\x1b[2m"}
+"""Terminal colours of the same: green, red, yellow, cyan for "no"; dim (faded) for stopped and never-run nodes."""
+ANSI_RESET = "\x1b[0m"
+
+
+def text(top: Behaviour, fmt: str, view: View, statuses: Mapping[str, str] | None = None,
+         colour: bool = False) -> str:
     """Return the outline of ``top`` (``fmt``: unicode or ascii, drawn alike): one line a node, leaves
-    with their params and keys when ``view.details``, folded subtrees with their file or size."""
+    with their params and keys when ``view.details``, folded subtrees with their file or size.
+
+    With ``statuses`` (node path -> its last status in a run's trace) each line ends with what the run
+    did there (:data:`RUN_TAGS`), and with ``colour`` the line is coloured by it (:data:`ANSI`).
+    """
     symbols = _SYMBOLS
     lines: list[str] = []
 
-    def visit(node: Behaviour, level: int) -> None:
-        lines.append("    " * level + f"{_symbol(node, symbols)} {node.name}" + _suffix(node, view))
+    def visit(node: Behaviour, path: str, level: int) -> None:
+        line = "    " * level + f"{_symbol(node, symbols)} {node.name}" + _suffix(node, view)
+        if statuses is not None:
+            status = statuses.get(path)
+            line += f"  {RUN_TAGS[fmt][status]}"
+            if colour:
+                line = f"{ANSI[status]}{line}{ANSI_RESET}"
+        lines.append(line)
         for child in node.children:
-            visit(child, level + 1)
+            visit(child, f"{path}/{child.name}", level + 1)
 
-    visit(top, 0)
+    visit(top, top.name, 0)
     return "\n".join(lines) + "\n"
 
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import re
 import shutil
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -40,9 +40,18 @@ _STYLES = (
 )
 
 
+TRACE_FORMATS = ("unicode", "ascii", "dot", "svg", "png")
+"""The formats that can draw a run's path through the tree (``statuses``)."""
+
+
 def render(root: TreeRoot | Behaviour | Path | str, fmt: str, *,
-           search_path: Sequence[Path | str] = (), view: View = View()) -> str | bytes:
+           search_path: Sequence[Path | str] = (), view: View = View(),
+           statuses: Mapping[str, str] | None = None, colour: bool = False) -> str | bytes:
     """Return ``root`` rendered as ``fmt`` (one of FORMATS); svg and png are bytes.
+
+    ``statuses`` (node path -> the node's last status in a run, :mod:`frida_bt.executed`) draws the
+    run's path: each node in its status's colour, the nodes it never reached faded (``TRACE_FORMATS``
+    only); ``colour`` adds terminal colours to a text render.
 
     ``root`` may be a tree file: it is loaded with :func:`placeholder_params`
     for the required params it has no value for (TreeConfigError on problems).
@@ -56,10 +65,12 @@ def render(root: TreeRoot | Behaviour | Path | str, fmt: str, *,
         raise UsageError("depth and collapse_includes need a tree file (they reshape the tree they draw)")
     name = root.spec.name if isinstance(root, TreeRoot) else root.name
     top = prune(root.decorated if isinstance(root, TreeRoot) else root, view)
+    if statuses is not None and fmt not in TRACE_FORMATS:
+        raise UsageError(f"--format {fmt} cannot draw a run's path; use one of {', '.join(TRACE_FORMATS)}")
     if fmt == "dataflow":
         return dataflow(top)
-    if fmt in ("unicode", "ascii") and not view.plain:
-        return outline_text(top, fmt, view)
+    if fmt in ("unicode", "ascii") and (statuses is not None or not view.plain):
+        return outline_text(top, fmt, view, statuses, colour)
     if fmt == "unicode":
         return py_trees.display.unicode_tree(top)
     if fmt == "ascii":
@@ -67,7 +78,7 @@ def render(root: TreeRoot | Behaviour | Path | str, fmt: str, *,
     if fmt == "mermaid":
         return mermaid(top)
     if fmt in ("dot", "svg", "png"):
-        graph = _dot_graph(top, name)
+        graph = _dot_graph(top, name, statuses)
         if fmt == "dot":
             return graph.to_string()
         if shutil.which("dot") is None:
@@ -115,9 +126,21 @@ _DOT_STYLE = {
 }
 
 
-def _dot_graph(top: Behaviour, name: str) -> Any:
+_DOT_RUN = {"SUCCESS": {"fillcolor": "#66bb6a", "fontcolor": "black"},
+            "FAILURE": {"fillcolor": "#e53935", "fontcolor": "white"},
+            "RUNNING": {"fillcolor": "#ffca28", "fontcolor": "black"},
+            "INVALID": {"fillcolor": "#b0bec5", "fontcolor": "black"},
+            "NO": {"fillcolor": "#ffe0b2", "fontcolor": "black"},
+            None: {"fillcolor": "#f7f7f7", "fontcolor": "#b8b8b8", "color": "#d8d8d8"}}
+"""A run's path: a node's fill by its last status (INVALID: stopped by its parent; NO: a branch choice
+that answered no, :mod:`frida_bt.executed`); never run: faded."""
+_DOT_RUN_WORD = {"SUCCESS": "success", "FAILURE": "failure", "RUNNING": "running", "INVALID": "stopped", "NO": "no"}
+
+
+def _dot_graph(top: Behaviour, name: str, statuses: Mapping[str, str] | None = None) -> Any:
     """A Graphviz graph whose node ids are node paths (no '*' suffixes for repeated names) and whose
-    labels are plain words (a PNG has no glyph for py_trees' composite symbols)."""
+    labels are plain words (a PNG has no glyph for py_trees' composite symbols); with ``statuses``,
+    coloured by a run's path (``_DOT_RUN``)."""
     import pydot
 
     graph = pydot.Dot(_ident(name) or "tree", graph_type="digraph", ordering="out", rankdir="TB",
@@ -128,12 +151,19 @@ def _dot_graph(top: Behaviour, name: str) -> Any:
     def visit(node: Behaviour, path: str, node_id: str) -> None:
         kind = "folded" if isinstance(node, Folded) else _kind(node)[0]
         label = _label(node, words=True).replace("<br/>", "\\n").replace('"', "'")
-        graph.add_node(pydot.Node(f'"{node_id}"', label=f'"{label}"', **_DOT_STYLE[kind]))
+        style = dict(_DOT_STYLE[kind])
+        if statuses is not None:
+            status = statuses.get(path)
+            style.update(_DOT_RUN[status])
+            label += f"\\n({_DOT_RUN_WORD[status]})" if status else ""
+        graph.add_node(pydot.Node(f'"{node_id}"', label=f'"{label}"', **style))
         slots = _slot_names(node)
         for i, child in enumerate(node.children):
             child_path = f"{path}/{child.name}"
             child_id = _unique_id(_ident(child_path), ids, child_path)
             edge = pydot.Edge(f'"{node_id}"', f'"{child_id}"')
+            if statuses is not None and child_path not in statuses:
+                edge.set_color(_DOT_RUN[None]["color"])
             if i < len(slots):
                 edge.set_label(slots[i])
             graph.add_edge(edge)
