@@ -369,6 +369,27 @@ def scene(
         out.print(text, markup=False)
 
 
+@app.command("frame")
+def recording_frame(
+    rrd: Path = typer.Argument(..., help="A recording from `run --record` (sim backend)."),
+    png: Path = typer.Argument(..., help="Where to write the still (.png)."),
+    at: float = typer.Option(None, "--at", help="Sim time, seconds (default: the last grasp search)."),
+) -> None:
+    """Draw a still of a recording: the camera frame with the cluster, the grasps and the planned paths."""
+    from frida_bt.cli_checks import check_output
+
+    if not rrd.is_file():
+        raise UsageError(f"{rrd}: no such recording; hint: make one with frida-bt run TREE --record {rrd}")
+    check_output(png, "PNG")
+    from frida_bt.recording_frame import render_frame
+
+    try:
+        drawn = render_frame(rrd, png, at)
+    except ValueError as e:  # a recording without a camera frame (not the sim), or a time before any
+        raise UsageError(f"{e}; hint: record a run on the sim backend") from None
+    out.print(f"wrote {png}: " + ", ".join(f"{k} {v}" for k, v in drawn.items()), markup=False)
+
+
 @app.command("replay")
 def replay_trace(trace: Path = typer.Argument(..., help="A .jsonl trace from `run --trace`.")) -> None:
     """Run again what a trace records: exit 0 if the new trace matches, 1 naming the first difference, 2 if it can't."""

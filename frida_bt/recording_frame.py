@@ -6,12 +6,11 @@ cluster's points (cyan), every grasp candidate as its approach arrow coloured
 by score (red 0 .. green 1), the candidate that was tried in its outcome's
 colour, and the tool's planned paths after that time (blue).
 
-    python -m frida_bt.recording_frame pick.rrd frame.png [--at SECONDS]
+    frida-bt frame pick.rrd frame.png [--at SECONDS]
 """
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
 from typing import Any
 
@@ -76,6 +75,9 @@ def render_frame(rrd: str | Path, png: str | Path, at: float | None = None) -> d
     candidates = rec.get("/world/grasping/candidates", [])
     if "/world/camera/image/rgb" not in rec:
         raise ValueError(f"{rrd}: no camera frame in this recording (it needs the sim backend)")
+    first = rec["/world/camera/image/rgb"][0][0]
+    if at is not None and at < first:
+        raise ValueError(f"{rrd}: no camera frame at {at} s yet (the first is at {first:.3f} s)")
     t = at if at is not None else (candidates[-1][0] if candidates else rec["/world/camera/image/rgb"][-1][0])
     cam = rec["/world/camera"]
     camera = Pose(tuple(value_at(cam, t, "Transform3D:translation")[0]),
@@ -108,17 +110,3 @@ def render_frame(rrd: str | Path, png: str | Path, at: float | None = None) -> d
     write_png(png, canvas.rgb)
     return drawn
 
-
-def main(argv: list[str] | None = None) -> int:
-    """``python -m frida_bt.recording_frame REC.rrd OUT.png [--at S]``."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("rrd")
-    parser.add_argument("png")
-    parser.add_argument("--at", type=float, default=None, help="sim time, seconds (default: the last grasp search)")
-    args = parser.parse_args(argv)
-    print(render_frame(args.rrd, args.png, args.at))
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

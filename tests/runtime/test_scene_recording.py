@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 import pytest
 
+from frida_bt.cli import main
 from frida_bt.runtime import run
 
 pytest.importorskip("rerun")
@@ -82,6 +83,16 @@ def test_fake_pick_records_grasps_by_score_the_one_tried_and_the_cluster(tmp_pat
     assert rec["/tree/failure_chain"][-1][1]["TextDocument:text"] == ["the run succeeded"]
 
 
+def test_a_still_needs_a_recording_with_a_camera_frame(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["frame", str(tmp_path / "none.rrd"), str(tmp_path / "out.png")]) == 2
+    assert capsys.readouterr().err.startswith(f"error: {tmp_path / 'none.rrd'}: no such recording")
+    _record(tmp_path, SMALL, {"object": "cup"}, backends="fake")  # the fakes have no camera
+    assert main(["frame", str(tmp_path / "run.rrd"), str(tmp_path / "out.png")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"error: {tmp_path / 'run.rrd'}: no camera frame in this recording")
+    assert not (tmp_path / "out.png").exists()
+
+
 def test_a_failed_run_records_its_failure_chain_and_a_blueprint(tmp_path: Path) -> None:
     from rerun.chunk import RrdReader
 
@@ -126,9 +137,10 @@ def test_sim_records_robot_objects_particles_and_camera_every_step(tmp_path: Pat
     assert 1000 < len(cloud["Points3D:positions"]) == len(cloud["Points3D:colors"]) <= MAX_POINTS
     assert len(set(cloud["Points3D:colors"])) > 10
     assert result.oracle is not None
-    # a still of it: the camera frame as a PNG of the camera's size
-    render_frame(tmp_path / "run.rrd", tmp_path / "frame.png")
+    # a still of it: the camera frame as a PNG of the camera's size, by the command the README gives
+    assert main(["frame", str(tmp_path / "run.rrd"), str(tmp_path / "frame.png")]) == 0
     assert _png_size(tmp_path / "frame.png") == (640, 480)
+    assert main(["frame", str(tmp_path / "run.rrd"), str(tmp_path / "early.png"), "--at", "-1"]) == 2
 
 
 # --------------------------------------------------------------------------- a full sim pick (slow)
