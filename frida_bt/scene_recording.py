@@ -10,6 +10,15 @@ executed tool path - and, at every control step, the world's ground truth: the
 robot's links, the objects and the pour particles.  Every log call runs on the
 tick thread (compute Jobs run in a worker, and rerun's time is per thread).
 
+A backend with no world but an arm it hears (ros2: ``/joint_states``, :class:`HeardArm`)
+records the same from what it sees over the wire: the values its calls returned (the
+cluster from PickPerceptionService, the candidates from GraspDetection, the place points),
+the measured joints at every control step with the links posed from them by the
+robot's kinematic model, each move's executed tool path from those joints, and the
+tree's status and failure chain.  FRIDA's MoveToPose/MoveJoints results carry no path,
+so there is no planned path; the camera frames and the objects' ground truth are the
+sim's alone.
+
 Entity paths are in docs/recording.md; :func:`blueprint` lays them out.
 """
 
@@ -62,7 +71,8 @@ class SceneObserver:
 
         self.rr, self.recorder, self.stream = rr, recorder, recorder.stream
         self.world, self.placing = kwargs.get("world"), kwargs.get("placing")
-        self._tool = ToolPath.of(kwargs.get("motion"))
+        self._heard = HeardArm.of(kwargs.get("motion")) if self.world is None else None
+        self._tool = ToolPath.of(kwargs.get("motion")) or (self._heard.tool if self._heard is not None else None)
         self._try_each: dict[str, str] = {}  # try_each path -> its child's path
         self._written: list[tuple[str, Any]] = []  # blackboard values of the tick being recorded
         self._attempt: dict[str, Any] | None = None  # the grasp being tried
@@ -127,6 +137,8 @@ class SceneObserver:
         self._written = []
         if self.world is not None:
             self._log_world()
+        elif self._heard is not None:
+            self._log_heard_arm()
 
     def end(self, records: list[dict[str, Any]]) -> None:
         """Close an open attempt and log the failure chain of a failed run."""
@@ -134,7 +146,7 @@ class SceneObserver:
 
         if self._attempt is not None:
             self._end_attempt("STOPPED")
-        if self.world is not None:
+        if self.world is not None or self._heard is not None:
             self._send_steps()
         result = records[-1] if records else {}
         text = render_failure_chain(records) if result.get("status") == "FAILURE" else "the run succeeded"
@@ -165,6 +177,21 @@ class SceneObserver:
             xyz = [p.getBasePositionAndOrientation(b, physicsClientId=client)[0] for b in world.particles.bodies]
             self.stream.log("world/particles", self.rr.Points3D(xyz, radii=world.particles.spec.radius,
                                                                 colors=(240, 140, 25)))
+        self._ticks_buffered += 1
+        if self._ticks_buffered >= FLUSH_TICKS:
+            self._send_steps()
+
+    def _log_heard_arm(self) -> None:
+        """Buffer this control step's measured joints and the links posed from them (no world: ros2)."""
+        joints = self._heard.joints()
+        if joints is None:  # nothing heard yet
+            return
+        now = self.recorder.now
+        self._buffer("world/robot/joints", now, joints)
+        for link, row in self._heard.link_rows(joints):
+            self._buffer(f"world/robot/{link}", now, row)
+        if self._move is not None:
+            self._move["joints"].append(joints)
         self._ticks_buffered += 1
         if self._ticks_buffered >= FLUSH_TICKS:
             self._send_steps()
@@ -308,9 +335,11 @@ class SceneObserver:
                 self.recorder.set_time(move["t0"])  # drawn from where it was planned
                 stream.log("world/motion/planned", rr.LineStrips3D([tcp], colors=(80, 160, 255), radii=0.002))
                 self.recorder.set_time(now)
-        if self.world is None or move is None or self._tool is None:
+        last = self.world.arm.joints() if self.world is not None else (
+            self._heard.joints() if self._heard is not None else None)
+        if last is None or move is None or self._tool is None:
             return
-        executed = self._tool([*move["joints"], self.world.arm.joints()])
+        executed = self._tool([*move["joints"], last])
         if len(executed) > 1:
             color = (40, 200, 60) if status == "SUCCEEDED" else (220, 40, 40)
             stream.log("world/motion/executed", rr.LineStrips3D([executed], colors=color, radii=0.003))
@@ -362,6 +391,55 @@ class ToolPath:
     def __call__(self, positions: Any) -> np.ndarray:
         """(N, 6) joint positions, rad -> (N, 3) tool positions in link_base, metres."""
         return (self._model.fk_batch(np.asarray(positions, dtype=float))[:, 5] @ self._offset)[:, :3]
+
+
+class HeardArm:
+    """The arm of a backend with no world, as it hears it: the latest ``/joint_states`` (ros2's
+    ``motion.joint_states``), and the link frames and tool path of the robot's kinematic model.
+
+    Without the model's library (pinocchio, the ``motion`` extra) only the joints are recorded.
+    """
+
+    LINKS = tuple(f"link{i}" for i in range(1, 7))
+    """The links posed from the measured joints: joint i's frame is link i's (the xArm6 URDF)."""
+
+    def __init__(self, joint_states: Any, model: Any) -> None:
+        self._states, self._model = joint_states, model
+        self.tool = ToolPath(model) if model is not None else None
+
+    @staticmethod
+    def of(motion: Any) -> HeardArm | None:
+        """The heard arm of ``motion`` when it subscribes to joint states, else None (fakes)."""
+        states = getattr(motion, "joint_states", None)
+        if states is None:
+            return None
+        try:
+            from frida_bt.backends.motion.robot_model import RobotModel
+        except ImportError:
+            return HeardArm(states, None)
+        return HeardArm(states, RobotModel.load())
+
+    def joints(self) -> tuple[float, ...] | None:
+        """The latest measured joint1..joint6, rad, or None before the first full message (never waits)."""
+        from frida_bt.errors import BackendError
+
+        try:
+            return tuple(self._states.arm(0.0))
+        except BackendError:
+            return None
+
+    def link_rows(self, joints: tuple[float, ...]) -> list[tuple[str, tuple[float, ...]]]:
+        """(link, (x, y, z, qx, qy, qz, qw)) in link_base of each of LINKS at ``joints``."""
+        if self._model is None:
+            return []
+        from frida_bt.types import Pose
+
+        frames = self._model.fk_batch(np.asarray([joints], dtype=float))[0]
+        rows = []
+        for link, m in zip(self.LINKS, frames, strict=True):
+            pose = Pose.from_matrix(m)
+            rows.append((link, (*pose.position, *pose.orientation)))
+        return rows
 
 
 def heatmap_points(placing: Any, plane: PlaneCloud, request: Any) -> tuple[np.ndarray, np.ndarray] | None:

@@ -83,6 +83,41 @@ def test_fake_pick_records_grasps_by_score_the_one_tried_and_the_cluster(tmp_pat
     assert rec["/tree/failure_chain"][-1][1]["TextDocument:text"] == ["the run succeeded"]
 
 
+class _HeardJoints:
+    """What the ros2 backend's ``motion.joint_states`` offers (the latest /joint_states), here fed by the
+    fakes' own joints: a world-less backend whose arm the recording hears."""
+
+    def __init__(self, motion: Any) -> None:
+        self.motion = motion
+
+    def arm(self, timeout: float) -> tuple[float, ...]:
+        return tuple(self.motion.joints())
+
+
+def test_a_backend_without_a_world_records_the_arm_it_hears(tmp_path: Path) -> None:
+    from frida_bt.backends import make_backends
+    from frida_bt.backends.motion.robot_model import RobotModel
+
+    backends = make_backends("fake", seed=0, inject="close=slip,ok")
+    backends["motion"].joint_states = _HeardJoints(backends["motion"])
+    result, rec, trace = _record(tmp_path, PICK, {"object": "bottle"}, backends=backends)
+    assert result.status == "SUCCESS"
+    ticks = [round(r["t"], 6) for r in trace.records if r["kind"] == "tick"]
+    joints = [(round(t, 6), c["Scalars:scalars"]) for t, c in rec["/world/robot/joints"] if t is not None]
+    assert [t for t, _ in joints] == ticks  # the heard joints at every control step
+    assert len({tuple(q) for _, q in joints}) > 1  # the arm moved between them
+    import pinocchio as pin
+
+    robot = RobotModel.load()
+    link6 = {round(t, 6): c["Transform3D:translation"][0] for t, c in rec["/world/robot/link6"] if t is not None}
+    frame = robot.model.getFrameId("link6")
+    for t, q in joints:  # each link posed from the joints heard at that step, as pinocchio's own FK has it
+        pin.framesForwardKinematics(robot.model, robot.data, np.asarray(q))
+        assert np.linalg.norm(np.array(link6[t]) - robot.data.oMf[frame].translation) < 1e-6, t
+    assert "/world/camera/image/rgb" not in rec and "/world/objects/bottle" not in rec  # the sim's alone
+    assert "/world/grasping/candidates" in rec and "/world/perception/cluster" in rec
+
+
 def test_a_still_needs_a_recording_with_a_camera_frame(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["frame", str(tmp_path / "none.rrd"), str(tmp_path / "out.png")]) == 2
     assert capsys.readouterr().err.startswith(f"error: {tmp_path / 'none.rrd'}: no such recording")
