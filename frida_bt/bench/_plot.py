@@ -62,10 +62,10 @@ def plot_data(line: dict[str, Any]) -> dict[str, Any]:
 
 
 def _title(line: dict[str, Any]) -> str:
-    what = line.get("tree") or line.get("bench")
-    params = " ".join(f"{k}={v}" for k, v in (line.get("params") or {}).items())
-    scene = f" scene {Path(line['scene']).stem}" if line.get("scene") else ""
-    return f"bench {what} {params}{scene}".strip()
+    words = [f"bench {line.get('tree') or line.get('bench')}"]
+    words += [f"{k}={v}" for k, v in (line.get("params") or {}).items()]
+    words += [f"scene {Path(line['scene']).stem}"] if line.get("scene") else []
+    return " ".join(words)
 
 
 def _part_label(part: dict[str, Any]) -> str:
