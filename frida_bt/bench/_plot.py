@@ -52,7 +52,8 @@ def plot_data(line: dict[str, Any]) -> dict[str, Any]:
         return _groups(line, "object", {k: v for k, v in line["per_object"].items()}, line["pooled"])
     if bench == "pool":
         parts = {_part_label(p): {"successes": p["successes"], "scenes": p["scenes"]} for p in line["by_part"]}
-        return _groups(line, "part", parts, line)
+        trees = sorted({str(p.get("tree")) for p in line["by_part"]})
+        return {**_groups(line, "part", parts, line), "title": f"bench pool of {', '.join(trees)}: {len(parts)} parts"}
     if bench == "tree":
         return _seeds(line)
     if "latency" in line:
