@@ -275,8 +275,9 @@ def render(
     depth: int = typer.Option(None, "--depth", min=1, help="Fold what lies deeper than N levels into one box."),
     collapse: bool = typer.Option(False, "--collapse-includes", help="Draw each included tree as one box."),
     details: bool = typer.Option(False, "--details", help="Leaves with their params and the keys they read/write."),
+    trace: Path = typer.Option(None, "--trace", help="Draw the path a run of this tree took: its trace (.jsonl)."),
 ) -> None:
-    """Draw a tree (no backends needed)."""
+    """Draw a tree (no backends needed); with --trace, the path a run took through it."""
     from frida_bt.trees.outline import View
     from frida_bt.trees.render import render as render_tree
 
@@ -284,7 +285,9 @@ def render(
         raise UsageError(f"unknown format '{fmt}'; known: {', '.join(FORMATS)}")
     _check_tree_file(tree)
     view = View(depth=depth, collapse_includes=collapse, details=details)
-    drawn = render_tree(tree, fmt, search_path=include_dirs or [], view=view)
+    statuses = None if trace is None else _run_statuses(tree, trace, include_dirs or [])
+    colour = statuses is not None and out_file is None and sys.stdout.isatty()
+    drawn = render_tree(tree, fmt, search_path=include_dirs or [], view=view, statuses=statuses, colour=colour)
     if out_file is not None:
         if isinstance(drawn, bytes):
             out_file.write_bytes(drawn)
@@ -295,6 +298,16 @@ def render(
         raise UsageError(f"--format {fmt} is binary: give --out FILE")
     else:
         sys.stdout.write(drawn if drawn.endswith("\n") else drawn + "\n")
+
+
+def _run_statuses(tree: Path, trace: Path, include_dirs: list[Path]) -> dict[str, str]:
+    """The last status of each node in ``trace``, checked to be a run of ``tree``."""
+    from frida_bt.executed import executed_statuses
+    from frida_bt.trace import node_paths
+    from frida_bt.trees.render import load_for_render
+
+    root = load_for_render(tree, search_path=include_dirs)
+    return executed_statuses(trace, root.spec.name, list(node_paths(root).values()))
 
 
 @app.command("list")
@@ -354,6 +367,27 @@ def scene(
         if json_out:
             _write_result(Path(json_out), text)
         out.print(text, markup=False)
+
+
+@app.command("frame")
+def recording_frame(
+    rrd: Path = typer.Argument(..., help="A recording from `run --record` (sim backend)."),
+    png: Path = typer.Argument(..., help="Where to write the still (.png)."),
+    at: float = typer.Option(None, "--at", help="Sim time, seconds (default: the last grasp search)."),
+) -> None:
+    """Draw a still of a recording: the camera frame with the cluster, the grasps and the planned paths."""
+    from frida_bt.cli_checks import check_output
+
+    if not rrd.is_file():
+        raise UsageError(f"{rrd}: no such recording; hint: make one with frida-bt run TREE --record {rrd}")
+    check_output(png, "PNG")
+    from frida_bt.recording_frame import render_frame
+
+    try:
+        drawn = render_frame(rrd, png, at)
+    except ValueError as e:  # a recording without a camera frame (not the sim), or a time before any
+        raise UsageError(f"{e}; hint: record a run on the sim backend") from None
+    out.print(f"wrote {png}: " + ", ".join(f"{k} {v}" for k, v in drawn.items()), markup=False)
 
 
 @app.command("replay")
