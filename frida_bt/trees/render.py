@@ -165,7 +165,7 @@ def _dot_graph(top: Behaviour, name: str, statuses: Mapping[str, str] | None = N
             child_id = _unique_id(_ident(child_path), ids, child_path)
             edge = pydot.Edge(f'"{node_id}"', f'"{child_id}"')
             if statuses is not None and child_path not in statuses:
-                edge.set_color(_DOT_RUN[None]["color"])
+                edge.set("color", _DOT_RUN[None]["color"])
             if i < len(slots):
                 edge.set("label", slots[i])
             graph.add_edge(edge)
