@@ -38,7 +38,7 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
-TREES = {"pick": {"object": "bottle"}, "place": {}, "pour": {"object": "cup", "hold": 1.0},
+TREES = {"pick": {"object": "bottle"}, "place": {"look_here": True}, "pour": {"object": "cup", "hold": 1.0},
          "cutlery": {"object": "spoon"}}
 SIM_SCENES = {"pick": ("default", 0), "place": ("default", 0), "pour": ("pour", 1000), "cutlery": ("cutlery", 0)}
 """The sim scene and seed of each tree's matrix: one where the clean run succeeds."""
@@ -240,8 +240,8 @@ def _one(trees_dir: Path, tree: str, script: str | None, backend: str = "fake") 
     kw = _bundle(tree, backend)
     try:
         inputs = None
-        if tree == "place":  # place starts holding what a clean pick picked
-            picked = run_tree(trees_dir / "pick.yaml", {"object": "bottle"}, backends=kw)
+        if tree == "place":  # place starts holding what a clean pick picked, as a served PICK holds it
+            picked = run_tree(trees_dir / "pick_to_place.yaml", {"object": "bottle"}, backends=kw)
             if "pick_result" not in picked.outputs:  # on the sim a pick may miss: then there is no place to judge
                 return {"outcome": f"SKIPPED (the pick before it: {picked.status})", "problems": [], "ran": set(),
                         "nodes": set(), "at_pose": 0}

@@ -1,7 +1,7 @@
 """The fault matrix: every run ends by itself, typed, with nothing raised and the robot safe.
 
 On the fakes the cutlery tree's whole matrix runs by default and every tree's with ``-m slow``; on
-the sim (``-m slow``) every leaf of pick, cutlery and pour is faulted once, the kinds taken in turn.
+the sim (``-m slow``) every leaf of pick, place, pour and cutlery is faulted once, the kinds taken in turn.
 """
 
 from __future__ import annotations
@@ -87,9 +87,7 @@ def test_the_whole_matrix_on_the_fakes_ends_safe() -> None:
 @pytest.mark.sim
 @pytest.mark.skipif(not sim_available(), reason="needs the sim backend")
 def test_every_leaf_faulted_once_on_the_sim_ends_safe() -> None:
-    # place is left out: on its sim scene (default, seed 0, after a clean pick of the bottle) the clean
-    # place ends NOT_PLACED, so the matrix has no clean run to compare with (docs/reliability.md).
-    out = _matrix("pick,cutlery,pour", backend="sim", one_kind_per_leaf=True)
+    out = _matrix(",".join(faults.TREES), backend="sim", one_kind_per_leaf=True)
     assert out["problems"] == []
     for tree, m in out["trees"].items():
         assert m["runs"] + m["skipped"] == len(m["leaves"]) and m["skipped"] <= 2, tree  # a place whose pick missed
