@@ -9,6 +9,8 @@
 * :class:`ChainJob` runs the Jobs of several steps one after the other, so a
   leaf (pour: tilt, hold, upright) or a wrapper still hands out one Job.
 * :func:`done` and :func:`failed` wrap a known outcome.
+* :class:`JobSpy` wraps a backend and keeps every Job its calls hand out, so a
+  bench or a test can find one left running after a run.
 
 A :class:`BackendError` raised in ``poll()`` becomes the Job's failure (a
 typed fault the tree may recover from); any other exception is a bug and
@@ -314,3 +316,23 @@ def done(name: str, value: T) -> JobBase[T]:
 def failed(name: str, kind: FailureKind, code: str, message: str) -> JobBase[Any]:
     """Return a job that has already failed."""
     return _Known(name, failure=Failure(kind, code, message))
+
+
+class JobSpy:
+    """Forwards to a backend and keeps, in ``jobs``, every Job its calls hand out (to find one left running)."""
+
+    def __init__(self, backend: Any, jobs: list[Any]) -> None:
+        self._backend, self._jobs = backend, jobs
+
+    def __getattr__(self, name: str) -> Any:
+        attr = getattr(self._backend, name)
+        if not callable(attr):
+            return attr
+
+        def call(*args: Any, **kwargs: Any) -> Any:
+            out = attr(*args, **kwargs)
+            if hasattr(out, "poll") and hasattr(out, "cancel"):
+                self._jobs.append(out)
+            return out
+
+        return call

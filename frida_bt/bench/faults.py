@@ -183,29 +183,6 @@ def _clean_run(trees_dir: Path, tree: str, backend: str) -> tuple[set[str], set[
     return verdict["ran"], verdict["nodes"]
 
 
-class _JobSpy:
-    """Forwards to a backend and keeps every Job its calls hand out (to find one left running)."""
-
-    def __init__(self, inner: Any, jobs: list[Any]) -> None:
-        object.__setattr__(self, "_inner", inner)
-        object.__setattr__(self, "_jobs", jobs)
-
-    def __getattr__(self, name: str) -> Any:
-        attr = getattr(self._inner, name)
-        if not callable(attr):
-            return attr
-
-        def call(*args: Any, **kwargs: Any) -> Any:
-            out = attr(*args, **kwargs)
-            if hasattr(out, "poll") and hasattr(out, "cancel"):
-                self._jobs.append(out)
-            return out
-        return call
-
-    def __setattr__(self, name: str, value: Any) -> None:
-        setattr(self._inner, name, value)  # a recorder the runtime hands the backend is the backend's
-
-
 def _bundle(tree: str, backend: str) -> dict[str, Any]:
     if backend == "fake":
         from frida_bt.backends.fake import make_fake_backends
@@ -235,6 +212,7 @@ def _one(trees_dir: Path, tree: str, script: str | None, backend: str = "fake") 
     """Run ``tree`` with ``script`` on a fresh bundle and judge how it ended."""
     from frida_bt import run as run_tree
     from frida_bt.backends.inject import WRAPPED
+    from frida_bt.backends.jobs import JobSpy
     from frida_bt.trace import Trace
 
     kw = _bundle(tree, backend)
@@ -248,7 +226,7 @@ def _one(trees_dir: Path, tree: str, script: str | None, backend: str = "fake") 
             inputs = {"pick_result": picked.outputs["pick_result"]}
         jobs: list[Any] = []
         scripted = _scripted(dict(kw), script, backend)
-        spied = {k: _JobSpy(v, jobs) if k in WRAPPED and v is not None else v for k, v in scripted.items()}
+        spied = {k: JobSpy(v, jobs) if k in WRAPPED and v is not None else v for k, v in scripted.items()}
         trace = Trace(None, timings=False)
         result = run_tree(trees_dir / f"{tree}.yaml", TREES[tree], backends=spied, inputs=inputs, trace=trace,
                           max_sim_time=LIMIT_S)

@@ -13,6 +13,7 @@ from py_trees.common import Status
 
 from frida_bt.backends.base import JobStatus
 from frida_bt.backends.fake import make_fake_backends
+from frida_bt.backends.jobs import JobSpy
 from frida_bt.trees import load_tree
 
 TREES = Path(__file__).resolve().parents[2] / "trees"
@@ -25,32 +26,12 @@ CASES = st.sampled_from([("pick.yaml", {"object": "bottle"}), ("pick.yaml", {"ob
                          ("manipulation.yaml", {"task_type": "pick_and_place", "object": "can"})])
 
 
-class _Spy:
-    """Forwards to a backend and keeps every Job it hands out."""
-
-    def __init__(self, backend: Any, jobs: list[Any]) -> None:
-        self._backend, self._jobs = backend, jobs
-
-    def __getattr__(self, name: str) -> Any:
-        attr = getattr(self._backend, name)
-        if not callable(attr):
-            return attr
-
-        def call(*args: Any, **kwargs: Any) -> Any:
-            out = attr(*args, **kwargs)
-            if hasattr(out, "poll"):
-                self._jobs.append(out)
-            return out
-
-        return call
-
-
 def _setup(case, script):
     name, params = case
     kw = dict(make_fake_backends({"calls": script}))
     jobs: list[Any] = []
     for key in ("perception", "grasping", "placing", "motion", "gripper"):
-        kw[key] = _Spy(kw[key], jobs)
+        kw[key] = JobSpy(kw[key], jobs)
     root = load_tree(TREES / name, params)
     tree = py_trees.trees.BehaviourTree(root)
     tree.setup(**kw)
