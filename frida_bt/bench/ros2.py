@@ -271,7 +271,6 @@ def run_scenes(tree: str, params: dict[str, Any], seeds: list[int], scene: str |
     Returns the per-run dicts of :func:`frida_bt.bench.tree.one_run`, with the served oracle.
     """
     from frida_bt.backends import make_backends
-    from frida_bt.serve.manipulation import close_backends
 
     runs = []
     with ServedSim(scene, seeds[0] if seeds else 0):
@@ -282,7 +281,7 @@ def run_scenes(tree: str, params: dict[str, Any], seeds: list[int], scene: str |
                 runs.append(_one_scene(tree, params, seed, scene, max_sim_time, control, backends))
                 progress()
         finally:
-            close_backends(backends)
+            backends.close()
             control.close()
     return runs
 

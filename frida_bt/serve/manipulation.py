@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import Any
 
 from frida_bt import constants as C
+from frida_bt.backends.bundle import Backends
 from frida_bt.result import RunResult
 from frida_bt.serve.owner import BackendThread
 from frida_bt.serve.tasks import Goal, TaskPlanner, TreeCall, UnsupportedGoal
@@ -77,7 +78,7 @@ class Run:
 class TreeWorker(BackendThread):
     """Runs tree calls one at a time on its own thread, over backends built once on that thread."""
 
-    def __init__(self, build: Callable[[], dict[str, Any]], seed: int) -> None:
+    def __init__(self, build: Callable[[], Backends], seed: int) -> None:
         super().__init__("trees", build)
         self.seed = seed
         self._queue: queue.Queue[Run | None] = queue.Queue()
@@ -117,15 +118,7 @@ class TreeWorker(BackendThread):
             run.done.set()
 
     def _close(self) -> None:
-        close_backends(self.backends)
-
-
-def close_backends(backends: dict[str, Any]) -> None:
-    """Close what a bundle opened: the sim world, the ros2 bundle's node."""
-    for name in ("world", "ros2_node"):
-        backend = backends.get(name)
-        if backend is not None and hasattr(backend, "close"):
-            backend.close()
+        self.backends.close()
 
 
 def goal_from_msg(msg: Any) -> Goal:

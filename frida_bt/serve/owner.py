@@ -9,15 +9,15 @@ from __future__ import annotations
 
 import threading
 from collections.abc import Callable
-from typing import Any
+from frida_bt.backends.bundle import Backends
 
 
 class BackendThread:
     """Builds ``build()``'s backends on its own thread, then runs :meth:`_serve` there."""
 
-    def __init__(self, name: str, build: Callable[[], dict[str, Any]]) -> None:
+    def __init__(self, name: str, build: Callable[[], Backends]) -> None:
         self._build = build
-        self.backends: dict[str, Any] = {}
+        self.backends = Backends()  # empty until built: closing it closes nothing
         self._ready = threading.Event()
         self._error: BaseException | None = None
         self._thread = threading.Thread(target=self._main, name=name, daemon=True)

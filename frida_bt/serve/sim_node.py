@@ -24,6 +24,7 @@ from collections.abc import Callable
 from typing import Any
 
 from frida_bt import constants as C
+from frida_bt.backends.bundle import Backends
 from frida_bt.serve.servant import SimServant
 from frida_bt.serve.simloop import SimLoop, StepInfo, Task
 from frida_bt.types import Code, Failure, FailureKind, MotionOptions
@@ -62,7 +63,7 @@ class SimNode:
 
     # ------------------------------------------------------------------ life
 
-    def _build(self) -> dict[str, Any]:
+    def _build(self) -> Backends:
         from frida_bt.backends.sim.bundle import make_sim_backends
 
         return make_sim_backends(seed=self.seed, scene=self.scene)

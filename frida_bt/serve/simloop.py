@@ -40,6 +40,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from frida_bt.backends.base import JobStatus
+from frida_bt.backends.bundle import Backends
 from frida_bt.serve.owner import BackendThread
 from frida_bt.types import Code, Failure, FailureKind
 
@@ -139,12 +140,12 @@ class SimLoop(BackendThread):
     """Owns the sim backends on one thread; serves :class:`Task` requests between physics steps.
 
     Args:
-        build: returns the setup kwargs of the sim bundle (``make_sim_backends``), called on the thread.
+        build: returns the sim bundle (``make_sim_backends``), called on the thread.
         realtime: pace every step to the wall clock.
         on_step: called on the thread after each step with a :class:`StepInfo` (publishers).
     """
 
-    def __init__(self, build: Callable[[], dict[str, Any]], *, realtime: bool = False,
+    def __init__(self, build: Callable[[], Backends], *, realtime: bool = False,
                  on_step: Callable[[StepInfo], None] | None = None) -> None:
         super().__init__("sim", build)
         self.realtime = realtime
@@ -197,7 +198,7 @@ class SimLoop(BackendThread):
             task._advance()
         self._stop_arm()
 
-    def reset(self, rebuild: Callable[[], dict[str, Any]]) -> None:
+    def reset(self, rebuild: Callable[[], Backends]) -> None:
         """On the thread: cancel every running Task, close the world and build anew (t = 0)."""
         self.stop_all()
         self._close()
@@ -294,6 +295,4 @@ class SimLoop(BackendThread):
                 log.exception("stopping the arm failed")
 
     def _close(self) -> None:
-        world = self.backends.get("world")
-        if world is not None:
-            world.close()
+        self.backends.close()

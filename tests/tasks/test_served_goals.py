@@ -18,7 +18,6 @@ pytestmark = [pytest.mark.sim, pytest.mark.slow]
 def test_a_pick_then_a_place_as_two_goals_places_the_bottle_upright(seed: int) -> None:
     from frida_bt.backends import make_backends
     from frida_bt.runtime import run
-    from frida_bt.serve.manipulation import close_backends
 
     backends = make_backends("sim", seed=seed)
     planner = TaskPlanner()
@@ -31,7 +30,7 @@ def test_a_pick_then_a_place_as_two_goals_places_the_bottle_upright(seed: int) -
             planner.finished(goal, result.ok, result.outputs)
             results.append(result)
     finally:
-        close_backends(backends)
+        backends.close()
     pick, place = results
     assert pick.ok and pick.oracle["held"] and pick.oracle["lifted"], (pick.failure, pick.oracle)
     assert place.ok, place.failure
