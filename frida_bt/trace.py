@@ -29,10 +29,8 @@ from typing import IO, Any
 
 import py_trees
 
+from frida_bt.backends.bundle import TASK_BACKENDS  # the backends whose calls a trace records
 from frida_bt.timeline import ZERO_BELOW, dump_text, read_trace, render_timeline
-
-TASK_BACKENDS = ("perception", "grasping", "placing", "motion", "gripper")
-"""The setup kwargs whose calls a trace records (not world, clock, rng, recorder)."""
 
 SUMMARY_LIMIT = 120
 """Longest value or argument summary in characters."""
