@@ -98,7 +98,7 @@ class SimNode:
         clock = Clock()
         clock.clock = stamp
         self._clock.publish(clock)
-        gripper = self.loop.backends["gripper"]
+        gripper = self.loop.backends.gripper
         state = gripper.state()
         joints = JointState()
         joints.header.stamp = stamp

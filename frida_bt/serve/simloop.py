@@ -166,7 +166,7 @@ class SimLoop(BackendThread):
     @property
     def world(self) -> Any:
         """The sim world (read it only from Tasks)."""
-        return self.backends["world"]
+        return self.backends.world
 
     # ------------------------------------------------------------------ requests
 
@@ -287,10 +287,9 @@ class SimLoop(BackendThread):
             log.exception("step listener failed")
 
     def _stop_arm(self) -> None:
-        motion = self.backends.get("motion")
-        if motion is not None:
+        if self.backends.has("motion"):
             try:
-                motion.stop()
+                self.backends.motion.stop()
             except Exception:  # noqa: BLE001
                 log.exception("stopping the arm failed")
 

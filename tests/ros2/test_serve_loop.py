@@ -70,7 +70,7 @@ def test_pick_perception_takes_the_label_of_the_detection_near_its_point(served)
     assert cluster.wait(30) and cluster.ok, cluster.failure
     assert cluster.value.label == "bottle"
     # its primitives went into the planning scene, as FRIDA's perception_3d puts them into MoveIt
-    scene = served.loop.call("scene", lambda: list(served.loop.backends["motion"].scene.objects)).value
+    scene = served.loop.call("scene", lambda: list(served.loop.backends.motion.scene.objects)).value
     assert {"table", "bottle"} <= set(scene) and any(i.startswith("other_") for i in scene), scene
     # the grasp request with the served cloud gets the full cluster back (plane and surroundings)
     assert served.cluster_for(cluster.value.points.astype(np.float32).astype(float)) is cluster.value

@@ -59,7 +59,7 @@ class Move(Action):
     def start(self) -> Any:
         if self.params.fail:
             return failed("move", FailureKind.PLANNING, self.params.fail, "told to fail")
-        return self.backends["motion"].move_joints(self.params.ticks, None)
+        return self.backends.motion.move_joints(self.params.ticks, None)
 
     def finish(self, value: Any) -> None:
         self.ports.set("count", self.params.ticks)

@@ -99,7 +99,7 @@ def test_a_backend_without_a_world_records_the_arm_it_hears(tmp_path: Path) -> N
     from frida_bt.backends.motion.robot_model import RobotModel
 
     backends = make_backends("fake", seed=0, inject="close=slip,ok")
-    backends["motion"].joint_states = _HeardJoints(backends["motion"])
+    backends.motion.joint_states = _HeardJoints(backends.motion)
     result, rec, trace = _record(tmp_path, PICK, {"object": "bottle"}, backends=backends)
     assert result.status == "SUCCESS"
     ticks = [round(r["t"], 6) for r in trace.records if r["kind"] == "tick"]

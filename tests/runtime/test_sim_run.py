@@ -37,7 +37,7 @@ def test_pick_on_sim_lifts_the_bottle_and_repeats_exactly() -> None:
 
 def test_cancel_mid_motion_stops_the_arm() -> None:
     backends = make_backends("sim", seed=2)
-    motion, world = backends["motion"], backends["world"]
+    motion, world = backends.motion, backends.world
     moving = {"seen": False}
 
     def cancel() -> bool:
