@@ -41,6 +41,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--warmup", type=int, default=5, help="ticks before measuring")
     parser.add_argument("--hang", default="close",
                         help="the fake call that never finishes, fixing the RUNNING state ('all': every call)")
+    parser.add_argument("--breakdown", action="store_true",
+                        help="also measure where frida's extra microseconds per tick go, by kind of node")
 
 
 class _Counter(py_trees.visitors.VisitorBase):
@@ -77,24 +79,31 @@ def mirror(node: py_trees.behaviour.Behaviour, seen: dict[int, Status]) -> py_tr
     never reaches become fillers of the same shape (py_trees walks the whole tree every tick, so size
     and depth matter) that return what lets the warm-up reach the same running node.
     """
-    status = seen[id(node)]
     need = Status.FAILURE if isinstance(node, py_trees.composites.Selector) else Status.SUCCESS
     copies = [mirror(c, seen) if id(c) in seen else _filler(c, need) for c in node.children]
+    return stand_in(node, seen, copies)
+
+
+def stand_in(node: py_trees.behaviour.Behaviour, seen: dict[int, Status],
+             kids: list[py_trees.behaviour.Behaviour]) -> py_trees.behaviour.Behaviour:
+    """The py_trees built-in that does ``node``'s job in a steady tick, over ``kids`` (in the order of
+    ``node.children``: their mirrors, or the children themselves when the breakdown swaps one node)."""
+    status = seen[id(node)]
     if isinstance(node, py_trees.composites.Parallel):
-        return py_trees.composites.Parallel(node.name, policy=node.policy, children=copies)
+        return py_trees.composites.Parallel(node.name, policy=node.policy, children=kids)
     if isinstance(node, py_trees.composites.Selector):
-        return py_trees.composites.Selector(node.name, memory=node.memory, children=copies)
+        return py_trees.composites.Selector(node.name, memory=node.memory, children=kids)
     if isinstance(node, py_trees.composites.Sequence):
-        return py_trees.composites.Sequence(node.name, memory=node.memory, children=copies)
+        return py_trees.composites.Sequence(node.name, memory=node.memory, children=kids)
     if isinstance(node, IfThenElse):
-        return _mirror_if(node, seen, copies)
+        return _mirror_if(node, seen, kids)
     if isinstance(node, py_trees.composites.Composite):
         # frida's guard ticks its condition, then its child, every tick: a reactive sequence (it was
         # mirrored as one leaf, dropping the 8 nodes of the pick's steady path beneath it).
-        return py_trees.composites.Sequence(node.name, memory=False, children=copies)
-    if len(copies) == 1 and id(node.children[0]) in seen:
+        return py_trees.composites.Sequence(node.name, memory=False, children=kids)
+    if len(kids) == 1 and id(node.children[0]) in seen:
         decorator = _TRANSFORM.get((seen[id(node.children[0])], status), py_trees.decorators.PassThrough)
-        return decorator(name=node.name, child=copies[0])
+        return decorator(name=node.name, child=kids[0])
     return _LEAF[status](node.name)
 
 
@@ -137,21 +146,30 @@ def _script(hang: str) -> str:
     return ";".join(f"{call}=hang" for call in CALLS) if hang == "all" else f"{hang}=hang"
 
 
-def _frida_tree(args: argparse.Namespace, params: dict[str, Any]) -> tuple[Any, py_trees.trees.BehaviourTree]:
-    """Load the tree and bring it to its steady RUNNING state (falling back to hanging every call)."""
+def _frida_tree(args: argparse.Namespace, params: dict[str, Any]) -> tuple[Any, py_trees.trees.BehaviourTree, str]:
+    """Load the tree and bring it to its steady RUNNING state (falling back to hanging every call).
+
+    Returns the root, the tree and the hang mode that made it steady."""
+    for hang in dict.fromkeys((args.hang, "all")):
+        py_trees.blackboard.Blackboard.clear()
+        root, tree = _steady_frida(args, params, hang)
+        if root.status is Status.RUNNING:
+            return root, tree, hang
+    raise RuntimeError(f"{args.tree} is {root.status.value} after warm-up; the bench needs a RUNNING tree")
+
+
+def _steady_frida(args: argparse.Namespace, params: dict[str, Any],
+                  hang: str) -> tuple[Any, py_trees.trees.BehaviourTree]:
+    """One more copy of the frida tree (its own run namespace), set up on the fakes and warmed up."""
     from frida_bt.backends import make_backends
     from frida_bt.runtime import load_tree
 
-    for hang in dict.fromkeys((args.hang, "all")):
-        py_trees.blackboard.Blackboard.clear()
-        root = load_tree(args.tree, **params)
-        tree = py_trees.trees.BehaviourTree(root)
-        tree.setup(**make_backends("fake", seed=0, inject=_script(hang)))
-        for _ in range(args.warmup):
-            tree.tick()
-        if root.status is Status.RUNNING:
-            return root, tree
-    raise RuntimeError(f"{args.tree} is {root.status.value} after warm-up; the bench needs a RUNNING tree")
+    root = load_tree(args.tree, **params)
+    tree = py_trees.trees.BehaviourTree(root)
+    tree.setup(**make_backends("fake", seed=0, inject=_script(hang)))
+    for _ in range(args.warmup):
+        tree.tick()
+    return root, tree
 
 
 def _steady(tree: py_trees.trees.BehaviourTree, warmup: int) -> _Counter:
@@ -179,7 +197,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     from frida_bt import trees
 
     params = trees.parse_cli_params(trees.load_spec(args.tree), args.params)
-    root, frida = _frida_tree(args, params)
+    root, frida, hang = _frida_tree(args, params)
     steady = _steady(frida, 1)
     plain = py_trees.trees.BehaviourTree(mirror(root, steady.seen))
     plain.setup()
@@ -190,7 +208,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         fr.append(_block(frida, args.ticks))
         pt.append(_block(plain, args.ticks))
     f_med, p_med = statistics.median(fr), statistics.median(pt)
-    return {
+    line: dict[str, Any] = {
         "bench": "tick", "tree": str(args.tree), "nodes": len(list(root.iterate())),
         "py_trees_nodes": len(list(plain.root.iterate())),
         "depth": _depth(root), "py_trees_depth": _depth(plain.root),
@@ -201,3 +219,9 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         "ratio": round(f_med / p_med, 4), "target_ratio": 1.15,
         "latency": {"frida": histogram(fr, "us"), "py_trees": histogram(pt, "us")},
     }
+    if args.breakdown:
+        from frida_bt.bench import _tick_breakdown
+
+        copies, counts = _tick_breakdown.copies_without(lambda: _steady_frida(args, params, hang), root, steady.seen)
+        line["breakdown"] = _tick_breakdown.measure(frida, plain, copies, counts, args.blocks, args.ticks)
+    return line
