@@ -9,8 +9,6 @@ calls only.
 
 from __future__ import annotations
 
-import contextlib
-from collections.abc import Iterator
 from contextvars import ContextVar
 from dataclasses import dataclass
 
@@ -38,11 +36,20 @@ def current() -> Caller | None:
     return _CALLER.get()
 
 
-@contextlib.contextmanager
-def calling(caller: Caller | None) -> Iterator[None]:
-    """Attribute the backend calls made inside to ``caller``."""
-    token = _CALLER.set(caller)
-    try:
-        yield
-    finally:
-        _CALLER.reset(token)
+class calling:  # noqa: N801 - used as a function: ``with calling(caller):``
+    """Attribute the backend calls made inside to ``caller``.
+
+    A class, not a ``contextlib.contextmanager``: every leaf enters it on every tick, and a
+    generator-based context manager costs a few times more.
+    """
+
+    __slots__ = ("_caller", "_token")
+
+    def __init__(self, caller: Caller | None) -> None:
+        self._caller = caller
+
+    def __enter__(self) -> None:
+        self._token = _CALLER.set(self._caller)
+
+    def __exit__(self, *exc: object) -> None:
+        _CALLER.reset(self._token)

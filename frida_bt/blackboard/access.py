@@ -60,6 +60,23 @@ def _run_client(owner: str, namespace: str) -> py_trees.blackboard.Client:
     return client
 
 
+_ABSENT = object()
+_BOARD = py_trees.blackboard.Blackboard
+
+
+def _lookup(client: py_trees.blackboard.Client, full: str) -> object:
+    """The value under the registered key ``full``, or ``_ABSENT`` when it holds none.
+
+    Straight from py_trees' storage: a client's get() costs a few microseconds (name checks,
+    access checks, remapping) and a leaf reads on every tick.  Through the client when py_trees'
+    activity stream is on (a trace, a blackboard view), so that it logs the read, and for a
+    nested name ('a.b', an attribute of a key's value).
+    """
+    if _BOARD.activity_stream is None and "." not in full:
+        return _BOARD.storage.get(full, _ABSENT)
+    return client.get(full) if client.exists(full) else _ABSENT
+
+
 class RunKeys:
     """Whole-key reads and writes of a tree's own nodes (its root, a ``switch``) in one run's namespace.
 
@@ -76,12 +93,12 @@ class RunKeys:
 
     def exists(self, name: str) -> bool:
         """Return whether key ``name`` holds a value."""
-        return self._client.exists(self._full[name])
+        return _lookup(self._client, self._full[name]) is not _ABSENT
 
     def find(self, name: str) -> object | None:
         """Return the value of key ``name``, or None when it has none."""
-        full = self._full[name]
-        return self._client.get(full) if self._client.exists(full) else None
+        value = _lookup(self._client, self._full[name])
+        return None if value is _ABSENT else value
 
     def set(self, name: str, value: object) -> None:
         """Write ``value`` to key ``name``."""
@@ -113,19 +130,20 @@ class PortAccess:
 
     def has(self, port: str) -> bool:
         """Return whether the input port's key holds a value."""
-        return self._client.exists(self._reads[port][0])
+        return _lookup(self._client, self._reads[port][0]) is not _ABSENT
 
     def get(self, port: str) -> object:
         """Return the value wired to input ``port``; MissingInput when absent."""
-        full, _ = self._reads[port]
-        if not self._client.exists(full):
+        full = self._reads[port][0]
+        value = _lookup(self._client, full)
+        if value is _ABSENT:
             raise MissingInput(f"input '{port}' reads '{full}', which nothing has written")
-        return self._client.get(full)
+        return value
 
     def current(self, port: str) -> object | None:
         """Return what the key of port ``port`` (input or output) holds now, or None when nothing."""
-        full = self.key_of(port)
-        return self._client.get(full) if self._client.exists(full) else None
+        value = _lookup(self._client, self.key_of(port))
+        return None if value is _ABSENT else value
 
     def set(self, port: str, value: object) -> None:
         """Write ``value`` to output ``port``; TypeError when it is not of the port's type."""
