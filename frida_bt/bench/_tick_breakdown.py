@@ -5,11 +5,12 @@ leaves, and each of frida's own node types: guard, if, switch, try_each, ...) a 
 the steady frida tree has every node of that kind replaced, in place, by the py_trees built-in
 the mirror uses for it (:func:`frida_bt.bench.tick.stand_in`), over the same children.  A kind's
 share is what the swap saves: the root tick of the copy against frida's blocks on either side
-of it, median over rounds, in microseconds per tick.  Only the root's tick is timed: the rest
-of ``BehaviourTree.tick`` is py_trees walking every node for its visitors, the same code on both
-trees, and leaving it out keeps the differences well above the machine's noise.
-``overhead_us`` is frida against the py_trees mirror measured the same way, ``unattributed_us``
-what no swap accounts for, and ``noise_floor_us`` the share of a copy with nothing swapped.
+of it, median over rounds, in microseconds per tick.  Only the root's tick is timed there, which
+keeps the differences above the machine's noise; the rest of ``BehaviourTree.tick`` is py_trees
+walking every node for its visitors, the same code on both trees, and its share (``tree_walk``) is
+the whole tick's overhead, frida against the mirror between frida's blocks, less the root tick's.
+``unattributed_us`` is what no swap accounts for in the root tick, and ``noise_floor_us`` the
+share of a copy with nothing swapped.
 """
 
 from __future__ import annotations
@@ -21,12 +22,15 @@ from typing import Any
 import py_trees
 from py_trees.common import Status
 
-from frida_bt.bench.tick import _steady, stand_in
+from frida_bt.bench.tick import _block, _steady, stand_in
 from frida_bt.behaviours.base import Action, Condition, Leaf
 from frida_bt.trees.nodetypes import NODE_TYPES
 from frida_bt.trees.root import TreeRoot
 
 
+WALK = "tree_walk"
+"""The rest of a tick: py_trees' walk of every node for its visitors, which costs more on frida's
+tree (more classes, bigger nodes, spread through memory) only once the tick has run, never when timed alone."""
 NOTHING = "nothing"
 """The control copy: nothing swapped, so its share is the measurement's noise."""
 
@@ -113,24 +117,32 @@ def measure(frida: py_trees.trees.BehaviourTree, plain: py_trees.trees.Behaviour
             raise RuntimeError(f"swapping out {name} changed the steady tick; its share would not be overhead")
     others = {**copies, "py_trees": plain}
     saved: dict[str, list[float]] = {name: [] for name in others}
-    own: dict[str, list[float]] = {name: [] for name in others}
+    full: list[float] = []
     fr: list[float] = []
+    pt: list[float] = []
     for _ in range(blocks):
         for name, tree in others.items():
             before, x, after = root_block(frida, ticks), root_block(tree, ticks), root_block(frida, ticks)
             saved[name].append((before + after) / 2 - x)
-            own[name].append(x)
             fr += [before, after]
+            if tree is plain:
+                pt.append(x)
+        before, x, after = _block(frida, ticks), _block(plain, ticks), _block(frida, ticks)
+        full.append((before + after) / 2 - x)
     shares = {name: round(statistics.median(saved[name]), 3) for name in counts}
-    overhead = statistics.median(saved["py_trees"])
+    root_overhead = statistics.median(saved["py_trees"])
+    overhead = statistics.median(full)
+    shares[WALK] = round(overhead - root_overhead, 3)
     return {
         "method": "root tick of frida minus that of frida with one kind of node swapped for the mirror's "
-                  "py_trees stand-in, frida measured on both sides; median over rounds, us per tick",
+                  "py_trees stand-in, frida measured on both sides; median over rounds, us per tick; "
+                  f"{WALK}: the whole tick's overhead less the root tick's",
         "nodes_on_path": counts, "us_per_tick": shares,
-        "overhead_us": round(overhead, 3), "unattributed_us": round(overhead - sum(shares.values()), 3),
+        "overhead_us": round(overhead, 3), "root_tick_overhead_us": round(root_overhead, 3),
+        "unattributed_us": round(root_overhead - sum(v for k, v in shares.items() if k != WALK), 3),
         "noise_floor_us": round(statistics.median(saved[NOTHING]), 3),
         "frida_root_tick_us": round(statistics.median(fr), 3),
-        "py_trees_root_tick_us": round(statistics.median(own["py_trees"]), 3),
+        "py_trees_root_tick_us": round(statistics.median(pt), 3),
         "blocks": blocks, "ticks": ticks,
     }
 

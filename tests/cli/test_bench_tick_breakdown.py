@@ -31,11 +31,16 @@ def test_breakdown_shares_add_up_to_the_overhead(capsys: pytest.CaptureFixture[s
     data = json.loads(capsys.readouterr().out)
     part = data["breakdown"]
     assert part["nodes_on_path"] == PICK_PATH_KINDS
-    assert set(part["us_per_tick"]) == set(PICK_PATH_KINDS)  # one share per kind, the control apart
+    # one share per kind (the control apart), and the walk of the whole tree
+    assert set(part["us_per_tick"]) == {*PICK_PATH_KINDS, _tick_breakdown.WALK}
     assert sum(part["nodes_on_path"].values()) <= data["visited_per_tick"]
-    # What the swaps explain plus what they do not is the measured total (up to the rounding of each).
+    # What the swaps explain plus what they do not is the root tick's overhead, and with the walk
+    # the whole tick's (up to the rounding of each figure).
+    rounding = 0.001 * (len(PICK_PATH_KINDS) + 3)
+    kinds = sum(part["us_per_tick"][k] for k in PICK_PATH_KINDS)
+    assert kinds + part["unattributed_us"] == pytest.approx(part["root_tick_overhead_us"], abs=rounding)
     explained = sum(part["us_per_tick"].values()) + part["unattributed_us"]
-    assert explained == pytest.approx(part["overhead_us"], abs=0.001 * (len(PICK_PATH_KINDS) + 2))
+    assert explained == pytest.approx(part["overhead_us"], abs=rounding)
     assert (part["blocks"], part["ticks"]) == (2, 5)
     assert part["frida_root_tick_us"] > 0 and part["py_trees_root_tick_us"] > 0
     assert isinstance(part["noise_floor_us"], float)

@@ -30,7 +30,16 @@ class IfThenElse(py_trees.composites.Composite):
         self._branch: py_trees.behaviour.Behaviour | None = None
 
     def tick(self) -> Iterator[py_trees.behaviour.Behaviour]:
-        """Settle the condition, then tick the chosen branch."""
+        """Settle the condition, then tick the chosen branch.
+
+        Once the branch is chosen this returns the branch's tick instead of wrapping it in a
+        generator of its own: every node ticked below yields through one layer fewer.
+        """
+        if self.status == Status.RUNNING and self._branch is not None:
+            return tick_chosen(self, self._branch)
+        return self._settle()
+
+    def _settle(self) -> Iterator[py_trees.behaviour.Behaviour]:
         if self.status != Status.RUNNING:
             self._branch = None
             self.initialise()
@@ -48,7 +57,6 @@ class IfThenElse(py_trees.composites.Composite):
                 yield self
                 return
         yield from tick_chosen(self, self._branch)
-
 
 def flow(analysis: Any, p: Any, s: frozenset[str]) -> tuple[Keys, Keys]:  # see base.FlowFn
     """``then`` starts from the condition's success set, ``else`` from its failure set."""

@@ -56,17 +56,20 @@ class Switch(py_trees.composites.Composite):
         return self.children[-1] if self.has_default else None
 
     def tick(self) -> Iterator[py_trees.behaviour.Behaviour]:
-        """Choose the case when starting, then tick it."""
-        if self.status != Status.RUNNING:
-            self.initialise()
-            self._case = self.chosen()
-            if self._case is None:
-                self.stop(Status.FAILURE)
-                yield self
-                return
-        assert self._case is not None
-        yield from tick_chosen(self, self._case)
+        """Choose the case when starting, then tick it (returning its tick while it runs, one
+        generator layer fewer for every node below, as an if does)."""
+        if self.status == Status.RUNNING and self._case is not None:
+            return tick_chosen(self, self._case)
+        return self._start()
 
+    def _start(self) -> Iterator[py_trees.behaviour.Behaviour]:
+        self.initialise()
+        self._case = self.chosen()
+        if self._case is None:
+            self.stop(Status.FAILURE)
+            yield self
+            return
+        yield from tick_chosen(self, self._case)
 
 def flow(analysis: Any, p: Any, s: frozenset[str]) -> tuple[Keys, Keys]:  # see base.FlowFn
     """Any case may run, from what was written before; without a default, no match fails at once."""
