@@ -20,7 +20,7 @@ branch retries it (the runtime ends the run with ``INTERNAL_ERROR``, or raises).
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from typing import Any, ClassVar, Generic, TypeVar, cast
 
 import py_trees
@@ -116,6 +116,17 @@ class Leaf(py_trees.behaviour.Behaviour):
         self.clock: Clock = WallClock()
         self.backends: Backends = NO_BACKENDS
         self._caller: Caller | None = None
+
+    def iterate(self, direct_descendants: bool = False) -> Iterator[py_trees.behaviour.Behaviour]:
+        """Yield this leaf: what py_trees' own iterate yields for a node without children.
+
+        py_trees walks every node of a tree on every tick (``BehaviourTree.tick``, for its
+        visitors), and that walk cost more on pick's loaded tree than on the same tree of py_trees
+        built-ins (``bench tick --breakdown``, ``tree_walk``: 65-90 us of a 450-650 us tick; likely
+        its 40 leaf classes against a few, and nodes allocated among their ports and params).
+        Leaves are most of the nodes; not looking at their empty child lists brought it to 3-12 us.
+        """
+        yield self
 
     # ------------------------------------------------------------------ lifecycle
     def setup(self, **kwargs: Any) -> None:
