@@ -12,7 +12,9 @@ built-ins returning their steady status, and subtrees a steady tick never
 reaches as fillers of the same shape (py_trees walks the whole tree every
 tick with recursive generators, so both size and depth cost).  Both trees are ticked in
 alternating blocks in one process; the figures are medians over blocks of
-microseconds per tick.  ``ratio`` = frida / py_trees (target <= 1.15).
+microseconds per tick.  ``ratio`` = frida / py_trees (target <= 1.05).
+``--breakdown`` adds where frida's extra microseconds go, by kind of node
+(:mod:`frida_bt.bench._tick_breakdown`).
 """
 
 from __future__ import annotations
@@ -216,7 +218,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         "n": args.blocks * args.ticks, "blocks": args.blocks,
         "frida_us_per_tick": round(f_med, 3), "py_trees_us_per_tick": round(p_med, 3),
         "frida_p95_us": round(_pct(fr, 95), 3), "py_trees_p95_us": round(_pct(pt, 95), 3),
-        "ratio": round(f_med / p_med, 4), "target_ratio": 1.15,
+        "ratio": round(f_med / p_med, 4), "target_ratio": 1.05,
         "latency": {"frida": histogram(fr, "us"), "py_trees": histogram(pt, "us")},
     }
     if args.breakdown:
