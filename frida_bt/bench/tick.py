@@ -219,6 +219,9 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         "frida_us_per_tick": round(f_med, 3), "py_trees_us_per_tick": round(p_med, 3),
         "frida_p95_us": round(_pct(fr, 95), 3), "py_trees_p95_us": round(_pct(pt, 95), 3),
         "ratio": round(f_med / p_med, 4), "target_ratio": 1.05,
+        # each frida block over the py_trees block ticked right after it: less moved by load that
+        # changes between the blocks than the ratio of the two medians
+        "paired_ratio": round(statistics.median(f / p for f, p in zip(fr, pt)), 4),
         "latency": {"frida": histogram(fr, "us"), "py_trees": histogram(pt, "us")},
     }
     if args.breakdown:

@@ -132,7 +132,7 @@ def test_bench_tick(mini_tree: Path, capsys: pytest.CaptureFixture[str]) -> None
     assert data["visited_per_tick"] == data["py_trees_visited_per_tick"] == 5  # wrapper..try_each..close_gripper
     assert data["nodes"] == data["py_trees_nodes"] == 13  # the mirror is as big: py_trees walks every node a tick
     assert data["depth"] == data["py_trees_depth"] == 5  # and as deep: its walk is a recursive generator
-    assert data["n"] == 60 and data["ratio"] > 0
+    assert data["n"] == 60 and data["ratio"] > 0 and data["paired_ratio"] > 0
 
 
 def test_bench_tick_mirrors_a_guard_on_the_steady_path(capsys: pytest.CaptureFixture[str]) -> None:
