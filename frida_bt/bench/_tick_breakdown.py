@@ -10,7 +10,8 @@ keeps the differences above the machine's noise; the rest of ``BehaviourTree.tic
 walking every node for its visitors, the same code on both trees, and its share (``tree_walk``) is
 the whole tick's overhead, frida against the mirror between frida's blocks, less the root tick's.
 ``unattributed_us`` is what no swap accounts for in the root tick, and ``noise_floor_us`` the
-share of a copy with nothing swapped.
+share of a copy with nothing swapped.  ``trace_attached_us`` is apart: what a copy with a trace
+attached (``--trace``, a recording) costs more per tick, its record of each tick included.
 """
 
 from __future__ import annotations
@@ -107,9 +108,40 @@ def root_block(tree: py_trees.trees.BehaviourTree, ticks: int) -> float:
     return (time.perf_counter() - t0) / ticks * 1e6
 
 
+class Traced:
+    """A steady copy of the tree with a :class:`~frida_bt.trace.Trace` attached, as ``run(trace=...)`` does.
+
+    py_trees' activity stream, which the trace reads the tick's blackboard writes from, is
+    process-wide: it is on only while this copy ticks, so the other trees run as without a trace.
+    The backends are not wrapped: a steady tick starts no call, it polls the one that hangs.
+    """
+
+    def __init__(self, root: py_trees.behaviour.Behaviour, tree: py_trees.trees.BehaviourTree) -> None:
+        from frida_bt.trace import Trace
+
+        self.tree, self.trace = tree, Trace(None, timings=False)
+        board = py_trees.blackboard.Blackboard
+        was = board.activity_stream
+        self.trace.attach(tree, root, root.namespace)
+        self._stream, board.activity_stream = board.activity_stream, was
+
+    def block(self, ticks: int) -> float:
+        """Microseconds per tick of ``ticks`` ticks, each followed by the trace's record of it."""
+        board = py_trees.blackboard.Blackboard
+        self.trace.records.clear()  # only this block's, kept until the next
+        was, board.activity_stream = board.activity_stream, self._stream
+        t0 = time.perf_counter()
+        for i in range(ticks):
+            self.tree.tick()
+            self.trace.tick(i, 0.0)
+        us = (time.perf_counter() - t0) / ticks * 1e6
+        board.activity_stream = was
+        return us
+
+
 def measure(frida: py_trees.trees.BehaviourTree, plain: py_trees.trees.BehaviourTree,
             copies: dict[str, py_trees.trees.BehaviourTree], counts: dict[str, int],
-            blocks: int, ticks: int) -> dict[str, Any]:
+            blocks: int, ticks: int, traced: Traced) -> dict[str, Any]:
     """The breakdown of the JSON line: each copy's root tick against frida's blocks on either side of it."""
     visits = len(_steady(frida, 1).seen)
     for name, copy in copies.items():  # a swap must keep the steady state: the same visits every tick
@@ -118,6 +150,7 @@ def measure(frida: py_trees.trees.BehaviourTree, plain: py_trees.trees.Behaviour
     others = {**copies, "py_trees": plain}
     saved: dict[str, list[float]] = {name: [] for name in others}
     full: list[float] = []
+    trace: list[float] = []
     fr: list[float] = []
     pt: list[float] = []
     for _ in range(blocks):
@@ -129,6 +162,8 @@ def measure(frida: py_trees.trees.BehaviourTree, plain: py_trees.trees.Behaviour
                 pt.append(x)
         before, x, after = _block(frida, ticks), _block(plain, ticks), _block(frida, ticks)
         full.append((before + after) / 2 - x)
+        before, x, after = _block(frida, ticks), traced.block(ticks), _block(frida, ticks)
+        trace.append(x - (before + after) / 2)
     shares = {name: round(statistics.median(saved[name]), 3) for name in counts}
     root_overhead = statistics.median(saved["py_trees"])
     overhead = statistics.median(full)
@@ -141,6 +176,8 @@ def measure(frida: py_trees.trees.BehaviourTree, plain: py_trees.trees.Behaviour
         "overhead_us": round(overhead, 3), "root_tick_overhead_us": round(root_overhead, 3),
         "unattributed_us": round(root_overhead - sum(v for k, v in shares.items() if k != WALK), 3),
         "noise_floor_us": round(statistics.median(saved[NOTHING]), 3),
+        # not in overhead_us: a py_trees tree has no trace, and a run attaches one only when asked
+        "trace_attached_us": round(statistics.median(trace), 3),
         "frida_root_tick_us": round(statistics.median(fr), 3),
         "py_trees_root_tick_us": round(statistics.median(pt), 3),
         "blocks": blocks, "ticks": ticks,
@@ -148,7 +185,7 @@ def measure(frida: py_trees.trees.BehaviourTree, plain: py_trees.trees.Behaviour
 
 
 def copies_without(load: Any, root: py_trees.behaviour.Behaviour,
-                   seen: dict[int, Status]) -> tuple[dict[str, py_trees.trees.BehaviourTree], dict[str, int]]:
+                   seen: dict[int, Status]) -> tuple[dict[str, py_trees.trees.BehaviourTree], dict[str, int], Traced]:
     """One steady copy of the tree per kind on the path (``load()`` builds one), with that kind swapped."""
     counts = kinds_on_path(root, seen)
     copies = {}
@@ -156,4 +193,4 @@ def copies_without(load: Any, root: py_trees.behaviour.Behaviour,
         _, tree = load()
         without(tree, _steady(tree, 1).seen, name)
         copies[name] = tree
-    return copies, counts
+    return copies, counts, Traced(*load())

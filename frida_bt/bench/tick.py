@@ -227,6 +227,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     if args.breakdown:
         from frida_bt.bench import _tick_breakdown
 
-        copies, counts = _tick_breakdown.copies_without(lambda: _steady_frida(args, params, hang), root, steady.seen)
-        line["breakdown"] = _tick_breakdown.measure(frida, plain, copies, counts, args.blocks, args.ticks)
+        copies, counts, traced = _tick_breakdown.copies_without(lambda: _steady_frida(args, params, hang), root,
+                                                                 steady.seen)
+        line["breakdown"] = _tick_breakdown.measure(frida, plain, copies, counts, args.blocks, args.ticks, traced)
     return line

@@ -43,7 +43,7 @@ def test_breakdown_shares_add_up_to_the_overhead(capsys: pytest.CaptureFixture[s
     assert explained == pytest.approx(part["overhead_us"], abs=rounding)
     assert (part["blocks"], part["ticks"]) == (2, 5)
     assert part["frida_root_tick_us"] > 0 and part["py_trees_root_tick_us"] > 0
-    assert isinstance(part["noise_floor_us"], float)
+    assert isinstance(part["noise_floor_us"], float) and isinstance(part["trace_attached_us"], float)
 
 
 def test_without_leaves_no_frida_node_of_that_kind_on_the_path() -> None:
@@ -60,3 +60,19 @@ def test_without_leaves_no_frida_node_of_that_kind_on_the_path() -> None:
     # every kind swapped out: the steady path is py_trees' own nodes only, still RUNNING
     assert _tick_breakdown.kinds_on_path(tree.root, tick._steady(tree, 1).seen) == {}
     assert tree.root.status.value == "RUNNING" and tree.root is not root
+
+
+def test_a_traced_copy_records_its_ticks_and_leaves_the_stream_as_it_was() -> None:
+    import py_trees
+
+    args = _bench_args("--warmup", "5")
+    params = trees.parse_cli_params(trees.load_spec(args.tree), args.params)
+    _, _, hang = tick._frida_tree(args, params)
+    stream = py_trees.blackboard.Blackboard.activity_stream
+    traced = _tick_breakdown.Traced(*tick._steady_frida(args, params, hang))
+    assert py_trees.blackboard.Blackboard.activity_stream is stream  # as it was, outside the copy's blocks
+    traced.block(3)
+    traced.block(3)
+    records = traced.trace.records  # the last block's
+    assert [r["tick"] for r in records] == [0, 1, 2] and all(r["kind"] == "tick" for r in records)
+    assert py_trees.blackboard.Blackboard.activity_stream is stream
