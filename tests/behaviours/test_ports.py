@@ -29,3 +29,30 @@ def test_a_write_of_the_wrong_type_is_refused_with_the_port_s_type(kit: Any) -> 
     with pytest.raises(TypeError, match=r"output 'grasps' \(/frida/test/grasps\) takes tuple\[Grasp, \.\.\.\], got Point"):
         node.write(node.GRASPS, Point((0.0, 0.0, 0.0)))  # the wrong type, on purpose
     assert not kit.has("grasps")
+
+
+@pytest.mark.parametrize("stream_on", [False, True])
+def test_reads_are_the_same_with_py_trees_activity_stream_off_or_on(kit: Any, values: dict[str, Any],
+                                                                    stream_on: bool) -> None:
+    # Off, a read goes straight to py_trees' storage; on (a trace), through the client, which logs it.
+    import py_trees
+
+    board = py_trees.blackboard.Blackboard
+    was = board.activity_stream
+    node = kit.leaf("generate_grasps")
+    try:
+        if stream_on:
+            board.enable_activity_stream(maximum_size=100)
+        else:
+            board.disable_activity_stream()
+        assert not node.ports.has("cluster") and node.ports.current("cluster") is None
+        with pytest.raises(MissingInput):
+            node.read(node.CLUSTER)
+        kit.put("cluster", values["cluster"])
+        assert node.ports.has("cluster") and node.read(node.CLUSTER) is values["cluster"]
+        assert node.ports.current("cluster") is values["cluster"]
+        reads = [] if board.activity_stream is None else [
+            i for i in board.activity_stream.data if i.activity_type == py_trees.blackboard.ActivityType.READ.value]
+        assert bool(reads) is stream_on and all(i.key == "/frida/test/cluster" for i in reads)
+    finally:
+        board.activity_stream = was
