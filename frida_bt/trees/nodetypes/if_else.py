@@ -58,6 +58,7 @@ class IfThenElse(py_trees.composites.Composite):
                 return
         yield from tick_chosen(self, self._branch)
 
+
 def flow(analysis: Any, p: Any, s: frozenset[str]) -> tuple[Keys, Keys]:  # see base.FlowFn
     """``then`` starts from the condition's success set, ``else`` from its failure set."""
     cond_ok, cond_fail = analysis.run(p.children[0], s)
