@@ -112,10 +112,13 @@ class ComputeWorker:
         # weak: a job dropped unpolled (a test, a host that discards a subtree) must not hold physics forever
         self._open: weakref.WeakSet[ComputeJob[Any]] = weakref.WeakSet()
         self._running: set[Future[Any]] = set()
+        self._here = threading.local()
         self.started = 0
         """Functions submitted so far; the n-th has index n in ``spent_ms``."""
         self.spent_ms: list[float] = []
         """Wall milliseconds each submitted function took (0 until it returns): the runtime's phases."""
+        self.names: list[str] = []
+        """The name of the Job each submitted function is for (what a bench says was computing)."""
 
     def submit(self, job: ComputeJob[Any], fn: Callable[[], Any]) -> Future[Any]:
         """Queue ``fn`` for ``job``; physics is held until the job is released."""
@@ -125,12 +128,15 @@ class ComputeWorker:
             index = self.started
             self.started += 1
             self.spent_ms.append(0.0)
+            self.names.append(job.name)
 
             def timed() -> Any:
                 t0 = time.perf_counter()
+                self._here.running = True
                 try:
                     return fn()
                 finally:
+                    self._here.running = False
                     self.spent_ms[index] = (time.perf_counter() - t0) * 1e3
 
             future = self._pool.submit(timed)
@@ -148,6 +154,10 @@ class ComputeWorker:
         """True while a started compute Job's outcome is unseen or its function still runs."""
         with self._lock:
             return bool(self._open or self._running)
+
+    def running_here(self) -> bool:
+        """True in the worker thread while it runs a compute Job's function."""
+        return bool(getattr(self._here, "running", False))
 
     def busy(self) -> bool:
         """True while a queued function has not returned (it may be reading backend state)."""

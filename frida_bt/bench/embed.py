@@ -18,12 +18,27 @@ processes on a shared machine; ``/proc/thread-self/schedstat``), so
 whatever the machine's load.  ``compute_ticks`` counts the host ticks that ran
 while a compute Job's function was running: the host kept its rate through
 them.  ``--estop-at T`` sets the e-stop at host tick T.
+
+``longest`` describes the longest host ticks, so a slow one says what it was
+doing: the leaf whose tick took longest, the physics steps the world advanced,
+the compute Jobs started and the one running in the worker (and the worker's
+CPU time meanwhile), the host thread's CPU, run-queue and blocked time (blocked
+in ``tree.tick()``, ``tick_blocked_ms``, is waiting for the GIL: no leaf waits),
+whether the step found physics held, and garbage collection (a ``gc`` callback;
+it holds the GIL in whichever thread runs it).  ``physics_steps_max``,
+``tick_blocked_max_ms``, ``gc_max_ms`` and ``gc_oldest_generation`` sum those
+up over the run; ``renders_in_child`` counts the camera frames the render
+process drew (``backends.sim.render_process``); ``load_avg_1m`` is the
+machine's load average before and after the run.
 """
 
 from __future__ import annotations
 
 import argparse
+import gc
+import os
 import statistics
+import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -38,6 +53,8 @@ from frida_bt.bench._latency import histogram
 PICK = Path(__file__).resolve().parents[2] / "trees" / "pick.yaml"
 RATE_HZ = 50.0
 """The host's tick rate, wall time."""
+LONGEST = 8
+"""How many of the longest host ticks the JSON line describes."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -62,7 +79,7 @@ class EStop(py_trees.behaviour.Behaviour):
 
 @dataclass
 class HostTick:
-    """One host tick, milliseconds of wall time."""
+    """One host tick, milliseconds of wall time, and what it did."""
 
     tick_ms: float
     """``tree.tick()``."""
@@ -72,6 +89,42 @@ class HostTick:
     """Of ``loop_ms``, the host thread's wait in the OS run queue (other processes)."""
     computing: bool
     """A compute Job's function was running when the tick started."""
+    cpu_ms: float = 0.0
+    """Of ``loop_ms``, the host thread's time on a CPU."""
+    leaf: str = ""
+    """The leaf whose tick took longest in this host tick."""
+    leaf_ms: float = 0.0
+    physics_steps: int = 0
+    """240 Hz physics steps the world advanced in this host tick."""
+    started: tuple[str, ...] = ()
+    """The compute Jobs this tick started."""
+    running: str = ""
+    """The compute Job whose function ran in the worker during the tick ('' when none)."""
+    worker_cpu_ms: float = 0.0
+    """The compute worker's time on a CPU during the tick: what the host may have waited for the GIL behind."""
+    gc_ms: float = 0.0
+    """Garbage collection in the process during the tick (any thread; it holds the GIL)."""
+    gc_generation: int = -1
+    """The oldest generation collected during the tick (-1: none)."""
+    tick_blocked_ms: float = 0.0
+    """Of ``tick_ms``, neither on a CPU nor queued: no leaf waits, so this is waiting for the GIL."""
+    held: bool = False
+    """The world step found physics held by compute and waited (up to one control period) for the worker."""
+
+    @property
+    def blocked_ms(self) -> float:
+        """Of ``loop_ms``, neither on a CPU nor queued: waiting for the GIL or for the worker."""
+        return max(0.0, self.loop_ms - self.cpu_ms - self.queued_ms)
+
+    def report(self, index: int) -> dict[str, Any]:
+        """The tick as a JSON object (the bench's ``longest``)."""
+        return {"tick": index, "loop_ms": round(self.loop_ms, 2), "tree_tick_ms": round(self.tick_ms, 2),
+                "cpu_ms": round(self.cpu_ms, 2), "queued_ms": round(self.queued_ms, 2),
+                "blocked_ms": round(self.blocked_ms, 2), "leaf": self.leaf, "leaf_ms": round(self.leaf_ms, 2),
+                "physics_steps": self.physics_steps, "started": list(self.started), "running": self.running,
+                "worker_cpu_ms": round(self.worker_cpu_ms, 2), "gc_ms": round(self.gc_ms, 2),
+                "gc_generation": self.gc_generation, "tick_blocked_ms": round(self.tick_blocked_ms, 2),
+                "held": self.held}
 
 
 @dataclass
@@ -87,13 +140,104 @@ class HostRun:
     """The first host tick after the e-stop at whose end the pick was no longer running."""
 
 
-def _queued_ns() -> int:
-    """This thread's total run-queue wait so far, ns (0 where the kernel does not say)."""
+def _schedstat(task: str = "thread-self") -> tuple[int, int]:
+    """A thread's total time on a CPU and in the run queue so far, ns ((0, 0) where the kernel does not say)."""
     try:
-        with open("/proc/thread-self/schedstat") as f:
-            return int(f.read().split()[1])
-    except (OSError, IndexError, ValueError):
-        return 0
+        with open(f"/proc/{task}/schedstat") as f:
+            on_cpu, queued = f.read().split()[:2]
+        return int(on_cpu), int(queued)
+    except (OSError, ValueError):
+        return 0, 0
+
+
+class _LeafTimes(py_trees.visitors.VisitorBase):
+    """The leaf whose tick took longest in one tree tick (the time since the node visited before it)."""
+
+    def __init__(self) -> None:
+        super().__init__(full=False)
+        self.last, self.leaf, self.ms = 0.0, "", 0.0
+
+    def initialise(self) -> None:
+        self.last, self.leaf, self.ms = time.perf_counter(), "", 0.0
+
+    def run(self, behaviour: py_trees.behaviour.Behaviour) -> None:
+        now = time.perf_counter()
+        if not behaviour.children and now - self.last > self.ms:
+            self.leaf, self.ms = behaviour.name, now - self.last
+        self.last = now
+
+
+class _GcTimes:
+    """Garbage collection time and the oldest generation collected, since the last ``take``."""
+
+    def __init__(self) -> None:
+        self._t0, self.ms, self.generation = 0.0, 0.0, -1
+
+    def __call__(self, phase: str, info: dict[str, int]) -> None:
+        if phase == "start":
+            self._t0 = time.perf_counter()
+        else:
+            self.ms += (time.perf_counter() - self._t0) * 1e3
+            self.generation = max(self.generation, info["generation"])
+
+    def take(self) -> tuple[float, int]:
+        out = (self.ms, self.generation)
+        self.ms, self.generation = 0.0, -1
+        return out
+
+
+def _worker_task() -> str | None:
+    """The compute worker thread's /proc task path, once it has started."""
+    for t in threading.enumerate():
+        if t.name.startswith("frida-compute") and t.native_id is not None:
+            return f"self/task/{t.native_id}"
+    return None
+
+
+class _Probe:
+    """Measures one host tick: wall, CPU and run-queue time, the world's steps, the worker, GC."""
+
+    def __init__(self, tree: py_trees.trees.BehaviourTree, world: Any) -> None:
+        from frida_bt.backends.jobs import COMPUTE
+
+        self.compute, self.world = COMPUTE, world
+        self.leaves, self.gc = _LeafTimes(), _GcTimes()
+        tree.add_visitor(self.leaves)
+
+    def __enter__(self) -> _Probe:
+        gc.callbacks.append(self.gc)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        gc.callbacks.remove(self.gc)
+
+    def start(self) -> None:
+        self.task = _worker_task()
+        self.worker0 = _schedstat(self.task)[0] if self.task else 0
+        self.started0, self.steps0 = self.compute.started, self.world.physics_steps
+        self.computing = self.compute.busy()
+        self.gc.take()
+        self.host0, self.wall0 = _schedstat(), time.perf_counter()
+
+    def tree_ticked(self) -> None:
+        self.wall1, self.host1 = time.perf_counter(), _schedstat()
+        self.held = self.compute.holding()
+
+    def finish(self) -> HostTick:
+        wall2, host1 = time.perf_counter(), _schedstat()
+        task = self.task or _worker_task()
+        worker_ms = (_schedstat(task)[0] - self.worker0) / 1e6 if task else 0.0
+        names = self.compute.names
+        started = tuple(names[self.started0:self.compute.started])
+        running = names[self.started0 - 1] if self.computing and self.started0 else (started[-1] if started else "")
+        gc_ms, generation = self.gc.take()
+        tick_ms = (self.wall1 - self.wall0) * 1e3
+        tick_blocked = tick_ms - sum(b - a for a, b in zip(self.host0, self.host1, strict=True)) / 1e6
+        return HostTick(tick_ms, (wall2 - self.wall0) * 1e3, (host1[1] - self.host0[1]) / 1e6,
+                        self.computing, cpu_ms=(host1[0] - self.host0[0]) / 1e6, leaf=self.leaves.leaf,
+                        leaf_ms=self.leaves.ms * 1e3, physics_steps=self.world.physics_steps - self.steps0,
+                        started=started, running=running, worker_cpu_ms=worker_ms, gc_ms=gc_ms,
+                        gc_generation=generation, tick_blocked_ms=max(0.0, tick_blocked), held=self.held)
 
 
 def host_pick(seed: int = 1, obj: str = "bottle", estop_at: int | None = None, max_wall: float = 300.0,
@@ -118,27 +262,27 @@ def host_pick(seed: int = 1, obj: str = "bottle", estop_at: int | None = None, m
     out = HostRun(pick=pick, backends=backends, estop_tick=estop_at)
     try:
         tree.setup(**backends)
-        wall0 = next_slot = time.perf_counter()
-        while time.perf_counter() - wall0 < max_wall:
-            n = len(out.ticks)
-            computing = COMPUTE.busy()
-            in_compute = sum(t.computing for t in out.ticks) + computing
-            if (estop_at is not None and n == estop_at) or (computing and in_compute == estop_in_compute):
-                estop.pressed, out.estop_tick = True, n
-            q0, t0 = _queued_ns(), time.perf_counter()
-            tree.tick()
-            t1 = time.perf_counter()
-            world.step(world.control_period)
-            t2, q1 = time.perf_counter(), _queued_ns()
-            out.ticks.append(HostTick((t1 - t0) * 1e3, (t2 - t0) * 1e3, (q1 - q0) / 1e6, computing))
-            if estop.pressed and out.halted_tick is None and pick.status is not Status.RUNNING:
-                out.halted_tick = n  # the pick's leaves cancelled their Jobs, which stops the arm
-                break
-            if host.status in (Status.SUCCESS, Status.FAILURE):
-                break
-            next_slot += period
-            time.sleep(max(0.0, next_slot - time.perf_counter()))
-            next_slot = max(next_slot, time.perf_counter() - period)  # after a long tick, do not catch up in a burst
+        with _Probe(tree, world) as probe:
+            wall0 = next_slot = time.perf_counter()
+            while time.perf_counter() - wall0 < max_wall:
+                n = len(out.ticks)
+                computing = COMPUTE.busy()
+                in_compute = sum(t.computing for t in out.ticks) + computing
+                if (estop_at is not None and n == estop_at) or (computing and in_compute == estop_in_compute):
+                    estop.pressed, out.estop_tick = True, n
+                probe.start()
+                tree.tick()
+                probe.tree_ticked()
+                world.step(world.control_period)
+                out.ticks.append(probe.finish())
+                if estop.pressed and out.halted_tick is None and pick.status is not Status.RUNNING:
+                    out.halted_tick = n  # the pick's leaves cancelled their Jobs, which stops the arm
+                    break
+                if host.status in (Status.SUCCESS, Status.FAILURE):
+                    break
+                next_slot += period
+                time.sleep(max(0.0, next_slot - time.perf_counter()))
+                next_slot = max(next_slot, time.perf_counter() - period)  # after a long tick, do not catch up
         out.status = host.status.value
     finally:
         COMPUTE.wait()
@@ -155,6 +299,9 @@ def _summary(values: list[float], prefix: str) -> dict[str, float]:
 
 def run(args: argparse.Namespace) -> dict[str, Any]:
     """Run one host-driven pick; return the host-tick latency figures."""
+    from frida_bt.backends.sim.render_process import RENDERER
+
+    load_before, renders = os.getloadavg()[0], RENDERER.renders
     result = host_pick(args.seed, args.object, args.estop_at, args.max_wall)
     world = result.backends.world
     assert world is not None, "the sim bundle has a world"
@@ -169,4 +316,11 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
             "compute_own_max_ms": round(max((t.loop_ms - t.queued_ms for t in ticks if t.computing), default=0.0), 3),
             **_summary(loop, "tick"), **_summary([t.tick_ms for t in ticks], "tree_tick"), **_summary(own, "own"),
             "estop_tick": result.estop_tick, "halted_tick": result.halted_tick,
+            "physics_steps_max": max((t.physics_steps for t in ticks), default=0),
+            "tick_blocked_max_ms": round(max((t.tick_blocked_ms for t in ticks), default=0.0), 3),
+            "gc_max_ms": round(max((t.gc_ms for t in ticks), default=0.0), 3),
+            "gc_oldest_generation": max((t.gc_generation for t in ticks), default=-1),
+            "renders_in_child": RENDERER.renders - renders,
+            "load_avg_1m": [round(load_before, 2), round(os.getloadavg()[0], 2)],
+            "longest": [t.report(i) for i, t in sorted(enumerate(ticks), key=lambda it: -it[1].loop_ms)[:LONGEST]],
             "latency": {"host tick + world step": histogram(loop), "of which the host's own": histogram(own)}}

@@ -1,18 +1,31 @@
-"""frida's pick under a host tree: the host's tick never waits on compute, an e-stop halts the pick at once,
-and compute in the worker leaves runs deterministic across processes."""
+"""frida's pick under a host tree: the host's tick never does compute or waits for it, an e-stop halts the
+pick at once, and compute in the worker leaves runs deterministic across processes."""
 
 from __future__ import annotations
 
+import concurrent.futures
 import os
 import subprocess
 import sys
+import threading
+import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+import py_trees
 import pytest
 
 from frida_bt.backends import sim_available
+from frida_bt.backends.grasping.gpd import GpdGrasping
 from frida_bt.backends.jobs import COMPUTE
+from frida_bt.backends.motion.ik import IKSolver
+from frida_bt.backends.motion import planner
+from frida_bt.backends.perception import pick
+from frida_bt.backends.sim import world as world_module
+from frida_bt.backends.sim.detector import SimDetector
+from frida_bt.backends.sim.render_process import RENDERER
 from frida_bt.bench.embed import host_pick
 from frida_bt.runtime import run
 from frida_bt.testing.goldens import trace_text
@@ -22,11 +35,74 @@ pytestmark = [pytest.mark.sim, pytest.mark.slow,
               pytest.mark.skipif(not sim_available(), reason="the sim backend is not there")]
 
 PICK = Path(__file__).resolve().parents[2] / "trees" / "pick.yaml"
-HOST_TICK_MS = 50.0
-"""The longest a 50 Hz host may wait for one tick (and its world step)."""
+STEPS_PER_HOST_TICK = 5
+"""Physics steps one host tick may advance: one control period (5 steps of 240 Hz), never a catch-up."""
+COMPUTE_CALLS = [(planner, "plan_joint_path"), (IKSolver, "solve"), (GpdGrasping, "compute"), (SimDetector, "detect"),
+                 (pick, "pick_cluster")]
+"""The heavy calls of planning, IK, grasp search and perception, whose thread the test records."""
 
 
-def test_a_host_ticking_at_50_hz_never_waits_on_a_whole_pick() -> None:
+class HostLoopSpy:
+    """Records, once the host's first tick has begun, which thread runs each compute call, and every
+    wait a leaf's tick makes (``COMPUTE.wait``, ``time.sleep``, a result taken from an unfinished Future)."""
+
+    def __init__(self, monkeypatch: pytest.MonkeyPatch) -> None:
+        self.ticking = self.began = False
+        self.calls: list[tuple[str, str]] = []
+        self.waits: list[str] = []
+        self.in_process_renders = 0
+        for owner, name in COMPUTE_CALLS:
+            monkeypatch.setattr(owner, name, self._recorded(getattr(owner, name), name))
+        monkeypatch.setattr(world_module, "render_image", self._counted(world_module.render_image))
+        monkeypatch.setattr(py_trees.trees.BehaviourTree, "tick", self._tick(py_trees.trees.BehaviourTree.tick))
+        monkeypatch.setattr(COMPUTE, "wait", self._waiting(COMPUTE.wait, "COMPUTE.wait"))
+        monkeypatch.setattr(time, "sleep", self._waiting(time.sleep, "time.sleep"))
+        result = concurrent.futures.Future.result
+
+        def future_result(future: concurrent.futures.Future[Any], timeout: float | None = None) -> Any:
+            if self.ticking and not future.done():
+                self.waits.append("Future.result")
+            return result(future, timeout)
+
+        monkeypatch.setattr(concurrent.futures.Future, "result", future_result)
+
+    def _recorded(self, fn: Callable[..., Any], name: str) -> Callable[..., Any]:
+        def call(*args: Any, **kwargs: Any) -> Any:
+            if self.began:
+                self.calls.append((name, threading.current_thread().name))
+            return fn(*args, **kwargs)
+
+        return call
+
+    def _counted(self, fn: Callable[..., Any]) -> Callable[..., Any]:
+        def call(*args: Any, **kwargs: Any) -> Any:
+            self.in_process_renders += self.began
+            return fn(*args, **kwargs)
+
+        return call
+
+    def _tick(self, fn: Callable[..., Any]) -> Callable[..., Any]:
+        def tick(tree: Any, *args: Any, **kwargs: Any) -> Any:
+            self.ticking = self.began = True
+            try:
+                return fn(tree, *args, **kwargs)
+            finally:
+                self.ticking = False
+
+        return tick
+
+    def _waiting(self, fn: Callable[..., Any], name: str) -> Callable[..., Any]:
+        def wait(*args: Any, **kwargs: Any) -> Any:
+            if self.ticking and threading.current_thread() is threading.main_thread():
+                self.waits.append(name)
+            return fn(*args, **kwargs)
+
+        return wait
+
+
+def test_a_host_ticking_at_50_hz_never_waits_on_a_whole_pick(monkeypatch: pytest.MonkeyPatch) -> None:
+    spy = HostLoopSpy(monkeypatch)
+    renders = RENDERER.renders
     result = host_pick(seed=1)
     world = result.backends.world
     try:
@@ -36,11 +112,17 @@ def test_a_host_ticking_at_50_hz_never_waits_on_a_whole_pick() -> None:
         world.close()
     # The host ticked on while planning, grasp search and perception ran in the worker ...
     assert sum(t.computing for t in result.ticks) >= 20
-    # ... and no tick waited on them.  A tick's own time is its wall time less the host thread's
-    # wait in the OS run queue (other processes on a shared machine), which no design of ours removes;
-    # GIL waits behind the worker are counted.  Measured: at most ~6 ms at load 5 on 2 cores.
-    own = [t.loop_ms - t.queued_ms for t in result.ticks]
-    assert max(own) < HOST_TICK_MS, sorted(own)[-5:]
+    # ... and no tick did their work or waited for them.  Counted, not timed (the wall figures
+    # are `frida-bt bench embed`'s): what a tick may do is bounded, whatever the machine's speed.
+    assert max(t.physics_steps for t in result.ticks) == STEPS_PER_HOST_TICK
+    assert {name for name, _ in spy.calls} >= {"plan_joint_path", "solve", "compute", "detect", "pick_cluster"}
+    on_tick_thread = [(name, thread) for name, thread in spy.calls if not thread.startswith("frida-compute")]
+    assert on_tick_thread == []
+    assert spy.waits == []
+    # pybullet keeps the GIL while it renders: every frame of the pick came from the render process
+    assert spy.in_process_renders == 0 and RENDERER.renders - renders >= 2
+    # the objects the imports left are frozen: no collection of the oldest generation in a tick
+    assert max(t.gc_generation for t in result.ticks) < 2
 
 
 @pytest.mark.parametrize("moment", ["any tick", "mid-compute"])

@@ -75,19 +75,55 @@ def test_an_object_pushed_off_the_table_lands_on_the_floor_and_is_reported() -> 
         assert can.bottom_z() == pytest.approx(w.table.top_z - 0.73, abs=0.01)  # resting on the floor
 
 
-def test_a_step_while_compute_runs_holds_physics_and_gives_the_worker_the_time(world) -> None:
-    # A host that ticks and steps in a tight loop: its held steps must let the worker run
-    # (a spinning host held the GIL and slowed a grasp search several-fold), and take no sim time.
-    import time
+class HostTimes:
+    """The wall and thread-CPU clocks a held step reads, moved by the test instead of by time."""
+
+    def __init__(self) -> None:
+        self.wall = self.cpu = 0.0
+
+    def perf_counter(self) -> float:
+        return self.wall
+
+    def thread_time(self) -> float:
+        return self.cpu
+
+    def host(self, busy: float, idle: float = 0.0) -> None:
+        """The host ran ``busy`` seconds on a CPU and spent ``idle`` off one (asleep, queued)."""
+        self.wall += busy + idle
+        self.cpu += busy
+
+
+def test_a_held_step_leaves_the_worker_four_times_the_hosts_cpu_time(world, monkeypatch) -> None:
+    # A host that ticks and steps in a tight loop must let the worker run (a spinning host held the
+    # GIL and slowed a grasp search several-fold); one that sleeps to its rate has already let it.
+    import threading
 
     from frida_bt.backends.base import JobStatus
-    from frida_bt.backends.jobs import COMPUTE, ComputeJob
+    from frida_bt.backends.jobs import COMPUTE, ComputeJob, ComputeWorker
+    from frida_bt.backends.sim import world as world_module
 
-    job = ComputeJob("slow", lambda: time.sleep(0.05) or 7)
-    start = world.now
-    assert job.poll() is JobStatus.RUNNING and COMPUTE.busy()
-    assert world.step(10.0) == 0.0  # waits for the worker (up to dt of wall time), steps no physics
-    assert not COMPUTE.busy() and COMPUTE.holding() and world.now == start  # returned, outcome unseen
-    assert world.step(world.control_period) == 0.0 and world.now == start
+    times, waits, release = HostTimes(), [], threading.Event()
+    monkeypatch.setattr(world_module, "time", times)
+    monkeypatch.setattr(COMPUTE, "wait", lambda timeout=None: waits.append(timeout) or True)
+    job = ComputeJob("slow", lambda: release.wait(10.0) and 7)
+    start, dt = world.now, world.control_period
+    try:
+        assert job.poll() is JobStatus.RUNNING and COMPUTE.busy()
+        assert world.step(dt) == 0.0  # held: no physics, no sim time
+        for busy, idle, wait in [(0.001, 0.0, 0.004),  # a tight loop: 1 ms of tick, then 4 ms for the worker
+                                 (0.001, 0.019, 0.0),  # a 50 Hz host that slept 19 ms: no wait
+                                 (0.004, 0.006, 0.010),  # 4 ms of CPU and 6 off one: 10 ms more
+                                 (0.010, 0.0, dt)]:  # at most one control period
+            times.host(busy, idle)
+            assert world.step(dt) == 0.0 and world.now == start
+            assert waits[-1] == pytest.approx(wait)
+    except BaseException:
+        job.cancel()  # a job left open would hold physics for every later test in this process
+        raise
+    finally:
+        release.set()
+        ComputeWorker.wait(COMPUTE)
+    assert not COMPUTE.busy() and COMPUTE.holding()  # returned, outcome unseen: physics still held
+    assert world.step(dt) == 0.0 and world.now == start
     assert job.poll() is JobStatus.SUCCEEDED and job.result() == 7 and not COMPUTE.holding()
-    assert world.step(world.control_period) == pytest.approx(5 / PHYSICS_HZ)
+    assert world.step(dt) == pytest.approx(5 / PHYSICS_HZ)

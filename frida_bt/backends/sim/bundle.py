@@ -37,6 +37,7 @@ from frida_bt.backends.grasping.reach import WristGrasping, ik_reach
 from frida_bt.backends.motion.planner import PlannedMotion
 from frida_bt.backends.perception.camera_perception import CameraPerception
 from frida_bt.backends.perception.heatmap import HeatmapPlacing
+from frida_bt.backends.sim import heap
 from frida_bt.backends.sim.furniture import mobile_base_object
 from frida_bt.backends.sim.target import OracleTarget
 from frida_bt.backends.sim.world import SimConfig, SimWorld
@@ -132,6 +133,7 @@ def make_sim_backends(options: BackendOptions | None = None, /, **fields: Any) -
     spawned = dict(zip(_SPAWN_KEYS, rng.spawn(len(_SPAWN_KEYS)), strict=True))
     target = OracleTarget(world)
     motion = world_motion(world, spawned["motion"], target)
+    heap.freeze_long_lived()  # after the first bundle's imports, before any tick: no long GC pause in a run
     return Backends(
         world=world,
         perception=CameraPerception(world.camera, world.detector, rng=spawned["perception"], events=target),

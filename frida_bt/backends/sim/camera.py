@@ -24,7 +24,9 @@ stereo camera.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -32,6 +34,7 @@ import numpy as np
 from frida_bt.types import CameraIntrinsics, Pose, RGBDFrame
 
 from .geometry import rpy_matrix, transform
+from .render_process import Image, render_image
 
 ZED_FOCAL_PER_WIDTH = 527.0 / 1280.0
 """ZED 2 focal length in pixels per pixel of image width."""
@@ -74,10 +77,13 @@ class SimCamera:
         height: image height, pixels.
         noise: optional depth noise and dropout.
         rng: the generator for noise (required when noise is on).
+        renderer: renders ``(width, height, view, projection)`` into rgba, z buffer and segmentation
+            (``render_process.Image``); default pybullet's TinyRenderer in this process.
     """
 
     def __init__(self, p: Any, client: int, eef_matrix: Any, robot_body: int, clock: Any, width: int, height: int,
-                 noise: CameraNoise | None = None, rng: np.random.Generator | None = None) -> None:
+                 noise: CameraNoise | None = None, rng: np.random.Generator | None = None,
+                 renderer: Callable[[int, int, list[float], Any], Image] | None = None) -> None:
         self._p = p
         self._client = client
         self._eef_matrix = eef_matrix
@@ -86,6 +92,7 @@ class SimCamera:
         self.intrinsics = zed_intrinsics(width, height)
         self.noise = noise or CameraNoise()
         self._rng = rng if rng is not None else np.random.default_rng(0)
+        self._renderer = renderer if renderer is not None else partial(render_image, p, client)
         fovy = 2.0 * math.degrees(math.atan(height / (2.0 * self.intrinsics.fy)))
         self._projection = p.computeProjectionMatrixFOV(fovy, width / height, NEAR, FAR, physicsClientId=client)
         self.last_frame: RGBDFrame | None = None
@@ -107,9 +114,7 @@ class SimCamera:
         k = self.intrinsics
         gl_camera = camera @ np.diag([1.0, -1.0, -1.0, 1.0])  # OpenGL looks along -z with +y up
         view = np.linalg.inv(gl_camera)
-        _, _, rgba, zbuf, seg = self._p.getCameraImage(
-            k.width, k.height, viewMatrix=view.T.reshape(-1).tolist(), projectionMatrix=self._projection,
-            renderer=self._p.ER_TINY_RENDERER, shadow=0, physicsClientId=self._client)
+        rgba, zbuf, seg = self._renderer(k.width, k.height, view.T.reshape(-1).tolist(), self._projection)
         rgb = np.asarray(rgba, dtype=np.uint8).reshape(k.height, k.width, 4)[:, :, :3].copy()
         zbuf = np.asarray(zbuf, dtype=np.float64).reshape(k.height, k.width)
         depth = FAR * NEAR / (FAR - (FAR - NEAR) * zbuf)

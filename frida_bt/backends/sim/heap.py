@@ -37,3 +37,22 @@ def trim() -> bool:
     gc.collect()
     malloc_trim = _malloc_trim()
     return bool(malloc_trim(0)) if malloc_trim is not None else False
+
+
+@functools.cache
+def freeze_long_lived() -> int:
+    """Once per process: collect, then move every object there is into the collector's permanent generation.
+
+    What a sim bundle's imports leave (pinocchio, coal, OMPL, open3d and their bindings) is
+    about 80,000 tracked objects that live as long as the process, and a pass of the oldest
+    generation walks them all: 50-80 ms on an idle 2-core machine, 150 ms in the compute
+    worker on a busy one, holding the GIL, hence stopping a host's tick for as long
+    (``frida-bt bench embed``: a 157 ms first tick, 150 ms of it a generation-2 collection).
+    Frozen, they are skipped.  A bundle itself adds few (79,378 tracked objects after one was
+    built and closed, 121 more while a second is open), so the one bundle frozen with them
+    (its Python objects stay when its world closes) is a bounded cost, not a leak per run.
+    Returns how many objects were frozen.
+    """
+    gc.collect()
+    gc.freeze()
+    return gc.get_freeze_count()

@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 import os
 import sys
+import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -37,6 +38,7 @@ from .geometry import pose_transform, rpy_matrix, transform
 from .gripper import SimGripper
 from .objects import SimObject, spawn
 from .particles import Particles, ParticleSpec
+from .render_process import RENDERER, Image, body_states, render_image
 from .robot import SimArm, load_robot, pybullet_data_path
 from .scenes import Layout, generate
 
@@ -45,6 +47,9 @@ CONTROL_PERIOD = 5 / PHYSICS_HZ
 """Seconds of physics per runtime tick (about 21 ms)."""
 SETTLE_TIME = 0.3
 """Seconds of physics run at load so objects come to rest before t = 0."""
+HELD_STEP_SHARE = 4.0
+"""While compute holds physics, a step leaves the worker this many seconds of GIL per second the
+stepping thread was on a CPU since its previous step (the worker's share is 4/5 or more)."""
 MONITOR_EVERY = 4
 """Physics steps between oracle contact checks (60 Hz is enough to see a collision)."""
 BASE_LINK_FROM_LINK_BASE = np.linalg.inv(transform((0.041, -0.004, 0.521), rpy_matrix(0.0, 0.0, math.pi / 2)))
@@ -95,6 +100,8 @@ class SimWorld:
     def _populate(self, scene: str | dict[str, Any] | Path, seed: int) -> None:
         self.now = 0.0
         self._steps = 0
+        self._mark_stepped()  # when the last step returned, wall and this thread's CPU time (held steps)
+        self._scene = (scene, seed)
         self.layout: Layout = generate(scene, seed)
         self.target = self.config.target or self.layout.target
         rng = np.random.default_rng(seed)
@@ -103,7 +110,8 @@ class SimWorld:
         self.gripper = SimGripper(self.p, self.client, self.robot, lambda: self.now)
         self.camera = SimCamera(self.p, self.client, lambda: self.arm.link_matrix(LINK_EEF), self.robot.body,
                                 lambda: self.now, self.config.camera_width, self.config.camera_height,
-                                self.config.camera_noise, np.random.default_rng(rng.integers(2**32)))
+                                self.config.camera_noise, np.random.default_rng(rng.integers(2**32)),
+                                renderer=self._render)
         self.detector = SimDetector(self.camera, self._labels, self.config.detector_noise,
                                     np.random.default_rng(rng.integers(2**32)))
         self.attached: set[str] = set()
@@ -169,13 +177,17 @@ class SimWorld:
         While a compute Job is out (started, its result not yet polled) physics stands still and
         this returns 0: compute takes no sim time (``jobs.ComputeWorker``), so a host that steps
         the world at its own rate sees the same physics however long planning takes.  Such a
-        step gives the worker up to ``dt`` of wall time (it returns as soon as the worker is
-        idle): a host that ticks and steps in a tight loop would otherwise hold the GIL nearly
-        all the time and slow the worker several-fold (measured: a grasp search 0.8 s -> 4.3 s,
-        near the search's wall-time budget), spinning thousands of ticks per compute Job.
+        step waits for the worker (:data:`HELD_STEP_SHARE`) just long enough that the calling
+        thread has, since the previous step, been off a CPU at least 4 times as long as on one.
+        A host that ticks and steps in a tight loop would otherwise hold the GIL nearly all the
+        time and slow the worker several-fold (measured: a grasp search 0.8 s -> 4.3 s, near the
+        search's wall-time budget), spinning thousands of ticks per compute Job; a host that
+        sleeps to its own rate between ticks has given the worker that time already and does
+        not wait, so its tick keeps its rate.
         """
         if COMPUTE.holding():
-            COMPUTE.wait(dt)
+            COMPUTE.wait(self._held_wait(dt))
+            self._mark_stepped()
             return 0.0
         n = max(1, int(round(dt * PHYSICS_HZ)))
         for _ in range(n):
@@ -185,11 +197,37 @@ class SimWorld:
             self.now = self._steps * self.physics_dt
             if self._steps % MONITOR_EVERY == 0:
                 self.monitor.update()
+        self._mark_stepped()
         return n * self.physics_dt
+
+    def _mark_stepped(self) -> None:
+        self._stepped_at, self._stepped_cpu = time.perf_counter(), time.thread_time()
+
+    def _held_wait(self, dt: float) -> float:
+        """Seconds a held step waits for the worker: the caller's CPU time since the last step, 4 times
+        over, less the time it already spent off a CPU (sleeping or queued) since then; at most ``dt``."""
+        busy = max(0.0, time.thread_time() - self._stepped_cpu)  # 0 if another thread marked the last step
+        idle = (time.perf_counter() - self._stepped_at) - busy
+        return min(dt, max(0.0, HELD_STEP_SHARE * busy - idle))
+
+    @property
+    def physics_steps(self) -> int:
+        """240 Hz physics steps since t = 0."""
+        return self._steps
 
     def run_for(self, seconds: float) -> None:
         """Step the world for ``seconds`` (tests and scripted sequences)."""
         self.step(seconds)
+
+    def _render(self, width: int, height: int, view: list[float], projection: Any) -> Image:
+        """A camera image; in the compute worker from the render process, whose image is the same.
+
+        pybullet keeps the GIL while it renders (about 50 ms a frame): in the worker that
+        would stop the host's tick thread as long (``render_process``).
+        """
+        if COMPUTE.running_here():
+            return RENDERER.render(self._scene, body_states(self.p, self.client), width, height, view, projection)
+        return render_image(self.p, self.client, width, height, view, projection)
 
     # ------------------------------------------------------------------ frames and state
 
