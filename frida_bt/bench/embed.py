@@ -19,8 +19,8 @@ whatever the machine's load.  ``compute_ticks`` counts the host ticks that ran
 while a compute Job's function was running: the host kept its rate through
 them.  ``--estop-at T`` sets the e-stop at host tick T.
 
-``longest`` describes the longest host ticks, so a slow one says what it was
-doing: the leaf whose tick took longest, the physics steps the world advanced,
+``longest`` describes the longest host ticks (``longest_own``: by their own
+time, the run-queue wait left out), so a slow one says what it was doing: the leaf whose tick took longest, the physics steps the world advanced,
 the compute Jobs started and the one running in the worker (and the worker's
 CPU time meanwhile), the host thread's CPU, run-queue and blocked time (blocked
 in ``tree.tick()``, ``tick_blocked_ms``, is waiting for the GIL: no leaf waits),
@@ -40,6 +40,7 @@ import os
 import statistics
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -290,6 +291,11 @@ def host_pick(seed: int = 1, obj: str = "bottle", estop_at: int | None = None, m
     return out
 
 
+def _longest(ticks: list[HostTick], key: Callable[[HostTick], float]) -> list[dict[str, Any]]:
+    """The :data:`LONGEST` ticks by ``key``, longest first, as JSON objects."""
+    return [t.report(i) for i, t in sorted(enumerate(ticks), key=lambda it: -key(it[1]))[:LONGEST]]
+
+
 def _summary(values: list[float], prefix: str) -> dict[str, float]:
     ordered = sorted(values)
     q = statistics.quantiles(ordered, n=100) if len(ordered) > 1 else ordered * 99
@@ -322,5 +328,6 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
             "gc_oldest_generation": max((t.gc_generation for t in ticks), default=-1),
             "renders_in_child": RENDERER.renders - renders,
             "load_avg_1m": [round(load_before, 2), round(os.getloadavg()[0], 2)],
-            "longest": [t.report(i) for i, t in sorted(enumerate(ticks), key=lambda it: -it[1].loop_ms)[:LONGEST]],
+            "longest": _longest(ticks, lambda t: t.loop_ms),
+            "longest_own": _longest(ticks, lambda t: t.loop_ms - t.queued_ms),
             "latency": {"host tick + world step": histogram(loop), "of which the host's own": histogram(own)}}
