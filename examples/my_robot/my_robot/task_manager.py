@@ -26,8 +26,8 @@ DT = 0.02
 """Seconds of sim time between ticks (the host's control period)."""
 MAX_TICKS = 30_000
 """10 minutes of sim time at DT: the host gives up after this.  On the sim, the ticks while a
-compute Job runs take no sim time (``world.step`` returns 0, waiting for the worker up to DT);
-a few hundred of them in a pick."""
+compute Job runs take no sim time (``world.step`` returns 0, and in this tight loop waits for the
+worker 4 times as long as the tick took, at most DT); a few hundred of them in a pick."""
 
 
 class Announce(py_trees.behaviour.Behaviour):
