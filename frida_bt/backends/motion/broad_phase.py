@@ -37,12 +37,12 @@ class BroadPhase:
         env_name = {gi: name for name, gi in env}
         self_parts: list[tuple[np.ndarray, int]] = []
         env_parts: list[tuple[np.ndarray, int]] = []
-        n, n_cols = len(r), len(self.columns)
+        n = len(r)
         for k, (a, b) in enumerate(pairs):
             if a in env_name or b in env_name:
                 fixed, moving = (a, b) if a in env_name else (b, a)
                 idx = np.flatnonzero(owner == moving)
-                env_parts.append((idx * n_cols + column[env_name[fixed]], k))
+                env_parts.append((column[env_name[fixed]] * n + idx, k))
             else:
                 ia, ib = np.flatnonzero(owner == a), np.flatnonzero(owner == b)
                 self_parts.append(((ia[:, None] * n + ib[None, :]).ravel(), k))
@@ -53,6 +53,11 @@ class BroadPhase:
         # With one sphere per geometry every group has one member and reduceat is not needed.
         self.self_single = len(self.self_starts) == len(self.self_flat)
         self.env_single = len(self.env_starts) == len(self.env_flat)
+        # Coordinates first: centres are (N, 3, S), so every norm sums three contiguous rows
+        # instead of reducing a length-3 last axis (which measured 3x slower in numpy).
+        self._homogeneous = np.vstack([spheres.centres.T, np.ones(n)])  # (4, S)
+        self._gather = (4 * spheres.joint[None, :] + np.arange(3)[:, None]) * n + np.arange(n)[None, :]
+        self._r2 = r**2
 
     def _primitives(self, scene: PlanningScene, names: list[str]) -> None:
         prims = [n for n in names if n != "octomap"]
@@ -60,48 +65,55 @@ class BroadPhase:
         ball_names = [n for n in prims if scene.objects[n].shape == "sphere"]
         self.columns = box_names + ball_names + (["octomap"] if "octomap" in names else [])
         inv = np.array([np.linalg.inv(scene.objects[n].pose.matrix()) for n in box_names]).reshape(-1, 4, 4)
-        # All boxes' frames in one (3, 3B) matrix: one product places every sphere in every box.
-        self.box_w = inv[:, :3, :3].transpose(2, 0, 1).reshape(3, -1)
-        self.box_t = inv[:, :3, 3].reshape(-1)
+        # All boxes' frames in one (3B, 3) matrix: one product places every sphere in every box.
+        self.box_w = inv[:, :3, :3].reshape(-1, 3)
+        self.box_t = inv[:, :3, 3].reshape(-1, 1)
         self.box_half = np.array([bounding_half_sizes(scene.objects[n]) + scene.padding
-                                  for n in box_names]).reshape(-1, 3)
+                                  for n in box_names]).reshape(-1, 1)
         self.ball_c = np.array([scene.objects[n].pose.position for n in ball_names]).reshape(-1, 3)
         self.ball_r = np.array([scene.objects[n].dimensions[0] + scene.padding for n in ball_names])
         self.has_octomap = "octomap" in names
 
     def suspects(self, robot: RobotModel, qs: np.ndarray, n_pairs: int) -> np.ndarray:
         """Return (N, n_pairs) True where the pair's spheres may touch at that configuration."""
-        placements = np.empty((len(qs), 7, 4, 4))
+        n = len(qs)
+        placements = np.empty((n, 7, 4, 4))
         placements[:, 0] = np.eye(4)
         placements[:, 1:] = robot.fk_batch(qs)
-        centres = sph.world_centres(placements, self.spheres)
-        r = self.spheres.radii
-        out = np.zeros((len(qs), n_pairs), dtype=bool)
+        # Every sphere placed by every joint in one product, then each sphere's own joint taken.
+        centres = (placements.reshape(n, 28, 4) @ self._homogeneous).reshape(n, -1)[:, self._gather]
+        out = np.zeros((n, n_pairs), dtype=bool)
         if len(self.self_flat):
-            diff = centres[:, self.self_a] - centres[:, self.self_b]
-            hits = np.einsum("npi,npi->np", diff, diff) < self.self_r2
+            diff = centres[:, :, self.self_a] - centres[:, :, self.self_b]
+            diff *= diff
+            hits = diff.sum(axis=1) < self.self_r2
             out[:, self.self_pairs] = hits if self.self_single else np.logical_or.reduceat(
                 hits, self.self_starts, axis=1)
         if len(self.env_flat):
-            hits = self._env_hits(centres, r).reshape(len(qs), -1)[:, self.env_flat]
+            hits = self._env_hits(centres).reshape(n, -1)[:, self.env_flat]
             out[:, self.env_pairs] = hits if self.env_single else np.logical_or.reduceat(
                 hits, self.env_starts, axis=1)
         return out
 
-    def _env_hits(self, centres: np.ndarray, r: np.ndarray) -> np.ndarray:
-        """Return (N, S, n_columns): sphere s may touch scene column c."""
+    def _env_hits(self, centres: np.ndarray) -> np.ndarray:
+        """Return (N, n_columns, S) for centres (N, 3, S): sphere s may touch scene column c."""
         cols = []
+        n, s = len(centres), centres.shape[2]
         if len(self.box_half):
-            n, k = centres.shape[:2]
-            local = (centres @ self.box_w + self.box_t).reshape(n, k, -1, 3)
-            excess = np.maximum(np.abs(local) - self.box_half, 0.0)
-            cols.append((excess * excess).sum(-1) < (r**2)[None, :, None])
+            local = self.box_w @ centres
+            local += self.box_t
+            excess = np.abs(local, out=local)
+            excess -= self.box_half
+            np.maximum(excess, 0.0, out=excess)
+            excess *= excess
+            cols.append(excess.reshape(n, -1, 3, s).sum(axis=2) < self._r2)
         if len(self.ball_r):
-            d = np.linalg.norm(centres[:, :, None, :] - self.ball_c, axis=-1)
-            cols.append(d < r[None, :, None] + self.ball_r)
+            diff = centres[:, None, :, :] - self.ball_c[None, :, :, None]
+            diff *= diff
+            cols.append(diff.sum(axis=2) < (self.spheres.radii[None, :] + self.ball_r[:, None]) ** 2)
         if self.has_octomap:
-            cols.append(self.scene.octomap.maybe_hits(centres, r)[:, :, None])
-        return np.concatenate(cols, axis=2)
+            cols.append(self.scene.octomap.maybe_hits(centres.transpose(0, 2, 1), self.spheres.radii)[:, None, :])
+        return cols[0] if len(cols) == 1 else np.concatenate(cols, axis=1)
 
 
 def attached_spheres(scene: PlanningScene, held: list[tuple[str, int]]) -> list[sph.SphereSet]:

@@ -30,6 +30,7 @@ from __future__ import annotations
 import warnings
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
+from functools import lru_cache
 
 import coal
 import numpy as np
@@ -50,6 +51,12 @@ NEVER_COLLIDING = frozenset({
 """Robot pairs that never touched in 20,000 uniform configurations within the planning limits
 (MoveIt's "never in collision" SRDF entries); tests/motion re-derive this on a smaller sample."""
 
+
+COARSE_FIRST = 48
+"""Edges of more states than this check every ``COARSE_STRIDE``-th state (and the end) in a first
+batch: a blocked long edge, like the straight start-goal segment of most plans, is then found
+without placing all its states."""
+COARSE_STRIDE = 8
 
 MAX_ALLOWED_SETS = 16
 """Checkers (each with its own coal model) kept per scene, one per allowed set."""
@@ -148,14 +155,7 @@ class CollisionChecker:
 
     def first_invalid(self, qs: np.ndarray) -> int | None:
         """Return the index of the first invalid configuration of ``qs`` (N, 6), or None."""
-        self._ensure()
-        qs = np.atleast_2d(qs)
-        self.checks += len(qs)
-        lim = self.limits
-        out = np.any((qs < lim.lower - 1e-9) | (qs > lim.upper + 1e-9), axis=1)
-        if self.tilt is not None:
-            out |= ~self.tilt.ok_batch(qs)
-        suspects = self._suspect_pairs(qs)
+        qs, out, suspects = self._screen(qs)
         for i in np.flatnonzero(out | suspects.any(axis=1)):
             if out[i] or self._exact(qs[i], suspects[i]):
                 return int(i)
@@ -163,23 +163,44 @@ class CollisionChecker:
 
     def valid_batch(self, qs: np.ndarray) -> np.ndarray:
         """Return a (N,) boolean array: True where the configuration is valid."""
-        self._ensure()
-        qs = np.atleast_2d(qs)
-        self.checks += len(qs)
-        lim = self.limits
-        ok = ~np.any((qs < lim.lower - 1e-9) | (qs > lim.upper + 1e-9), axis=1)
-        if self.tilt is not None:
-            ok &= self.tilt.ok_batch(qs)
-        suspects = self._suspect_pairs(qs)
+        qs, out, suspects = self._screen(qs)
+        ok = ~out
         for i in np.flatnonzero(ok & suspects.any(axis=1)):
             ok[i] = not self._exact(qs[i], suspects[i])
         return ok
 
+    def all_valid(self, qs: np.ndarray) -> bool:
+        """Return True when every configuration of ``qs`` (N, 6, states along one edge) is valid.
+
+        One broad-phase batch for the whole edge, then coal on the suspect states in bisection
+        order (the last state, the middle, the quarters, ...), stopping at the first hit: a
+        blocked edge is found in a few exact checks, without a second batch.
+        """
+        qs, out, suspects = self._screen(qs)
+        if out.any():
+            return False
+        rows = np.flatnonzero(suspects.any(axis=1))
+        for i in rows[np.argsort(_bisection_rank(len(qs))[rows], kind="stable")]:
+            if self._exact(qs[i], suspects[i]):
+                return False
+        return True
+
+    def _screen(self, qs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Return ``(qs (N, 6), out of limits or tilt (N,), suspect pairs (N, n_pairs))``, counting the states."""
+        self._ensure()
+        qs = np.atleast_2d(qs)
+        self.checks += len(qs)
+        lim = self.limits
+        out = np.any((qs < lim.lower - 1e-9) | (qs > lim.upper + 1e-9), axis=1)
+        if self.tilt is not None:
+            out |= ~self.tilt.ok_batch(qs)
+        return qs, out, self._suspect_pairs(qs)
+
     def motion_valid(self, qa: np.ndarray, qb: np.ndarray, resolution: float) -> bool:
         """Return True when the straight joint-space segment qa -> qb is free at ``resolution`` rad (L2).
 
-        On long edges the end state and every 8th state go first: a blocked edge is usually found
-        there, cheaply.
+        Every state of the segment but ``qa`` is checked (OMPL's convention: the start is valid),
+        in one batch (:meth:`all_valid`).
         Segments found free are remembered (both ways, until the scene or the allowed set changes),
         so re-validating a path made of checked segments -- OMPL's ``check()`` after smoothing --
         confirms each edge was checked without paying for it twice.
@@ -190,14 +211,14 @@ class CollisionChecker:
         if key in self._free_edges:
             return self._within_limits(qa) and self._within_limits(qb)
         states = interpolate(qa, qb, resolution, include_start=False)
-        if len(states) > 48:
+        if len(states) > COARSE_FIRST:
             coarse = np.zeros(len(states), dtype=bool)
-            coarse[::8] = True
+            coarse[COARSE_STRIDE - 1::COARSE_STRIDE] = True
             coarse[-1] = True
-            if self.first_invalid(states[coarse]) is not None:
+            if not self.all_valid(states[coarse]):
                 return False
             states = states[~coarse]
-        if self.first_invalid(states) is not None:
+        if not self.all_valid(states):
             return False
         if len(self._free_edges) > 200_000:
             self._free_edges.clear()
@@ -328,6 +349,21 @@ def _robot_spheres(robot: RobotModel) -> sph.SphereSet:
         joints.append(go.parentJoint)
         owners.append(gi)
     return sph.SphereSet(np.array(joints), np.array(owners), np.array(centres), np.array(radii))
+
+
+@lru_cache(maxsize=512)
+def _bisection_rank(n: int) -> np.ndarray:
+    """Rank of each of an edge's ``n`` states (state i at t = (i + 1) / n) in coarse-to-fine order.
+
+    The end state first, then by the largest power of two dividing i + 1: for n = 8 the order
+    is 8, 4, 2, 6, 1, 3, 5, 7 (as t x n).
+    """
+    j = np.arange(1, n + 1)
+    order = np.lexsort((j, -(j & -j), j != n))
+    rank = np.empty(n, dtype=int)
+    rank[order] = np.arange(n)
+    rank.flags.writeable = False
+    return rank
 
 
 def interpolate(qa: np.ndarray, qb: np.ndarray, resolution: float, include_start: bool = True) -> np.ndarray:
