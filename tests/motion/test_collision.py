@@ -1,4 +1,4 @@
-"""Collision checking: the broad phase never changes coal's answer; scene edits; allowed contacts."""
+"""Collision checking: the broad-phase pool gives coal's every-pair answer; scene edits; allowed contacts."""
 
 from __future__ import annotations
 
@@ -34,7 +34,24 @@ def test_broad_phase_gives_exactly_coals_answer(robot) -> None:
     a, b = fast.valid_batch(qs), exact.valid_batch(qs)
     np.testing.assert_array_equal(a, b)
     assert 0.2 < a.mean() < 0.95  # the sample has both free and colliding states
-    assert fast.exact_checks < exact.exact_checks  # and the broad phase skipped some
+    # The ways that stop early agree with the whole batch: the first invalid state, and an edge's.
+    assert fast.first_invalid(qs) == int(np.argmin(b))
+    for start in range(0, 60, 3):
+        np.testing.assert_equal(fast.all_valid(qs[start:start + 3]), bool(b[start:start + 3].all()))
+
+
+def test_an_edge_is_judged_on_all_its_states_whatever_the_order(robot, checker) -> None:
+    from frida_bt.backends.motion.collision import _bisection_order
+
+    assert _bisection_order(8).tolist() == [7, 3, 1, 5, 0, 2, 4, 6]
+    for n in (1, 2, 5, 49, 50, 171):
+        assert sorted(_bisection_order(n).tolist()) == list(range(n))
+    down = np.array([-np.pi / 2, 0.0, 0.0, 0.0, 0.0, 0.0])
+    up = np.array(NAMED_POSES["table_stare"])
+    states = np.linspace(up, down, 40)
+    one_bad = np.vstack([np.repeat(up[None], 39, axis=0), down[None]])  # only the last state collides
+    assert not checker.all_valid(states) and not checker.all_valid(one_bad[::-1])
+    assert checker.all_valid(np.repeat(up[None], 5, axis=0))
 
 
 def test_robot_against_table_and_named_pose_are_judged(checker) -> None:
@@ -109,22 +126,6 @@ def test_octomap_carves_known_objects_and_clears(robot, scene) -> None:
     assert ("link6_0", "octomap") in checker.pair_names()
     scene.octomap.clear()
     assert all("octomap" not in pair for pair in checker.pair_names())
-
-
-def test_octomap_broad_phase_never_misses_a_voxel() -> None:
-    from frida_bt.backends.motion.octomap import OccupancyMap
-
-    grid = OccupancyMap(resolution=0.02)
-    grid.insert(np.array([[0.101, -0.3, 0.2]]))
-    voxel_lo = np.floor(np.array([0.101, -0.3, 0.2]) / 0.02) * 0.02
-    rng = np.random.default_rng(1)
-    centres = rng.uniform(-0.2, 0.4, (5000, 3)) + [0.0, -0.3, 0.0]
-    radii = rng.uniform(0.01, 0.15, 5000)
-    gap = np.linalg.norm(np.maximum(np.maximum(voxel_lo - centres, centres - (voxel_lo + 0.02)), 0.0), axis=1)
-    truth = gap < radii
-    flagged = grid.maybe_hits(centres, radii)
-    assert not np.any(truth & ~flagged)
-    assert flagged.sum() < 3 * truth.sum()  # and it is not wildly loose (one cell of slack)
 
 
 def test_bad_collision_objects_are_refused_with_the_reason() -> None:

@@ -1,4 +1,4 @@
-"""Collision checking: coal convex hulls, exact, with a vectorised sphere broad phase.
+"""Collision checking: coal convex hulls, exact, a batch of states per C++ call.
 
 The checker answers "is configuration q free?" for the planner, IK, the
 cartesian mover and path validation.  The model is the robot's convex hulls
@@ -19,10 +19,14 @@ query takes the checker of its own allowed set, so no query changes what
 another sees; the checkers of one scene share a cache, one per allowed set,
 each rebuilt only when the scene changes.
 
-Every batch first goes through the sphere broad phase (``broad_phase.py``),
-which can only over-report and names the pairs that may touch; coal then
-decides exactly those pairs on the hulls (``pin.computeCollision`` per pair),
-so the answer is coal's.
+A batch of states goes to pinocchio's broad-phase pool in one call
+(``computeCollisionsInParallel`` on one thread): per state it places the
+geometries, prunes the pairs with coal's AABB tree (conservative) and decides
+the rest on the hulls, so the answer is coal's.  About 7 us a state and 9 us a
+call, where the numpy sphere broad phase this replaces cost about 100 us a
+call before any state and could not stop an edge at its first contact (89% of
+the plan bench's time was there).  Edges go in bisection order and stop at
+their first contact.
 """
 
 from __future__ import annotations
@@ -36,8 +40,6 @@ import coal
 import numpy as np
 import pinocchio as pin
 
-from frida_bt.backends.motion import spheres as sph
-from frida_bt.backends.motion.broad_phase import BroadPhase, attached_spheres
 from frida_bt.backends.motion.robot_model import JointLimits, RobotModel
 from frida_bt.backends.motion.scene import PlanningScene
 from frida_bt.backends.motion.tilt import TiltLimit
@@ -52,12 +54,6 @@ NEVER_COLLIDING = frozenset({
 (MoveIt's "never in collision" SRDF entries); tests/motion re-derive this on a smaller sample."""
 
 
-COARSE_FIRST = 48
-"""Edges of more states than this check every ``COARSE_STRIDE``-th state (and the end) in a first
-batch: a blocked long edge, like the straight start-goal segment of most plans, is then found
-without placing all its states."""
-COARSE_STRIDE = 8
-
 MAX_ALLOWED_SETS = 16
 """Checkers (each with its own coal model) kept per scene, one per allowed set."""
 
@@ -68,7 +64,8 @@ class CollisionChecker:
     Args:
         robot: the arm model.
         scene: the planning scene (read, never modified).
-        broad_phase: use the sphere model to skip coal on clearly free configurations.
+        broad_phase: prune pairs with coal's AABB tree (False: every pair on the hulls, the
+            reference the tests compare with).
         allowed: scene object ids whose contacts do not count (use :meth:`allowing`).
     """
 
@@ -78,11 +75,7 @@ class CollisionChecker:
         self.scene = scene
         self.broad_phase = broad_phase
         self.checks = 0
-        """States evaluated so far (broad phase or exact)."""
-        self.exact_checks = 0
-        if "spheres" not in robot.cache:
-            robot.cache["spheres"] = _robot_spheres(robot)
-        self._robot_spheres: sph.SphereSet = robot.cache["spheres"]  # type: ignore[assignment]  # the model's cache holds any value
+        """States decided so far (by the limits, the tilt or coal)."""
         self._built: tuple[int, frozenset[str]] | None = None
         self._free_edges: dict[tuple[object, ...], bool] = {}
         self._allowed: frozenset[str] = frozenset(allowed)
@@ -155,46 +148,55 @@ class CollisionChecker:
 
     def first_invalid(self, qs: np.ndarray) -> int | None:
         """Return the index of the first invalid configuration of ``qs`` (N, 6), or None."""
-        qs, out, suspects = self._screen(qs)
-        for i in np.flatnonzero(out | suspects.any(axis=1)):
-            if out[i] or self._exact(qs[i], suspects[i]):
-                return int(i)
-        return None
+        qs, out = self._screen(qs)
+        end = int(np.argmax(out)) if out.any() else len(qs)
+        hit = self._first_collision(qs[:end])
+        if hit is not None:
+            return hit
+        if end == len(qs):
+            return None
+        self.checks += 1  # the first state out of the limits or the tilt
+        return end
 
     def valid_batch(self, qs: np.ndarray) -> np.ndarray:
         """Return a (N,) boolean array: True where the configuration is valid."""
-        qs, out, suspects = self._screen(qs)
+        qs, out = self._screen(qs)
+        self.checks += len(qs)
         ok = ~out
-        for i in np.flatnonzero(ok & suspects.any(axis=1)):
-            ok[i] = not self._exact(qs[i], suspects[i])
+        if ok.any():
+            ok[ok] = ~self._collide(qs[ok], stop_at_first=False)
         return ok
 
     def all_valid(self, qs: np.ndarray) -> bool:
         """Return True when every configuration of ``qs`` (N, 6, states along one edge) is valid.
 
-        One broad-phase batch for the whole edge, then coal on the suspect states in bisection
-        order (the last state, the middle, the quarters, ...), stopping at the first hit: a
-        blocked edge is found in a few exact checks, without a second batch.
+        The states go to coal in bisection order (the last state, the middle, the quarters,
+        ...), and the batch stops at the first hit: a blocked edge is found in a few checks.
         """
-        qs, out, suspects = self._screen(qs)
+        qs, out = self._screen(qs)
         if out.any():
+            self.checks += 1
             return False
-        rows = np.flatnonzero(suspects.any(axis=1))
-        for i in rows[np.argsort(_bisection_rank(len(qs))[rows], kind="stable")]:
-            if self._exact(qs[i], suspects[i]):
-                return False
-        return True
+        return self._first_collision(qs[_bisection_order(len(qs))]) is None
 
-    def _screen(self, qs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Return ``(qs (N, 6), out of limits or tilt (N,), suspect pairs (N, n_pairs))``, counting the states."""
+    def _screen(self, qs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Return ``(qs (N, 6), out of limits or tilt (N,))``."""
         self._ensure()
         qs = np.atleast_2d(qs)
-        self.checks += len(qs)
         lim = self.limits
         out = np.any((qs < lim.lower - 1e-9) | (qs > lim.upper + 1e-9), axis=1)
         if self.tilt is not None:
             out |= ~self.tilt.ok_batch(qs)
-        return qs, out, self._suspect_pairs(qs)
+        return qs, out
+
+    def _first_collision(self, qs: np.ndarray) -> int | None:
+        """Index of the first colliding state of ``qs`` in order, or None (coal stops there)."""
+        if not len(qs):
+            return None
+        hits = self._collide(qs, stop_at_first=True)
+        first = int(np.argmax(hits)) if hits.any() else None
+        self.checks += len(qs) if first is None else first + 1
+        return first
 
     def motion_valid(self, qa: np.ndarray, qb: np.ndarray, resolution: float) -> bool:
         """Return True when the straight joint-space segment qa -> qb is free at ``resolution`` rad (L2).
@@ -210,15 +212,7 @@ class CollisionChecker:
         key = (np.asarray(qa, dtype=float).tobytes(), np.asarray(qb, dtype=float).tobytes(), resolution, tilt)
         if key in self._free_edges:
             return self._within_limits(qa) and self._within_limits(qb)
-        states = interpolate(qa, qb, resolution, include_start=False)
-        if len(states) > COARSE_FIRST:
-            coarse = np.zeros(len(states), dtype=bool)
-            coarse[COARSE_STRIDE - 1::COARSE_STRIDE] = True
-            coarse[-1] = True
-            if not self.all_valid(states[coarse]):
-                return False
-            states = states[~coarse]
-        if not self.all_valid(states):
+        if not self.all_valid(interpolate(qa, qb, resolution, include_start=False)):
             return False
         if len(self._free_edges) > 200_000:
             self._free_edges.clear()
@@ -251,25 +245,22 @@ class CollisionChecker:
 
     # ------------------------------------------------------------------ exact model
 
-    def _exact(self, q: np.ndarray, pairs: np.ndarray) -> bool:
-        """Decide the suspect pairs (boolean mask over collision pairs) on the hulls."""
-        self.exact_checks += 1
-        gm, gd = self._gmodel, self._gdata
-        pin.updateGeometryPlacements(self.robot.model, self.robot.data, gm, gd, q)
-        for k in np.flatnonzero(pairs):
-            if pin.computeCollision(gm, gd, int(k)):
-                return True
-        return False
+    def _collide(self, qs: np.ndarray, stop_at_first: bool) -> np.ndarray:
+        """Return (N,) True where coal finds a contact, the batch in one C++ call.
 
-    def _suspect_pairs(self, qs: np.ndarray) -> np.ndarray:
-        """Return (N, n_pairs): the pairs coal must decide (all of them without the broad phase)."""
-        n_pairs = len(self._gmodel.collisionPairs)
+        ``stop_at_first``: the batch ends at its first contact (later entries stay False).
+        """
         if not self.broad_phase:
-            return np.ones((len(qs), n_pairs), dtype=bool)
-        return self._tables.suspects(self.robot, qs, n_pairs)
+            return np.array([self._exact_all(q) for q in qs], dtype=bool)
+        return np.asarray(pin.computeCollisionsInParallel(1, self._pool, np.asfortranarray(qs.T), True, stop_at_first),
+                          dtype=bool)
+
+    def _exact_all(self, q: np.ndarray) -> bool:
+        """Every pair on the hulls, no broad phase (the reference the pool is tested against)."""
+        return bool(pin.computeCollisions(self.robot.model, self.robot.data, self._gmodel, self._gdata, q, True))
 
     def _build(self) -> None:
-        """Rebuild the coal geometry model, its pairs and the broad-phase tables."""
+        """Rebuild the coal geometry model, its pairs and the broad-phase pool."""
         self._free_edges = {}
         gm = pin.GeometryModel()
         for go in self.robot.geometry.geometryObjects:
@@ -296,15 +287,9 @@ class CollisionChecker:
         for a, b in pairs:
             gm.addCollisionPair(pin.CollisionPair(a, b))
         self._gmodel, self._gdata = gm, pin.GeometryData(gm)
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", DeprecationWarning)  # the flag is deprecated, yet honoured
-            for req in self._gdata.collisionRequests:
-                # Pinocchio enables coal's cached GJK guess: answers then depend on the pair's previous
-                # queries, and a warm start from another configuration missed a 2.5 mm penetration.
-                req.gjk_initial_guess = coal.GJKInitialGuess.DefaultGuess
-                req.enable_cached_gjk_guess = False
-        spheres = sph.SphereSet.concat([self._robot_spheres, *attached_spheres(self.scene, held)])
-        self._tables = BroadPhase(spheres, self.scene, pairs, env)
+        self._pool = pin.BroadPhaseManagerPool_DynamicAABBTreeCollisionManager(self.robot.model, gm, 1)
+        for gd in [self._gdata, *self._pool.getGeometryDatas()]:
+            _cold_start(gd)
 
     def _pair_wanted(self, a: int, b: int, env: set[int], joint: list[int], owner: dict[int, str]) -> bool:
         if owner.get(a) in self._allowed or owner.get(b) in self._allowed:
@@ -319,6 +304,19 @@ class CollisionChecker:
         return abs(joint[a] - joint[b]) > 1  # same or adjacent joints touch by design
 
 
+def _cold_start(gd: pin.GeometryData) -> None:
+    """Start every GJK from coal's default guess.
+
+    Pinocchio enables coal's cached GJK guess: answers then depend on the pair's previous
+    queries, and a warm start from another configuration missed a 2.5 mm penetration.
+    """
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)  # the flag is deprecated, yet honoured
+        for req in gd.collisionRequests:
+            req.gjk_initial_guess = coal.GJKInitialGuess.DefaultGuess
+            req.enable_cached_gjk_guess = False
+
+
 def _geometry(obj: CollisionObject, joint: int, pad: float) -> pin.GeometryObject:
     dims = obj.dimensions
     if obj.shape == "box":
@@ -330,40 +328,17 @@ def _geometry(obj: CollisionObject, joint: int, pad: float) -> pin.GeometryObjec
     return pin.GeometryObject(obj.id, joint, 0, pin.SE3(obj.pose.matrix()), shape)
 
 
-def _robot_spheres(robot: RobotModel) -> sph.SphereSet:
-    """One bounding sphere per robot hull, in its parent joint's frame (vertices contain the hull).
-
-    One sphere per hull measured fastest (19 us/state against 25 for two and 42 for three
-    covering spheres, and 50-85 us for coal on every pair): the xArm's links are thick, so finer
-    covers still overlap at the wrist, their numpy cost grows with the square of the sphere
-    count, and a coal pair costs only ~0.5 us.
-    """
-    joints, owners, centres, radii = [], [], [], []
-    for gi, go in enumerate(robot.geometry.geometryObjects):
-        hull = go.geometry
-        pts = np.asarray(hull.points(), dtype=float)
-        m = go.placement.homogeneous
-        centre, radius = sph.bounding_sphere(pts @ m[:3, :3].T + m[:3, 3])
-        centres.append(centre)
-        radii.append(radius)
-        joints.append(go.parentJoint)
-        owners.append(gi)
-    return sph.SphereSet(np.array(joints), np.array(owners), np.array(centres), np.array(radii))
-
-
 @lru_cache(maxsize=512)
-def _bisection_rank(n: int) -> np.ndarray:
-    """Rank of each of an edge's ``n`` states (state i at t = (i + 1) / n) in coarse-to-fine order.
+def _bisection_order(n: int) -> np.ndarray:
+    """An edge's ``n`` states (state i at t = (i + 1) / n) in coarse-to-fine order.
 
     The end state first, then by the largest power of two dividing i + 1: for n = 8 the order
-    is 8, 4, 2, 6, 1, 3, 5, 7 (as t x n).
+    is 8, 4, 2, 6, 1, 3, 5, 7 (as t x n), minus one.
     """
     j = np.arange(1, n + 1)
     order = np.lexsort((j, -(j & -j), j != n))
-    rank = np.empty(n, dtype=int)
-    rank[order] = np.arange(n)
-    rank.flags.writeable = False
-    return rank
+    order.flags.writeable = False
+    return order
 
 
 def interpolate(qa: np.ndarray, qb: np.ndarray, resolution: float, include_start: bool = True) -> np.ndarray:
