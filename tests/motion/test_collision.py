@@ -25,7 +25,7 @@ def _rich_scene():
 
 
 def test_broad_phase_gives_exactly_coals_answer(robot) -> None:
-    from frida_bt.backends.motion.collision import CollisionChecker
+    from frida_bt.backends.motion.collision import CollisionChecker, interpolate
 
     scene = _rich_scene()
     fast, exact = CollisionChecker(robot, scene), CollisionChecker(robot, scene, broad_phase=False)
@@ -36,22 +36,25 @@ def test_broad_phase_gives_exactly_coals_answer(robot) -> None:
     assert 0.2 < a.mean() < 0.95  # the sample has both free and colliding states
     # The ways that stop early agree with the whole batch: the first invalid state, and an edge's.
     assert fast.first_invalid(qs) == int(np.argmin(b))
-    for start in range(0, 60, 3):
-        np.testing.assert_equal(fast.all_valid(qs[start:start + 3]), bool(b[start:start + 3].all()))
+    for qa, qb in zip(qs[:40], qs[1:41]):
+        edge = interpolate(qa, qb, 0.05, include_start=False)
+        assert fast.motion_valid(qa, qb, 0.05) == bool(exact.valid_batch(edge).all())
 
 
 def test_an_edge_is_judged_on_all_its_states_whatever_the_order(robot, checker) -> None:
-    from frida_bt.backends.motion.collision import _bisection_order
+    from frida_bt.backends.motion.collision import _bisection_order, _bisection_steps, interpolate
 
     assert _bisection_order(8).tolist() == [7, 3, 1, 5, 0, 2, 4, 6]
     for n in (1, 2, 5, 49, 50, 171):
         assert sorted(_bisection_order(n).tolist()) == list(range(n))
-    down = np.array([-np.pi / 2, 0.0, 0.0, 0.0, 0.0, 0.0])
+        np.testing.assert_array_equal(np.sort(_bisection_steps(n)), np.arange(1, n + 1) / n)
     up = np.array(NAMED_POSES["table_stare"])
-    states = np.linspace(up, down, 40)
-    one_bad = np.vstack([np.repeat(up[None], 39, axis=0), down[None]])  # only the last state collides
-    assert not checker.all_valid(states) and not checker.all_valid(one_bad[::-1])
-    assert checker.all_valid(np.repeat(up[None], 5, axis=0))
+    down = np.array([-np.pi / 2, 0.0, 0.0, 0.0, 0.0, 0.0])  # the fingers through the table
+    near = up + np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.3])
+    assert checker.motion_valid(up, near, 0.02) and checker.motion_valid(near, up, 0.02)
+    assert not checker.motion_valid(up, down, 0.02)  # blocked at its end
+    assert not checker.motion_valid(down, up, 0.02)  # blocked at its first steps only
+    assert checker.path_valid(interpolate(up, near, 0.02), 0.02)
 
 
 def test_robot_against_table_and_named_pose_are_judged(checker) -> None:

@@ -167,18 +167,6 @@ class CollisionChecker:
             ok[ok] = ~self._collide(qs[ok], stop_at_first=False)
         return ok
 
-    def all_valid(self, qs: np.ndarray) -> bool:
-        """Return True when every configuration of ``qs`` (N, 6, states along one edge) is valid.
-
-        The states go to coal in bisection order (the last state, the middle, the quarters,
-        ...), and the batch stops at the first hit: a blocked edge is found in a few checks.
-        """
-        qs, out = self._screen(qs)
-        if out.any():
-            self.checks += 1
-            return False
-        return self._first_collision(qs[_bisection_order(len(qs))]) is None
-
     def _screen(self, qs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Return ``(qs (N, 6), out of limits or tilt (N,))``."""
         self._ensure()
@@ -202,17 +190,26 @@ class CollisionChecker:
         """Return True when the straight joint-space segment qa -> qb is free at ``resolution`` rad (L2).
 
         Every state of the segment but ``qa`` is checked (OMPL's convention: the start is valid),
-        in one batch (:meth:`all_valid`).
+        as :func:`interpolate` places them, in one batch in bisection order (the last state, the
+        middle, the quarters, ...) that stops at the first contact: a blocked edge is found in
+        a few states.
         Segments found free are remembered (both ways, until the scene or the allowed set changes),
         so re-validating a path made of checked segments -- OMPL's ``check()`` after smoothing --
         confirms each edge was checked without paying for it twice.
         """
         self._ensure()
+        qa, qb = np.asarray(qa, dtype=float), np.asarray(qb, dtype=float)
         tilt = None if self.tilt is None else self.tilt.key()
-        key = (np.asarray(qa, dtype=float).tobytes(), np.asarray(qb, dtype=float).tobytes(), resolution, tilt)
+        key = (qa.tobytes(), qb.tobytes(), resolution, tilt)
         if key in self._free_edges:
             return self._within_limits(qa) and self._within_limits(qb)
-        if not self.all_valid(interpolate(qa, qb, resolution, include_start=False)):
+        delta = qb - qa
+        n = max(1, int(np.ceil(np.linalg.norm(delta) / resolution)))
+        states = qa + _bisection_steps(n)[:, None] * delta
+        if self._screen(states)[1].any():
+            self.checks += 1
+            return False
+        if self._first_collision(states) is not None:
             return False
         if len(self._free_edges) > 200_000:
             self._free_edges.clear()
@@ -339,6 +336,14 @@ def _bisection_order(n: int) -> np.ndarray:
     order = np.lexsort((j, -(j & -j), j != n))
     order.flags.writeable = False
     return order
+
+
+@lru_cache(maxsize=512)
+def _bisection_steps(n: int) -> np.ndarray:
+    """The fractions t of :func:`interpolate`'s ``n`` states past the start, in bisection order."""
+    steps = (np.arange(1, n + 1) / n)[_bisection_order(n)]
+    steps.flags.writeable = False
+    return steps
 
 
 def interpolate(qa: np.ndarray, qb: np.ndarray, resolution: float, include_start: bool = True) -> np.ndarray:
