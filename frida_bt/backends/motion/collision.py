@@ -31,6 +31,7 @@ their first contact.
 
 from __future__ import annotations
 
+import math
 import warnings
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
@@ -81,8 +82,7 @@ class CollisionChecker:
         self._allowed: frozenset[str] = frozenset(allowed)
         self._family = _family if _family is not None else {}
         self._family.setdefault(self._allowed, self)
-        self.limits: JointLimits = robot.limits
-        """The joint limits a valid state must be within (the planning limits unless widened)."""
+        self.limits = robot.limits
         self.tilt: TiltLimit | None = None
         """An orientation limit valid states must also meet (carrying a held object), or None."""
 
@@ -110,6 +110,19 @@ class CollisionChecker:
                                      _family=self._family)
         return found
 
+    @property
+    def limits(self) -> JointLimits:
+        """The joint limits a valid state must be within (the planning limits unless widened)."""
+        return self._limits
+
+    @limits.setter
+    def limits(self, limits: JointLimits) -> None:
+        self._limits = limits
+        # With the 1e-9 rad slack of JointLimits.contains, as floats: six comparisons in Python
+        # cost a fraction of numpy's calls on a 6-vector.
+        self._lower_array, self._upper_array = limits.lower - 1e-9, limits.upper + 1e-9
+        self._lower, self._upper = self._lower_array.tolist(), self._upper_array.tolist()
+
     @contextmanager
     def within(self, limits: JointLimits) -> Iterator[None]:
         """Judge states against ``limits`` inside the block (e.g. a start beyond +-pi).
@@ -133,7 +146,7 @@ class CollisionChecker:
             self.tilt = saved
 
     def _within_limits(self, q: np.ndarray) -> bool:
-        return self.limits.contains(np.asarray(q, dtype=float))
+        return all(lo <= x <= hi for lo, x, hi in zip(self._lower, np.asarray(q, dtype=float).tolist(), self._upper))
 
     def _ensure(self) -> None:
         if self._built != (self.scene.version, self._allowed):
@@ -171,8 +184,7 @@ class CollisionChecker:
         """Return ``(qs (N, 6), out of limits or tilt (N,))``."""
         self._ensure()
         qs = np.atleast_2d(qs)
-        lim = self.limits
-        out = np.any((qs < lim.lower - 1e-9) | (qs > lim.upper + 1e-9), axis=1)
+        out = np.any((qs < self._lower_array) | (qs > self._upper_array), axis=1)
         if self.tilt is not None:
             out |= ~self.tilt.ok_batch(qs)
         return qs, out
@@ -204,9 +216,13 @@ class CollisionChecker:
         if key in self._free_edges:
             return self._within_limits(qa) and self._within_limits(qb)
         delta = qb - qa
-        n = max(1, int(np.ceil(np.linalg.norm(delta) / resolution)))
+        n = max(1, math.ceil(math.sqrt(delta.dot(delta)) / resolution))  # as interpolate() counts
+        # A box holds the segment's states when it holds the first and the last one.
+        if not (self._within_limits(qa + (1 / n) * delta) and self._within_limits(qb)):
+            self.checks += 1
+            return False
         states = qa + _bisection_steps(n)[:, None] * delta
-        if self._screen(states)[1].any():
+        if self.tilt is not None and not self.tilt.ok_batch(states).all():
             self.checks += 1
             return False
         if self._first_collision(states) is not None:
@@ -249,8 +265,7 @@ class CollisionChecker:
         """
         if not self.broad_phase:
             return np.array([self._exact_all(q) for q in qs], dtype=bool)
-        return np.asarray(pin.computeCollisionsInParallel(1, self._pool, np.asfortranarray(qs.T), True, stop_at_first),
-                          dtype=bool)
+        return pin.computeCollisionsInParallel(1, self._pool, np.asfortranarray(qs.T), True, stop_at_first)
 
     def _exact_all(self, q: np.ndarray) -> bool:
         """Every pair on the hulls, no broad phase (the reference the pool is tested against)."""
