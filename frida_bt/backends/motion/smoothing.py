@@ -89,11 +89,13 @@ def shortcut(path: np.ndarray, checker: CollisionChecker, *, rng: np.random.Gene
         return checker.motion_valid(qa, qb, resolution)
 
     out = reduce_vertices(np.asarray(path, dtype=float), free, out_of_budget)
+    seg = cum = None  # the path's segment and arc lengths, kept until a shortcut changes the path
     for _ in range(max_tries):
         if len(out) < 3 or out_of_budget():
             break
-        seg = np.linalg.norm(np.diff(out, axis=0), axis=1)
-        cum = np.concatenate([[0.0], np.cumsum(seg)])
+        if cum is None:
+            seg = np.linalg.norm(np.diff(out, axis=0), axis=1)
+            cum = np.concatenate([[0.0], np.cumsum(seg)])
         a, b = np.sort(rng.uniform(0.0, cum[-1], size=2))
         ia, ib = np.searchsorted(cum, a, side="right") - 1, np.searchsorted(cum, b, side="right") - 1
         if ia == ib:
@@ -103,8 +105,8 @@ def shortcut(path: np.ndarray, checker: CollisionChecker, *, rng: np.random.Gene
         if (b - a) - np.linalg.norm(qb - qa) < MIN_GAIN:
             continue  # the shortcut would save too little to pay for checking it
         if free(qa, qb):
-            out = np.vstack([out[: ia + 1], qa, qb, out[ib + 1:]])
-            out = _drop_duplicates(out)
+            out = _drop_duplicates(np.vstack([out[: ia + 1], qa, qb, out[ib + 1:]]))
+            cum = None
     return out
 
 
