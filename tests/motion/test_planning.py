@@ -156,32 +156,3 @@ def test_a_failing_plan_ends_on_its_check_budget_not_on_a_slow_clock(robot, chec
     # 80 checks take >= 40 ms: a clock of 20 ms would have stopped near 40 checks.
     assert planner._validator.checks == round(0.02 * ompl_planner.EDGE_CHECKS_PER_S)
     assert result.planning_time >= 0.04
-
-
-class _Blocked:
-    """A checker stand-in where every straight segment is blocked; it records what was asked."""
-
-    def __init__(self) -> None:
-        self.asked: list[tuple[np.ndarray, np.ndarray]] = []
-
-    def motion_valid(self, qa: np.ndarray, qb: np.ndarray, resolution: float) -> bool:
-        self.asked.append((np.array(qa), np.array(qb)))
-        return False
-
-
-@pytest.mark.parametrize("amplitude, random_tries", [(0.005, False), (0.5, True)])
-def test_shortcuts_that_would_save_little_are_not_checked(amplitude, random_tries) -> None:
-    from frida_bt.backends.motion.smoothing import shortcut
-
-    # A zig-zag along joint 1; the detour a shortcut could cut is about 2 x amplitude per tooth.
-    path = np.zeros((9, 6))
-    path[:, 0] = np.linspace(0.0, 1.6, 9)
-    path[1::2, 1] = amplitude
-    blocked = _Blocked()
-    out = shortcut(path, blocked, rng=np.random.default_rng(3), resolution=0.02, check_budget=10_000)
-    np.testing.assert_array_equal(out, path)  # nothing was free, so nothing changed
-    on_vertices = [any(np.array_equal(qa, v) for v in path) and any(np.array_equal(qb, v) for v in path)
-                   for qa, qb in blocked.asked]
-    # The vertex reduction asks only about vertex pairs; random tries ask about mid-segment points,
-    # and only when a shortcut could save more than MIN_GAIN (0.05 rad; a 5 mm tooth saves < 1 mm).
-    assert (not all(on_vertices)) == random_tries

@@ -13,8 +13,7 @@ Two passes:
 1. Greedy vertex reduction: from each kept waypoint, jump to the farthest
    later waypoint reachable by a free straight segment.
 2. Random shortcuts: pick two points anywhere on the path (mid-segment too),
-   and splice the straight segment between them if it is free; a shortcut
-   that would save less than ``MIN_GAIN`` is not checked at all.  Fewer and
+   and splice the straight segment between them if it is free.  Fewer and
    straighter segments also matter for timing: ruckig stops at each waypoint.
 """
 
@@ -25,16 +24,6 @@ from collections.abc import Callable
 import numpy as np
 
 from frida_bt.backends.motion.collision import CollisionChecker
-
-
-MIN_GAIN = 0.05
-"""A random shortcut is checked only if it would shorten the path by this much, rad.
-
-Checks are the smoothing's whole cost and its budget counts them: spending it on tries that
-save nearly nothing left less for the ones that count.  On the plan bench queries (seed 0,
-n 50) this cut the states checked per query from 538 to 441 and the mean path from 4.26 to
-4.04 rad; an already short path then gets few or no checked tries.
-"""
 
 
 def path_length(path: np.ndarray) -> float:
@@ -102,8 +91,6 @@ def shortcut(path: np.ndarray, checker: CollisionChecker, *, rng: np.random.Gene
             continue  # both on one segment: nothing to gain
         qa = out[ia] + (a - cum[ia]) / max(seg[ia], 1e-12) * (out[ia + 1] - out[ia])
         qb = out[ib] + (b - cum[ib]) / max(seg[ib], 1e-12) * (out[ib + 1] - out[ib])
-        if (b - a) - np.linalg.norm(qb - qa) < MIN_GAIN:
-            continue  # the shortcut would save too little to pay for checking it
         if free(qa, qb):
             out = _drop_duplicates(np.vstack([out[: ia + 1], qa, qb, out[ib + 1:]]))
             cum = None
