@@ -1,4 +1,4 @@
-"""Collision checking: coal convex hulls, exact, with a vectorised sphere broad phase.
+"""Collision checking: coal convex hulls, exact, a batch of states per C++ call.
 
 The checker answers "is configuration q free?" for the planner, IK, the
 cartesian mover and path validation.  The model is the robot's convex hulls
@@ -19,24 +19,28 @@ query takes the checker of its own allowed set, so no query changes what
 another sees; the checkers of one scene share a cache, one per allowed set,
 each rebuilt only when the scene changes.
 
-Every batch first goes through the sphere broad phase (``broad_phase.py``),
-which can only over-report and names the pairs that may touch; coal then
-decides exactly those pairs on the hulls (``pin.computeCollision`` per pair),
-so the answer is coal's.
+A batch of states goes to pinocchio's broad-phase pool in one call
+(``computeCollisionsInParallel`` on one thread): per state it places the
+geometries, prunes the pairs with coal's AABB tree (conservative) and decides
+the rest on the hulls, so the answer is coal's.  About 7 us a state and 9 us a
+call, where the numpy sphere broad phase this replaces cost about 100 us a
+call before any state and could not stop an edge at its first contact (89% of
+the plan bench's time was there).  Edges go in bisection order and stop at
+their first contact.
 """
 
 from __future__ import annotations
 
+import math
 import warnings
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
+from functools import lru_cache
 
 import coal
 import numpy as np
 import pinocchio as pin
 
-from frida_bt.backends.motion import spheres as sph
-from frida_bt.backends.motion.broad_phase import BroadPhase, attached_spheres
 from frida_bt.backends.motion.robot_model import JointLimits, RobotModel
 from frida_bt.backends.motion.scene import PlanningScene
 from frida_bt.backends.motion.tilt import TiltLimit
@@ -61,7 +65,8 @@ class CollisionChecker:
     Args:
         robot: the arm model.
         scene: the planning scene (read, never modified).
-        broad_phase: use the sphere model to skip coal on clearly free configurations.
+        broad_phase: prune pairs with coal's AABB tree (False: every pair on the hulls, the
+            reference the tests compare with).
         allowed: scene object ids whose contacts do not count (use :meth:`allowing`).
     """
 
@@ -71,18 +76,13 @@ class CollisionChecker:
         self.scene = scene
         self.broad_phase = broad_phase
         self.checks = 0
-        """States evaluated so far (broad phase or exact)."""
-        self.exact_checks = 0
-        if "spheres" not in robot.cache:
-            robot.cache["spheres"] = _robot_spheres(robot)
-        self._robot_spheres: sph.SphereSet = robot.cache["spheres"]  # type: ignore[assignment]  # the model's cache holds any value
+        """States decided so far (by the limits, the tilt or coal)."""
         self._built: tuple[int, frozenset[str]] | None = None
         self._free_edges: dict[tuple[object, ...], bool] = {}
         self._allowed: frozenset[str] = frozenset(allowed)
         self._family = _family if _family is not None else {}
         self._family.setdefault(self._allowed, self)
-        self.limits: JointLimits = robot.limits
-        """The joint limits a valid state must be within (the planning limits unless widened)."""
+        self.limits = robot.limits
         self.tilt: TiltLimit | None = None
         """An orientation limit valid states must also meet (carrying a held object), or None."""
 
@@ -110,6 +110,19 @@ class CollisionChecker:
                                      _family=self._family)
         return found
 
+    @property
+    def limits(self) -> JointLimits:
+        """The joint limits a valid state must be within (the planning limits unless widened)."""
+        return self._limits
+
+    @limits.setter
+    def limits(self, limits: JointLimits) -> None:
+        self._limits = limits
+        # With the 1e-9 rad slack of JointLimits.contains, as floats: six comparisons in Python
+        # cost a fraction of numpy's calls on a 6-vector.
+        self._lower_array, self._upper_array = limits.lower - 1e-9, limits.upper + 1e-9
+        self._lower, self._upper = self._lower_array.tolist(), self._upper_array.tolist()
+
     @contextmanager
     def within(self, limits: JointLimits) -> Iterator[None]:
         """Judge states against ``limits`` inside the block (e.g. a start beyond +-pi).
@@ -133,7 +146,7 @@ class CollisionChecker:
             self.tilt = saved
 
     def _within_limits(self, q: np.ndarray) -> bool:
-        return self.limits.contains(np.asarray(q, dtype=float))
+        return all(lo <= x <= hi for lo, x, hi in zip(self._lower, np.asarray(q, dtype=float).tolist(), self._upper))
 
     def _ensure(self) -> None:
         if self._built != (self.scene.version, self._allowed):
@@ -148,56 +161,71 @@ class CollisionChecker:
 
     def first_invalid(self, qs: np.ndarray) -> int | None:
         """Return the index of the first invalid configuration of ``qs`` (N, 6), or None."""
-        self._ensure()
-        qs = np.atleast_2d(qs)
-        self.checks += len(qs)
-        lim = self.limits
-        out = np.any((qs < lim.lower - 1e-9) | (qs > lim.upper + 1e-9), axis=1)
-        if self.tilt is not None:
-            out |= ~self.tilt.ok_batch(qs)
-        suspects = self._suspect_pairs(qs)
-        for i in np.flatnonzero(out | suspects.any(axis=1)):
-            if out[i] or self._exact(qs[i], suspects[i]):
-                return int(i)
-        return None
+        qs, out = self._screen(qs)
+        end = int(np.argmax(out)) if out.any() else len(qs)
+        hit = self._first_collision(qs[:end])
+        if hit is not None:
+            return hit
+        if end == len(qs):
+            return None
+        self.checks += 1  # the first state out of the limits or the tilt
+        return end
 
     def valid_batch(self, qs: np.ndarray) -> np.ndarray:
         """Return a (N,) boolean array: True where the configuration is valid."""
+        qs, out = self._screen(qs)
+        self.checks += len(qs)
+        ok = ~out
+        if ok.any():
+            ok[ok] = ~self._collide(qs[ok], stop_at_first=False)
+        return ok
+
+    def _screen(self, qs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Return ``(qs (N, 6), out of limits or tilt (N,))``."""
         self._ensure()
         qs = np.atleast_2d(qs)
-        self.checks += len(qs)
-        lim = self.limits
-        ok = ~np.any((qs < lim.lower - 1e-9) | (qs > lim.upper + 1e-9), axis=1)
+        out = np.any((qs < self._lower_array) | (qs > self._upper_array), axis=1)
         if self.tilt is not None:
-            ok &= self.tilt.ok_batch(qs)
-        suspects = self._suspect_pairs(qs)
-        for i in np.flatnonzero(ok & suspects.any(axis=1)):
-            ok[i] = not self._exact(qs[i], suspects[i])
-        return ok
+            out |= ~self.tilt.ok_batch(qs)
+        return qs, out
+
+    def _first_collision(self, qs: np.ndarray) -> int | None:
+        """Index of the first colliding state of ``qs`` in order, or None (coal stops there)."""
+        if not len(qs):
+            return None
+        hits = self._collide(qs, stop_at_first=True)
+        first = int(np.argmax(hits)) if hits.any() else None
+        self.checks += len(qs) if first is None else first + 1
+        return first
 
     def motion_valid(self, qa: np.ndarray, qb: np.ndarray, resolution: float) -> bool:
         """Return True when the straight joint-space segment qa -> qb is free at ``resolution`` rad (L2).
 
-        On long edges the end state and every 8th state go first: a blocked edge is usually found
-        there, cheaply.
+        Every state of the segment but ``qa`` is checked (OMPL's convention: the start is valid),
+        as :func:`interpolate` places them, in one batch in bisection order (the last state, the
+        middle, the quarters, ...) that stops at the first contact: a blocked edge is found in
+        a few states.
         Segments found free are remembered (both ways, until the scene or the allowed set changes),
         so re-validating a path made of checked segments -- OMPL's ``check()`` after smoothing --
         confirms each edge was checked without paying for it twice.
         """
         self._ensure()
+        qa, qb = np.asarray(qa, dtype=float), np.asarray(qb, dtype=float)
         tilt = None if self.tilt is None else self.tilt.key()
-        key = (np.asarray(qa, dtype=float).tobytes(), np.asarray(qb, dtype=float).tobytes(), resolution, tilt)
+        key = (qa.tobytes(), qb.tobytes(), resolution, tilt)
         if key in self._free_edges:
             return self._within_limits(qa) and self._within_limits(qb)
-        states = interpolate(qa, qb, resolution, include_start=False)
-        if len(states) > 48:
-            coarse = np.zeros(len(states), dtype=bool)
-            coarse[::8] = True
-            coarse[-1] = True
-            if self.first_invalid(states[coarse]) is not None:
-                return False
-            states = states[~coarse]
-        if self.first_invalid(states) is not None:
+        delta = qb - qa
+        n = max(1, math.ceil(math.sqrt(delta.dot(delta)) / resolution))  # as interpolate() counts
+        # A box holds the segment's states when it holds the first and the last one.
+        if not (self._within_limits(qa + (1 / n) * delta) and self._within_limits(qb)):
+            self.checks += 1
+            return False
+        states = qa + _bisection_steps(n)[:, None] * delta
+        if self.tilt is not None and not self.tilt.ok_batch(states).all():
+            self.checks += 1
+            return False
+        if self._first_collision(states) is not None:
             return False
         if len(self._free_edges) > 200_000:
             self._free_edges.clear()
@@ -230,25 +258,21 @@ class CollisionChecker:
 
     # ------------------------------------------------------------------ exact model
 
-    def _exact(self, q: np.ndarray, pairs: np.ndarray) -> bool:
-        """Decide the suspect pairs (boolean mask over collision pairs) on the hulls."""
-        self.exact_checks += 1
-        gm, gd = self._gmodel, self._gdata
-        pin.updateGeometryPlacements(self.robot.model, self.robot.data, gm, gd, q)
-        for k in np.flatnonzero(pairs):
-            if pin.computeCollision(gm, gd, int(k)):
-                return True
-        return False
+    def _collide(self, qs: np.ndarray, stop_at_first: bool) -> np.ndarray:
+        """Return (N,) True where coal finds a contact, the batch in one C++ call.
 
-    def _suspect_pairs(self, qs: np.ndarray) -> np.ndarray:
-        """Return (N, n_pairs): the pairs coal must decide (all of them without the broad phase)."""
-        n_pairs = len(self._gmodel.collisionPairs)
+        ``stop_at_first``: the batch ends at its first contact (later entries stay False).
+        """
         if not self.broad_phase:
-            return np.ones((len(qs), n_pairs), dtype=bool)
-        return self._tables.suspects(self.robot, qs, n_pairs)
+            return np.array([self._exact_all(q) for q in qs], dtype=bool)
+        return pin.computeCollisionsInParallel(1, self._pool, np.asfortranarray(qs.T), True, stop_at_first)
+
+    def _exact_all(self, q: np.ndarray) -> bool:
+        """Every pair on the hulls, no broad phase (the reference the pool is tested against)."""
+        return bool(pin.computeCollisions(self.robot.model, self.robot.data, self._gmodel, self._gdata, q, True))
 
     def _build(self) -> None:
-        """Rebuild the coal geometry model, its pairs and the broad-phase tables."""
+        """Rebuild the coal geometry model, its pairs and the broad-phase pool."""
         self._free_edges = {}
         gm = pin.GeometryModel()
         for go in self.robot.geometry.geometryObjects:
@@ -275,15 +299,9 @@ class CollisionChecker:
         for a, b in pairs:
             gm.addCollisionPair(pin.CollisionPair(a, b))
         self._gmodel, self._gdata = gm, pin.GeometryData(gm)
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", DeprecationWarning)  # the flag is deprecated, yet honoured
-            for req in self._gdata.collisionRequests:
-                # Pinocchio enables coal's cached GJK guess: answers then depend on the pair's previous
-                # queries, and a warm start from another configuration missed a 2.5 mm penetration.
-                req.gjk_initial_guess = coal.GJKInitialGuess.DefaultGuess
-                req.enable_cached_gjk_guess = False
-        spheres = sph.SphereSet.concat([self._robot_spheres, *attached_spheres(self.scene, held)])
-        self._tables = BroadPhase(spheres, self.scene, pairs, env)
+        self._pool = pin.BroadPhaseManagerPool_DynamicAABBTreeCollisionManager(self.robot.model, gm, 1)
+        for gd in [self._gdata, *self._pool.getGeometryDatas()]:
+            _cold_start(gd)
 
     def _pair_wanted(self, a: int, b: int, env: set[int], joint: list[int], owner: dict[int, str]) -> bool:
         if owner.get(a) in self._allowed or owner.get(b) in self._allowed:
@@ -298,6 +316,19 @@ class CollisionChecker:
         return abs(joint[a] - joint[b]) > 1  # same or adjacent joints touch by design
 
 
+def _cold_start(gd: pin.GeometryData) -> None:
+    """Start every GJK from coal's default guess.
+
+    Pinocchio enables coal's cached GJK guess: answers then depend on the pair's previous
+    queries, and a warm start from another configuration missed a 2.5 mm penetration.
+    """
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)  # the flag is deprecated, yet honoured
+        for req in gd.collisionRequests:
+            req.gjk_initial_guess = coal.GJKInitialGuess.DefaultGuess
+            req.enable_cached_gjk_guess = False
+
+
 def _geometry(obj: CollisionObject, joint: int, pad: float) -> pin.GeometryObject:
     dims = obj.dimensions
     if obj.shape == "box":
@@ -309,25 +340,25 @@ def _geometry(obj: CollisionObject, joint: int, pad: float) -> pin.GeometryObjec
     return pin.GeometryObject(obj.id, joint, 0, pin.SE3(obj.pose.matrix()), shape)
 
 
-def _robot_spheres(robot: RobotModel) -> sph.SphereSet:
-    """One bounding sphere per robot hull, in its parent joint's frame (vertices contain the hull).
+@lru_cache(maxsize=512)
+def _bisection_order(n: int) -> np.ndarray:
+    """An edge's ``n`` states (state i at t = (i + 1) / n) in coarse-to-fine order.
 
-    One sphere per hull measured fastest (19 us/state against 25 for two and 42 for three
-    covering spheres, and 50-85 us for coal on every pair): the xArm's links are thick, so finer
-    covers still overlap at the wrist, their numpy cost grows with the square of the sphere
-    count, and a coal pair costs only ~0.5 us.
+    The end state first, then by the largest power of two dividing i + 1: for n = 8 the order
+    is 8, 4, 2, 6, 1, 3, 5, 7 (as t x n), minus one.
     """
-    joints, owners, centres, radii = [], [], [], []
-    for gi, go in enumerate(robot.geometry.geometryObjects):
-        hull = go.geometry
-        pts = np.asarray(hull.points(), dtype=float)
-        m = go.placement.homogeneous
-        centre, radius = sph.bounding_sphere(pts @ m[:3, :3].T + m[:3, 3])
-        centres.append(centre)
-        radii.append(radius)
-        joints.append(go.parentJoint)
-        owners.append(gi)
-    return sph.SphereSet(np.array(joints), np.array(owners), np.array(centres), np.array(radii))
+    j = np.arange(1, n + 1)
+    order = np.lexsort((j, -(j & -j), j != n))
+    order.flags.writeable = False
+    return order
+
+
+@lru_cache(maxsize=512)
+def _bisection_steps(n: int) -> np.ndarray:
+    """The fractions t of :func:`interpolate`'s ``n`` states past the start, in bisection order."""
+    steps = (np.arange(1, n + 1) / n)[_bisection_order(n)]
+    steps.flags.writeable = False
+    return steps
 
 
 def interpolate(qa: np.ndarray, qb: np.ndarray, resolution: float, include_start: bool = True) -> np.ndarray:
