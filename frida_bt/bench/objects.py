@@ -7,17 +7,22 @@
 S .. S+N-1, runs the tree with ``object=<its label>`` in each, and writes one
 JSON line: per object the success rate with its Wilson interval, the clean
 rate over its successes and its failure taxonomy; the same pooled over the
-objects this gripper can hold; and apart, never dropped, the objects wider
-than the gripper's opening at every orientation (``ungraspable``: they run,
-and count on their own) and the files the scene checker refuses
-(``unusable``, with the reason).  ``--runs-out PATH`` writes each run as a
-JSON line, with its ``object``.
+objects this gripper can hold; and apart, never dropped, the objects of which
+no part the pads can close on is narrower than the opening, at any orientation
+(``ungraspable``: they run, and count on their own) and the files the scene
+checker refuses (``unusable``, with the reason).  In the same bench, the
+built-in objects of ``--reference`` (bottle, can, cup, mug) run alone in the
+same table and area, ``--reference-scenes`` seeds each: ``compute_ratio`` is
+the object set's median compute per pick over theirs (and
+``compute_success_ratio`` the same over successful picks).  ``--runs-out
+PATH`` writes each run as a JSON line, with its ``object``.
 """
 
 from __future__ import annotations
 
 import argparse
 import glob
+import statistics
 import tempfile
 import time
 from collections import Counter
@@ -35,6 +40,11 @@ DATA_PREFIX = "pybullet_data:"
 OPENING = 0.086
 """Metres: the sim gripper's widest pad-to-pad opening (OPENING is 85 mm, measured 84-87 mm).
 An object wider than this at every orientation cannot be held between the pads."""
+PAD_LENGTH = 0.045
+"""Metres: how far the pads reach along the approach (grasping/hand.py): the depth of the part of an
+object that lies between them."""
+REFERENCE_KINDS = ("bottle", "can", "cup", "mug")
+"""The built-in objects run beside the object set in the same bench, for its compute ratio."""
 
 
 DISTRACTOR_KINDS = ("apple", "juice_box", "sponge", "can", "cup", "mug")
@@ -50,6 +60,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--distractors", type=distractor_count, default=None, metavar="N|LO-HI",
                         help="place the object among N (or LO to HI, drawn from each seed) built-in distractors: "
                              + ", ".join(DISTRACTOR_KINDS) + " (the run's own kind left out)")
+    parser.add_argument("--reference", type=reference_kinds, default=REFERENCE_KINDS, metavar="KIND,...",
+                        help="built-in objects run in the same bench, for the compute ratio (default "
+                             + ",".join(REFERENCE_KINDS) + "; '' for none)")
+    parser.add_argument("--reference-scenes", type=int, default=5, metavar="N",
+                        help="seeded scenes per reference object (seeds S .. S+N-1)")
+
+
+def reference_kinds(text: str) -> tuple[str, ...]:
+    """Parse ``--reference``: built-in object kinds, comma separated (empty: none)."""
+    from frida_bt.backends.sim.objects import LIBRARY
+
+    kinds = tuple(k.strip() for k in text.split(",") if k.strip())
+    unknown = [k for k in kinds if k not in LIBRARY]
+    if unknown:
+        raise argparse.ArgumentTypeError(f"'{','.join(unknown)}': not a built-in object; known: {', '.join(LIBRARY)}")
+    return kinds
 
 
 def distractor_count(text: str) -> tuple[int, int]:
@@ -107,25 +133,61 @@ def object_files(pattern: str) -> list[Path]:
 
 
 def width(spec: Any) -> float:
-    """Return the object's least width over all orientations, metres (see :func:`meshes.min_width`)."""
+    """Return the least width across the pads of any part of the object that can lie between them, over
+    all orientations, metres (see :func:`meshes.grip_width`): the whole object need not fit, as a grasp
+    of a narrow end or edge shows."""
     import numpy as np
 
-    from frida_bt.backends.sim.meshes import hull_points, min_width
+    from frida_bt.backends.sim.meshes import grip_width, hull_points
 
     src = spec.source
-    return min_width(np.asarray(hull_points(src.kind, src.path, src.scale)))
+    return grip_width(np.asarray(hull_points(src.kind, src.path, src.scale)), PAD_LENGTH)
 
 
 def _scene_for(file: Path, label: str, base: dict[str, Any], out_dir: Path,
                distractors: tuple[int, int] | None = None) -> Path:
     kind = "urdf" if file.suffix.lower() == ".urdf" else "mesh"
+    return _alone(base, {"kind": kind, "path": str(file.resolve()), "label": label}, label, out_dir,
+                  distractors, None)
+
+
+def _alone(base: dict[str, Any], entry: dict[str, Any], label: str, out_dir: Path,
+           distractors: tuple[int, int] | None, own_kind: str | None) -> Path:
+    # base's table and area with one object (among distractors, none of own_kind), written to a file
     spec = {k: v for k, v in base.items() if k not in ("objects", "target", "particles", "distractors")}
-    spec.update(name=label, objects=[{"kind": kind, "path": str(file.resolve()), "label": label}], target=label)
+    spec.update(name=label, objects=[entry], target=label)
     if distractors is not None:
-        spec = with_distractors(spec, distractors, None)
+        spec = with_distractors(spec, distractors, own_kind)
     path = out_dir / f"{label}.yaml"
     path.write_text(yaml.safe_dump(spec, sort_keys=False))
     return path
+
+
+def reference_scenes(kinds: tuple[str, ...], base: dict[str, Any], out_dir: Path,
+                     distractors: tuple[int, int] | None = None) -> dict[str, Path]:
+    """Write one scene per built-in object kind, laid out as the object set's scenes: {kind: scene}."""
+    out_dir.mkdir(exist_ok=True)
+    return {kind: _alone(base, {"kind": kind}, kind, out_dir, distractors, kind) for kind in kinds}
+
+
+def compute_figures(objects: list[dict[str, Any]], reference: list[dict[str, Any]]) -> dict[str, Any]:
+    """Return the median compute per pick (wall ms outside physics: perception, grasps, IK, planning,
+    ticking) of the object set's runs and of the built-in reference's, and their ratio; the same over
+    successful picks alone (a failed pick's retries make it dearer whatever the object)."""
+    def p50(runs: list[dict[str, Any]]) -> float | None:
+        ms = sorted(r["compute_ms"] for r in runs if "compute_ms" in r)
+        return round(statistics.median(ms), 1) if ms else None
+
+    def ratio(a: float | None, b: float | None) -> float | None:
+        return round(a / b, 3) if a is not None and b else None
+
+    ok = [r for r in objects if r["status"] == "SUCCESS"]
+    ref_ok = [r for r in reference if r["status"] == "SUCCESS"]
+    out = {"compute_p50_ms": p50(objects), "reference_compute_p50_ms": p50(reference),
+           "compute_success_p50_ms": p50(ok), "reference_compute_success_p50_ms": p50(ref_ok)}
+    out["compute_ratio"] = ratio(out["compute_p50_ms"], out["reference_compute_p50_ms"])
+    out["compute_success_ratio"] = ratio(out["compute_success_p50_ms"], out["reference_compute_success_p50_ms"])
+    return out
 
 
 def labels(files: list[Path]) -> list[str]:
@@ -172,19 +234,24 @@ def run_objects(args: argparse.Namespace, params: dict[str, Any], backend: str) 
 
     from frida_bt.backends.sim.scenes import load_spec
 
-    if args.scenes_per_object < 1:
-        raise UsageError(f"--scenes-per-object {args.scenes_per_object}: at least 1 (e.g. --scenes-per-object 5)")
+    if args.scenes_per_object < 1 or args.reference_scenes < 1:
+        raise UsageError(f"--scenes-per-object {args.scenes_per_object}, --reference-scenes {args.reference_scenes}: "
+                         "at least 1 each (e.g. --scenes-per-object 5)")
     files = object_files(args.objects)
     base = load_spec(args.scene or "empty")
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="frida_bt_objects_") as tmp:
         scenes, widths, unusable = prepare(files, base, Path(tmp), args.distractors)
-        specs = {label: scene_for_workers(path) for label, path in scenes.items()}
+        references = reference_scenes(args.reference, base, Path(tmp) / "reference", args.distractors) \
+            if args.reference else {}
+        specs = {label: scene_for_workers(path) for label, path in {**scenes, **references}.items()}
         search_path = tuple(portable(d) or d for d in args.include_dirs)
         jobs = [(label, (portable(args.tree), {**params, "object": label}, backend, args.seed + j, args.inject,
                          args.max_sim_time, specs[label], search_path))
-                for label in scenes for j in range(args.scenes_per_object)]
-        runs: dict[str, list[dict[str, Any]]] = {label: [] for label in scenes}
+                for label, count in [*((s, args.scenes_per_object) for s in scenes),
+                                     *((k, args.reference_scenes) for k in references)]
+                for j in range(count)]
+        runs: dict[str, list[dict[str, Any]]] = {label: [] for label in specs}
         with Progress(console=Console(stderr=True), transient=False) as bar:
             task = bar.add_task(f"{Path(args.tree).name} x{len(jobs)}", total=len(jobs))
             done = run_jobs(one_run, [job for _, job in jobs], workers=args.workers, ray=args.ray,
@@ -192,13 +259,13 @@ def run_objects(args: argparse.Namespace, params: dict[str, Any], backend: str) 
         for (label, _), result in zip(jobs, done):
             runs[label].append({"object": label, **result})
     if args.runs_out:
-        write_runs(Path(args.runs_out), [r for label in scenes for r in sorted(runs[label], key=lambda r: r["seed"])])
+        write_runs(Path(args.runs_out), [r for label in specs for r in sorted(runs[label], key=lambda r: r["seed"])])
     graspable = [label for label in scenes if widths[label] <= OPENING]
     held_apart = [label for label in scenes if widths[label] > OPENING]
     per_object = {label: {**summary(sorted(runs[label], key=lambda r: r["seed"])),
                           "min_width_mm": round(1000 * widths[label], 1),
                           "graspable": label in graspable} for label in scenes}
-    compute = sorted(r["compute_ms"] for label in graspable for r in runs[label] if "compute_ms" in r)
+    reference = [r for kind in references for r in runs[kind]]
     return {"bench": "objects", "tree": str(args.tree), "params": {k: str(v) for k, v in params.items()},
             "objects": args.objects, "scene": args.scene, "seed": args.seed,
             "scenes_per_object": args.scenes_per_object, "workers": args.workers,
@@ -206,6 +273,8 @@ def run_objects(args: argparse.Namespace, params: dict[str, Any], backend: str) 
             **({"distractors": list(args.distractors)} if args.distractors is not None else {}),
             "gripper_opening_mm": round(1000 * OPENING, 1), "files": len(files),
             "pooled": summary([r for label in graspable for r in runs[label]]),
-            "compute_p50_ms": round(compute[len(compute) // 2], 1) if compute else None,
+            **compute_figures([r for label in graspable for r in runs[label]], reference),
+            "reference": {"objects": list(references), "scenes_per_object": args.reference_scenes,
+                          **(summary(reference) if reference else {})},
             "ungraspable": {"objects": held_apart, **summary([r for label in held_apart for r in runs[label]])},
             "unusable": unusable, "per_object": per_object, "wall_s": round(time.perf_counter() - t0, 3)}

@@ -6,11 +6,12 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from frida_bt.backends.sim import meshes
 from frida_bt.bench import main as bench_main
-from frida_bt.bench.objects import OPENING, object_files, prepare, summary
+from frida_bt.bench.objects import OPENING, PAD_LENGTH, compute_figures, object_files, prepare, summary
 from frida_bt.backends.sim.scenes import load_spec
 from frida_bt.testing.shapes import l_bracket_obj
 
@@ -18,7 +19,8 @@ pytestmark = pytest.mark.sim
 
 CRATE = "".join(f"v {x} {y} {z}\n" for x in (0, 0.1) for y in (0, 0.1) for z in (0, 0.1)) + (
     "f 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\n")
-"""A 10 cm cube: 100 mm across its narrowest way, wider than the opening however it is turned."""
+"""A 10 cm cube: 100 mm across its faces, 90 mm across the cap the pads' 45 mm reach over an edge: wider than
+the opening however it is turned."""
 
 
 @pytest.fixture
@@ -38,11 +40,25 @@ def test_each_file_gets_a_scene_and_the_unusable_and_ungraspable_are_named(files
     scenes, widths, unusable = prepare(found, load_spec("empty"), tmp_path)
     assert sorted(scenes) == ["obj_bracket", "obj_crate"]
     assert list(unusable) == ["obj_sheet"] and "zero volume" in unusable["obj_sheet"]
-    # the width of the L's convex hull (a gripper could span one 30 mm leg: the count is conservative)
-    assert 0.075 < widths["obj_bracket"] < OPENING
-    assert widths["obj_crate"] == pytest.approx(0.1, abs=0.002) and widths["obj_crate"] > OPENING
+    assert widths["obj_bracket"] < OPENING
+    assert widths["obj_crate"] == pytest.approx(0.09, abs=0.001) and widths["obj_crate"] > OPENING
     spec = load_spec(scenes["obj_bracket"])
     assert spec["objects"][0]["label"] == spec["target"] == "obj_bracket"
+
+
+def test_the_grip_width_is_that_of_the_narrowest_part_the_pads_can_close_on() -> None:
+    cube = np.array([(x, y, z) for x in (0, 0.1) for y in (0, 0.1) for z in (0, 0.1)])
+    # over an edge, the pads' 45 mm reach spans a right triangle's hypotenuse: 2 x 45 mm
+    assert meshes.grip_width(cube, PAD_LENGTH) == pytest.approx(0.090, abs=0.0005)
+    turns = np.linspace(0, 2 * np.pi, 64, endpoint=False)
+    cone = np.vstack([np.c_[0.06 * np.cos(turns), 0.06 * np.sin(turns), np.zeros(64)], [(0.0, 0.0, 0.1)]])
+    # 100 mm across however it is turned, yet held by its tip: 45 mm down a 60/100 slope, 54 mm across at
+    # most (a slanted cut is narrower still)
+    assert meshes.min_width(cone) == pytest.approx(0.1, abs=0.001)
+    assert 0.045 < meshes.grip_width(cone, PAD_LENGTH) <= 0.054 + 1e-3
+    sphere = np.vstack([meshes._sphere_directions(400) * 0.05])
+    # a ball 100 mm across: its 45 mm cap is 2 sqrt(45 x 55) = 99.5 mm wide, in every direction
+    assert meshes.grip_width(sphere, PAD_LENGTH) == pytest.approx(0.0995, abs=0.002)
 
 
 def test_summary_counts_successes_clean_picks_and_failures() -> None:
@@ -55,12 +71,24 @@ def test_summary_counts_successes_clean_picks_and_failures() -> None:
     assert out["failures"] == {"NO_GRASP": 1} and out["wilson_low"] < 0.667 < out["wilson_high"]
 
 
+def test_the_compute_ratio_compares_medians_of_the_object_set_and_the_built_in_reference() -> None:
+    def one(ms: float, ok: bool = True) -> dict[str, object]:
+        return {"status": "SUCCESS" if ok else "FAILURE", "compute_ms": ms}
+
+    out = compute_figures([one(100.0), one(300.0), one(900.0, ok=False)], [one(100.0), one(200.0, ok=False)])
+    assert (out["compute_p50_ms"], out["reference_compute_p50_ms"], out["compute_ratio"]) == (300.0, 150.0, 2.0)
+    assert (out["compute_success_p50_ms"], out["reference_compute_success_p50_ms"]) == (200.0, 100.0)
+    assert out["compute_success_ratio"] == 2.0
+    assert compute_figures([one(100.0)], [])["compute_ratio"] is None  # no reference: no ratio, never a guess
+
+
 @pytest.mark.slow
 def test_the_bench_reports_per_object_pooled_and_apart(files: Path, tmp_path: Path,
                                                       capsys: pytest.CaptureFixture[str]) -> None:
     (files / "sheet.obj").unlink()
     runs = tmp_path / "runs.jsonl"
     assert bench_main(["trees/pick.yaml", "--objects", str(files / "*.obj"), "--scenes-per-object", "1",
+                       "--reference", "can", "--reference-scenes", "1",
                        "--seed", "0", "--backend", "sim", "--runs-out", str(runs), "--json", "-"]) == 0
     data = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert data["bench"] == "objects" and data["files"] == 2
@@ -70,7 +98,11 @@ def test_the_bench_reports_per_object_pooled_and_apart(files: Path, tmp_path: Pa
     assert data["pooled"]["scenes"] == 1  # the bracket alone: the crate is counted apart
     assert data["pooled"]["successes"] == data["per_object"]["obj_bracket"]["successes"]
     lines = [json.loads(line) for line in runs.read_text().splitlines()]
-    assert [(r["object"], r["seed"]) for r in lines] == [("obj_bracket", 0), ("obj_crate", 0)]
+    assert [(r["object"], r["seed"]) for r in lines] == [("obj_bracket", 0), ("obj_crate", 0), ("can", 0)]
+    # the built-in can ran beside them, in the same bench: the ratio of the bracket's compute to the can's
+    assert data["reference"]["objects"] == ["can"] and data["reference"]["scenes"] == 1
+    ms = {r["object"]: r["compute_ms"] for r in lines}
+    assert data["compute_ratio"] == pytest.approx(ms["obj_bracket"] / ms["can"], abs=0.002)
 
 
 def test_distractors_are_drawn_from_the_seed_among_the_built_in_set(tmp_path: Path) -> None:

@@ -128,6 +128,31 @@ def min_width(points: np.ndarray, seed: int = 0) -> float:
     return float(np.ptp(points @ best))
 
 
+def grip_width(points: np.ndarray, depth: float, directions: int = 500, angles: int = 36) -> float:
+    """Return the least width, across some closing axis, of a part of the hull of ``points`` that the pads
+    can close on: the cap ``depth`` deep on the side the hand comes from, over approaches from every side.
+
+    The fingers reach past the part between the pads; what lies beyond their tips may be wider than the
+    opening (a cone is held by its tip), so a narrow end or edge is enough.  The cap's hull is that of the
+    vertices in it and of where the segments between vertices cross its cut, so it is exact for the hull.
+    """
+    i, j = np.triu_indices(len(points), 1)
+    best = np.inf
+    turns = np.linspace(0.0, np.pi, angles, endpoint=False)
+    for a in _sphere_directions(directions):
+        h = points @ a
+        cut = h.min() + depth
+        crossing = (h[i] <= cut) != (h[j] <= cut)
+        ii, jj = i[crossing], j[crossing]
+        t = ((cut - h[ii]) / (h[jj] - h[ii]))[:, None]
+        cap = np.vstack([points[h <= cut], points[ii] + t * (points[jj] - points[ii])])
+        u = np.cross(a, (1.0, 0.0, 0.0) if abs(a[0]) < 0.9 else (0.0, 1.0, 0.0))
+        u /= np.linalg.norm(u)
+        axes = np.outer(np.cos(turns), u) + np.outer(np.sin(turns), np.cross(a, u))  # closing axes across a
+        best = min(best, float(np.ptp(cap @ axes.T, axis=0).min()))
+    return best
+
+
 def _sphere_directions(n: int) -> np.ndarray:
     # A Fibonacci sphere: n directions spread evenly.
     k = np.arange(n) + 0.5
