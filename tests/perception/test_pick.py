@@ -135,6 +135,7 @@ def _mug_with_split_handle(render_cloud, small, part: syn.Box) -> tuple[np.ndarr
     (syn.Box(2, 0.0, -0.5 + 0.04 + 0.018 + 0.006, (0.03, 0.012, 0.012), z0=0.07), True),  # a handle seen alone
     (syn.Box(2, 0.0, -0.5 + 0.04 + 0.018 + 0.015, (0.03, 0.03, 0.06), z0=0.07), False),  # rises above the mug
     (syn.Box(2, 0.0, -0.5 + 0.04 + 0.02 + 0.015, (0.03, 0.03, 0.03)), False),  # stands on the table 2 cm away
+    (syn.Box(2, 0.0, -0.5 + 0.04 + 0.014 + 0.006, (0.03, 0.012, 0.008), z0=0.012), True),  # a low strip 14 mm off
 ])
 def test_a_part_split_off_the_object_joins_it_and_neighbours_stay_apart(small, render_cloud, part, joined) -> None:
     points, labels, point = _mug_with_split_handle(render_cloud, small, part)

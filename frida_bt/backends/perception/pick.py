@@ -88,22 +88,28 @@ def _absorb_fragments(centres: np.ndarray, labels: np.ndarray, chosen: int, plan
                       config: PickConfig) -> None:
     """Relabel, in place, the clusters that are parts of the chosen one as the chosen one.
 
-    A part does not stand on the table (a free-standing object's foot is seen), has
-    fewer voxels than the object and no voxel above its top, and lies within
-    ``fragment_gap`` of it.  A neighbour seen only above an occluder is taller than
-    the occluder's top, so it is kept apart.
+    A part has fewer voxels than the object and no voxel above its top, and either
+    does not stand on the table (a free-standing object's foot is seen) and lies
+    within ``fragment_gap`` of it, or comes so close that the two padded collision
+    boxes would overlap (voxel centres within two paddings and a voxel: a strip of a
+    flat object's side, split off its top, whose box blocked every lift of the
+    attached object).  A neighbour seen only above an occluder is taller than the
+    occluder's top, so it is kept apart; one standing beside the object is farther
+    than that (clutter leaves 2 cm and more).
     """
     if config.fragment_gap <= 0.0:
         return
     h = heights(centres, plane)
     body = labels == chosen
     top, size = float(h[body].max()), int(body.sum())
+    touching = 2.0 * config.primitive_padding + config.voxel
     for other in np.unique(labels[(labels >= 0) & ~body]):
         part = labels == other
-        if h[part].min() < config.fragment_min_height or h[part].max() > top + config.voxel or part.sum() >= size:
+        if h[part].max() > top + config.voxel or part.sum() >= size:
             continue
         gap = np.min(np.linalg.norm(centres[part][:, None, :] - centres[body][None, :, :], axis=2))
-        if gap <= config.fragment_gap:
+        standing = h[part].min() < config.fragment_min_height
+        if gap <= (touching if standing else config.fragment_gap):
             labels[part] = chosen
 
 
