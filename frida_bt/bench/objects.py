@@ -170,6 +170,17 @@ def reference_scenes(kinds: tuple[str, ...], base: dict[str, Any], out_dir: Path
     return {kind: _alone(base, {"kind": kind}, kind, out_dir, distractors, kind) for kind in kinds}
 
 
+def interleave(main: list[Any], spread: list[Any]) -> list[Any]:
+    """Return ``main`` with ``spread`` evenly among it: the reference runs take turns with the object
+    runs, so that a shared machine's load weighs on both alike (at the end, they ran on another box)."""
+    out: list[Any] = []
+    for i, item in enumerate(main):
+        out.append(item)
+        while len(out) - i - 1 < len(spread) * (i + 1) // len(main):
+            out.append(spread[len(out) - i - 1])
+    return out + spread[len(out) - len(main):] if main else list(spread)
+
+
 def compute_figures(objects: list[dict[str, Any]], reference: list[dict[str, Any]]) -> dict[str, Any]:
     """Return the median compute per pick (wall ms outside physics: perception, grasps, IK, planning,
     ticking) of the object set's runs and of the built-in reference's, and their ratio; the same over
@@ -246,11 +257,12 @@ def run_objects(args: argparse.Namespace, params: dict[str, Any], backend: str) 
             if args.reference else {}
         specs = {label: scene_for_workers(path) for label, path in {**scenes, **references}.items()}
         search_path = tuple(portable(d) or d for d in args.include_dirs)
-        jobs = [(label, (portable(args.tree), {**params, "object": label}, backend, args.seed + j, args.inject,
-                         args.max_sim_time, specs[label], search_path))
-                for label, count in [*((s, args.scenes_per_object) for s in scenes),
-                                     *((k, args.reference_scenes) for k in references)]
-                for j in range(count)]
+        def job(label: str, j: int) -> tuple[str, tuple[Any, ...]]:
+            return label, (portable(args.tree), {**params, "object": label}, backend, args.seed + j, args.inject,
+                           args.max_sim_time, specs[label], search_path)
+
+        jobs = interleave([job(s, j) for s in scenes for j in range(args.scenes_per_object)],
+                          [job(k, j) for k in references for j in range(args.reference_scenes)])
         runs: dict[str, list[dict[str, Any]]] = {label: [] for label in specs}
         with Progress(console=Console(stderr=True), transient=False) as bar:
             task = bar.add_task(f"{Path(args.tree).name} x{len(jobs)}", total=len(jobs))

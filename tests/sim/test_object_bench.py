@@ -11,7 +11,7 @@ import pytest
 
 from frida_bt.backends.sim import meshes
 from frida_bt.bench import main as bench_main
-from frida_bt.bench.objects import OPENING, PAD_LENGTH, compute_figures, object_files, prepare, summary
+from frida_bt.bench.objects import OPENING, PAD_LENGTH, compute_figures, interleave, object_files, prepare, summary
 from frida_bt.backends.sim.scenes import load_spec
 from frida_bt.testing.shapes import l_bracket_obj
 
@@ -80,6 +80,13 @@ def test_the_compute_ratio_compares_medians_of_the_object_set_and_the_built_in_r
     assert (out["compute_success_p50_ms"], out["reference_compute_success_p50_ms"]) == (200.0, 100.0)
     assert out["compute_success_ratio"] == 2.0
     assert compute_figures([one(100.0)], [])["compute_ratio"] is None  # no reference: no ratio, never a guess
+
+
+def test_the_reference_runs_take_turns_with_the_object_runs() -> None:
+    # 3 reference runs among 10: one after each third of the objects, none bunched at the end
+    assert interleave(list("abcdefghij"), [1, 2, 3]) == [*"abcd", 1, *"efg", 2, *"hij", 3]
+    assert interleave(list("ab"), [1, 2, 3, 4, 5]) == ["a", 1, 2, "b", 3, 4, 5]
+    assert interleave([], [1, 2]) == [1, 2] and interleave(list("abc"), []) == list("abc")
 
 
 @pytest.mark.slow
