@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import glob
+import os
 import statistics
 import tempfile
 import time
@@ -119,12 +120,21 @@ def distractor_scene(scene: str | None, count: tuple[int, int], own_kind: Any, o
     return path
 
 
+def _data_dir() -> str:
+    from frida_bt.backends.sim.robot import pybullet_data_path
+
+    return str(Path(pybullet_data_path()))
+
+
+def data_relative(text: str) -> str:
+    """``text`` with pybullet's data directory written as ``pybullet_data:`` (a bench's JSON is shared)."""
+    return text.replace(_data_dir() + os.sep, DATA_PREFIX)
+
+
 def object_files(pattern: str) -> list[Path]:
     """Return the files ``pattern`` matches, sorted; UsageError when there are none."""
     if pattern.startswith(DATA_PREFIX):
-        from frida_bt.backends.sim.robot import pybullet_data_path
-
-        pattern = str(Path(pybullet_data_path()) / pattern[len(DATA_PREFIX):])
+        pattern = str(Path(_data_dir()) / pattern[len(DATA_PREFIX):])
     files = sorted(Path(p) for p in glob.glob(pattern) if p.lower().endswith((".urdf", ".obj")))
     if not files:
         raise UsageError(f"--objects {pattern}: no .urdf or .obj file matches; "
@@ -220,7 +230,7 @@ def prepare(files: list[Path], base: dict[str, Any], out_dir: Path, distractors:
         try:
             spec = load_spec(path)
         except UsageError as e:
-            unusable[label] = str(e).split("\n")[0].split(": ", 1)[-1]
+            unusable[label] = data_relative(str(e).split("\n")[0].split(": ", 1)[-1])
             continue
         scenes[label] = path
         widths[label] = round(width(object_spec(spec["objects"][0])), 4)

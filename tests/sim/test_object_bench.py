@@ -11,7 +11,8 @@ import pytest
 
 from frida_bt.backends.sim import meshes
 from frida_bt.bench import main as bench_main
-from frida_bt.bench.objects import OPENING, PAD_LENGTH, compute_figures, interleave, object_files, prepare, summary
+from frida_bt.bench.objects import (OPENING, PAD_LENGTH, compute_figures, data_relative, interleave, object_files,
+                                    prepare, summary)
 from frida_bt.backends.sim.scenes import load_spec
 from frida_bt.testing.shapes import l_bracket_obj
 
@@ -44,6 +45,12 @@ def test_each_file_gets_a_scene_and_the_unusable_and_ungraspable_are_named(files
     assert widths["obj_crate"] == pytest.approx(0.09, abs=0.001) and widths["obj_crate"] > OPENING
     spec = load_spec(scenes["obj_bracket"])
     assert spec["objects"][0]["label"] == spec["target"] == "obj_bracket"
+
+
+def test_a_file_in_pybullets_data_is_named_by_the_prefix_not_by_this_machines_path() -> None:
+    first = object_files("pybullet_data:random_urdfs/00[0-2]/*.urdf")[0]
+    message = f"{first}: no such mesh"
+    assert data_relative(message) == "pybullet_data:random_urdfs/000/000.urdf: no such mesh"
 
 
 def test_the_grip_width_is_that_of_the_narrowest_part_the_pads_can_close_on() -> None:
