@@ -41,6 +41,25 @@ def test_broad_phase_gives_exactly_coals_answer(robot) -> None:
         assert fast.motion_valid(qa, qb, 0.05) == bool(exact.valid_batch(edge).all())
 
 
+def test_one_state_is_judged_as_in_a_batch_limits_and_tilt_included(robot) -> None:
+    from frida_bt.backends.motion.collision import CollisionChecker
+    from frida_bt.backends.motion.tilt import TiltLimit
+
+    checker = CollisionChecker(robot, _rich_scene())
+    rng = np.random.default_rng(12)
+    qs = np.array([robot.random_configuration(rng) for _ in range(300)])
+    qs[::7, 1] = robot.limits.upper[1] + 1e-6  # beyond the limits (by more than their slack)
+    qs[3::7, 2] = robot.limits.lower[2] - 1e-6
+    for tilt in (None, TiltLimit.from_start(robot, qs[1], np.radians(30.0))):
+        with checker.keeping(tilt):
+            batch = checker.valid_batch(qs)
+            before = checker.checks
+            one = np.array([checker.valid(q) for q in qs])
+            np.testing.assert_array_equal(one, batch)
+            assert checker.checks - before == len(qs)  # one check a state, whatever decided it
+            assert 0 < one.sum() < len(qs) and not one[::7].any()
+
+
 def test_an_edge_is_judged_on_all_its_states_whatever_the_order(robot, checker) -> None:
     from frida_bt.backends.motion.collision import _bisection_order, _bisection_steps, interpolate
 

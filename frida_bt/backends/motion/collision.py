@@ -156,8 +156,17 @@ class CollisionChecker:
     # ------------------------------------------------------------------ queries
 
     def valid(self, q: Sequence[float]) -> bool:
-        """Return True when ``q`` (rad) is within limits and collision-free."""
-        return self.first_invalid(np.asarray(q, dtype=float)[None]) is None
+        """Return True when ``q`` (rad) is within limits and collision-free.
+
+        One state, as OMPL's sampler asks: the limits as floats and one C++ call, without the
+        batch screen of :meth:`first_invalid` (its numpy calls cost more than coal's check).
+        """
+        self._ensure()
+        q = np.asarray(q, dtype=float)
+        self.checks += 1
+        if not self._within_limits(q) or (self.tilt is not None and not self.tilt.ok_batch(q[None])[0]):
+            return False
+        return not self._collide(q[None], stop_at_first=True)[0]
 
     def first_invalid(self, qs: np.ndarray) -> int | None:
         """Return the index of the first invalid configuration of ``qs`` (N, 6), or None."""
