@@ -125,13 +125,27 @@ def test_a_host_ticking_at_50_hz_never_waits_on_a_whole_pick(monkeypatch: pytest
     assert max(t.gc_generation for t in result.ticks) < 2
 
 
+GRASP_SEARCH_FLOOR_S = 1.0
+"""Wall seconds every grasp search takes at least in the mid-compute e-stop test, so that it spans
+enough host ticks however fast the machine plans (at 50 Hz, 50 ticks; the test needs fewer than 10)."""
+
+
+def _slowed(compute: Callable[..., Any]) -> Callable[..., Any]:
+    def slow(*args: Any, **kwargs: Any) -> Any:
+        time.sleep(GRASP_SEARCH_FLOOR_S)  # in the worker, before the search: its own budget is untouched
+        return compute(*args, **kwargs)
+    return slow
+
+
 @pytest.mark.parametrize("moment", ["any tick", "mid-compute"])
-def test_an_estop_at_a_random_moment_halts_the_pick_within_one_host_tick(moment: str) -> None:
+def test_an_estop_at_a_random_moment_halts_the_pick_within_one_host_tick(moment: str,
+                                                                         monkeypatch: pytest.MonkeyPatch) -> None:
     rng = np.random.default_rng(15)
     if moment == "any tick":  # over the whole pick (about 800 host ticks)
         result = host_pick(seed=1, estop_at=int(rng.integers(5, 600)))
-    else:  # while a plan or the grasp search is running in the worker
-        result = host_pick(seed=1, estop_in_compute=int(rng.integers(1, 20)))
+    else:  # while a compute Job runs in the worker (each grasp search for at least a second)
+        monkeypatch.setattr(GpdGrasping, "compute", _slowed(GpdGrasping.compute))
+        result = host_pick(seed=1, estop_in_compute=int(rng.integers(1, 10)))
     world, motion = result.backends.world, result.backends.motion
     try:
         estop_at = result.estop_tick
