@@ -100,8 +100,21 @@ class HostLoopSpy:
         return wait
 
 
+GRASP_SEARCH_FLOOR_S = 1.0
+"""Wall seconds every grasp search takes at least in these tests, so that compute spans host ticks
+however fast the machine is (at 50 Hz, about 50 ticks; the tests need 10)."""
+
+
+def _slowed(compute: Callable[..., Any]) -> Callable[..., Any]:
+    def slow(*args: Any, **kwargs: Any) -> Any:
+        time.sleep(GRASP_SEARCH_FLOOR_S)  # in the worker, before the search: its own budget is untouched
+        return compute(*args, **kwargs)
+    return slow
+
+
 def test_a_host_ticking_at_50_hz_never_waits_on_a_whole_pick(monkeypatch: pytest.MonkeyPatch) -> None:
     spy = HostLoopSpy(monkeypatch)
+    monkeypatch.setattr(GpdGrasping, "compute", _slowed(GpdGrasping.compute))
     renders = RENDERER.renders
     result = host_pick(seed=1)
     world = result.backends.world
@@ -110,8 +123,9 @@ def test_a_host_ticking_at_50_hz_never_waits_on_a_whole_pick(monkeypatch: pytest
         assert world.oracle()["lifted"]
     finally:
         world.close()
-    # The host ticked on while planning, grasp search and perception ran in the worker ...
-    assert sum(t.computing for t in result.ticks) >= 20
+    # The host ticked on while planning, grasp search and perception ran in the worker (a compute
+    # that blocked the tick would leave one computing tick per Job; a 1 s search spans dozens) ...
+    assert sum(t.computing for t in result.ticks) >= 5
     # ... and no tick did their work or waited for them.  Counted, not timed (the wall figures
     # are `frida-bt bench embed`'s): what a tick may do is bounded, whatever the machine's speed.
     assert max(t.physics_steps for t in result.ticks) == STEPS_PER_HOST_TICK
@@ -123,18 +137,6 @@ def test_a_host_ticking_at_50_hz_never_waits_on_a_whole_pick(monkeypatch: pytest
     assert spy.in_process_renders == 0 and RENDERER.renders - renders >= 2
     # the objects the imports left are frozen: no collection of the oldest generation in a tick
     assert max(t.gc_generation for t in result.ticks) < 2
-
-
-GRASP_SEARCH_FLOOR_S = 1.0
-"""Wall seconds every grasp search takes at least in the mid-compute e-stop test, so that it spans
-enough host ticks however fast the machine plans (at 50 Hz, 50 ticks; the test needs fewer than 10)."""
-
-
-def _slowed(compute: Callable[..., Any]) -> Callable[..., Any]:
-    def slow(*args: Any, **kwargs: Any) -> Any:
-        time.sleep(GRASP_SEARCH_FLOOR_S)  # in the worker, before the search: its own budget is untouched
-        return compute(*args, **kwargs)
-    return slow
 
 
 @pytest.mark.parametrize("moment", ["any tick", "mid-compute"])
