@@ -60,6 +60,19 @@ def test_one_state_is_judged_as_in_a_batch_limits_and_tilt_included(robot) -> No
             assert 0 < one.sum() < len(qs) and not one[::7].any()
 
 
+def test_a_batch_longer_than_one_call_finds_its_first_contact_in_a_later_call(robot) -> None:
+    from frida_bt.backends.motion.collision import STATES_PER_CALL, CollisionChecker
+
+    checker = CollisionChecker(robot, _rich_scene())
+    rng = np.random.default_rng(5)
+    qs = np.array([robot.random_configuration(rng) for _ in range(4 * STATES_PER_CALL)])
+    free, hit = qs[checker.valid_batch(qs)], qs[~checker.valid_batch(qs)]
+    assert len(free) > 2 * STATES_PER_CALL and len(hit) > 0
+    batch = np.concatenate([free[:2 * STATES_PER_CALL + 3], hit[:1], free[-5:]])
+    assert checker.first_invalid(batch) == 2 * STATES_PER_CALL + 3
+    assert checker.first_invalid(free) is None
+
+
 def test_an_edge_is_judged_on_all_its_states_whatever_the_order(robot, checker) -> None:
     from frida_bt.backends.motion.collision import _bisection_order, _bisection_steps, interpolate
 

@@ -59,6 +59,12 @@ MAX_ALLOWED_SETS = 16
 """Checkers (each with its own coal model) kept per scene, one per allowed set."""
 
 
+STATES_PER_CALL = 256
+"""States per call of pinocchio's pool.  It keeps the GIL for a whole call, about 10 us a state: a batch
+of 5,000 states in the compute worker kept every other thread (a host's tick) out for 52 ms, measured;
+in calls of 256 the longest such wait was 9 ms.  An edge (tens of states) is still one call."""
+
+
 class CollisionChecker:
     """Exact (coal) validity of arm configurations against a :class:`PlanningScene`.
 
@@ -268,13 +274,20 @@ class CollisionChecker:
     # ------------------------------------------------------------------ exact model
 
     def _collide(self, qs: np.ndarray, stop_at_first: bool) -> np.ndarray:
-        """Return (N,) True where coal finds a contact, the batch in one C++ call.
+        """Return (N,) True where coal finds a contact, :data:`STATES_PER_CALL` states per C++ call.
 
         ``stop_at_first``: the batch ends at its first contact (later entries stay False).
         """
         if not self.broad_phase:
             return np.array([self._exact_all(q) for q in qs], dtype=bool)
-        return pin.computeCollisionsInParallel(1, self._pool, np.asfortranarray(qs.T), True, stop_at_first)
+        hits = np.zeros(len(qs), dtype=bool)
+        for start in range(0, len(qs), STATES_PER_CALL):
+            part = qs[start:start + STATES_PER_CALL]
+            found = pin.computeCollisionsInParallel(1, self._pool, np.asfortranarray(part.T), True, stop_at_first)
+            hits[start:start + len(part)] = found
+            if stop_at_first and np.any(found):
+                break
+        return hits
 
     def _exact_all(self, q: np.ndarray) -> bool:
         """Every pair on the hulls, no broad phase (the reference the pool is tested against)."""
