@@ -329,10 +329,13 @@ def failed(name: str, kind: FailureKind, code: str, message: str) -> JobBase[Any
 
 
 class JobSpy:
-    """Forwards to a backend and keeps, in ``jobs``, every Job its calls hand out (to find one left running)."""
+    """Forwards to a backend and keeps, in ``jobs``, every Job its calls hand out (to find one left running).
 
-    def __init__(self, backend: Any, jobs: list[Any]) -> None:
-        self._backend, self._jobs = backend, jobs
+    ``wrap`` replaces each Job before it is kept and handed on (a test's wrapper that counts cancels).
+    """
+
+    def __init__(self, backend: Any, jobs: list[Any], wrap: Callable[[Any], Any] | None = None) -> None:
+        self._backend, self._jobs, self._wrap = backend, jobs, wrap
 
     def __getattr__(self, name: str) -> Any:
         attr = getattr(self._backend, name)
@@ -342,6 +345,8 @@ class JobSpy:
         def call(*args: Any, **kwargs: Any) -> Any:
             out = attr(*args, **kwargs)
             if hasattr(out, "poll") and hasattr(out, "cancel"):
+                if self._wrap is not None:
+                    out = self._wrap(out)
                 self._jobs.append(out)
             return out
 

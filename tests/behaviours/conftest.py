@@ -12,6 +12,7 @@ from py_trees.common import Status
 import frida_bt.behaviours  # noqa: F401 - registers the leaves
 from frida_bt.backends.base import JobStatus
 from frida_bt.backends.fake import make_fake_backends
+from frida_bt.backends.jobs import JobSpy
 from frida_bt.behaviours.base import BEHAVIOURS, Leaf
 
 NS = "/frida/test"
@@ -51,26 +52,12 @@ def tick_until_done(node: py_trees.behaviour.Behaviour, kw: dict[str, Any], max_
     return node.status, max_ticks
 
 
-class CancelCounter:
-    """Wraps a backend so that every Job it returns counts its cancels."""
+class CancelCounter(JobSpy):
+    """Wraps a backend so that every Job it returns counts its cancels (kept in ``jobs``)."""
 
     def __init__(self, backend: Any) -> None:
-        self._backend = backend
         self.jobs: list[_CountingJob] = []
-
-    def __getattr__(self, name: str) -> Any:
-        attr = getattr(self._backend, name)
-        if not callable(attr):
-            return attr
-
-        def call(*args: Any, **kwargs: Any) -> Any:
-            out = attr(*args, **kwargs)
-            if hasattr(out, "poll") and hasattr(out, "cancel"):
-                out = _CountingJob(out)
-                self.jobs.append(out)
-            return out
-
-        return call
+        super().__init__(backend, self.jobs, wrap=_CountingJob)
 
 
 class _CountingJob:
