@@ -212,11 +212,12 @@ class _Probe:
     def __exit__(self, *exc: object) -> None:
         gc.callbacks.remove(self.gc)
 
-    def start(self) -> None:
+    def start(self, computing: bool) -> None:
+        """Before the tree's tick; ``computing``: a compute Job's function was running as it began."""
         self.task = _worker_task()
         self.worker0 = _schedstat(self.task)[0] if self.task else 0
         self.started0, self.steps0 = self.compute.started, self.world.physics_steps
-        self.computing = self.compute.busy()
+        self.computing = computing
         self.gc.take()
         self.host0, self.wall0 = _schedstat(), time.perf_counter()
 
@@ -265,13 +266,14 @@ def host_pick(seed: int = 1, obj: str = "bottle", estop_at: int | None = None, m
         tree.setup(**backends)
         with _Probe(tree, world) as probe:
             wall0 = next_slot = time.perf_counter()
+            in_compute = 0  # host ticks so far that began while a compute Job's function ran
             while time.perf_counter() - wall0 < max_wall:
                 n = len(out.ticks)
                 computing = COMPUTE.busy()
-                in_compute = sum(t.computing for t in out.ticks) + computing
+                in_compute += computing
                 if (estop_at is not None and n == estop_at) or (computing and in_compute == estop_in_compute):
                     estop.pressed, out.estop_tick = True, n
-                probe.start()
+                probe.start(computing)
                 tree.tick()
                 probe.tree_ticked()
                 world.step(world.control_period)

@@ -71,6 +71,7 @@ class Switch(py_trees.composites.Composite):
             return
         yield from tick_chosen(self, self._case)
 
+
 def flow(analysis: Any, p: Any, s: frozenset[str]) -> tuple[Keys, Keys]:  # see base.FlowFn
     """Any case may run, from what was written before; without a default, no match fails at once."""
     ok: Keys = None
