@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Iterator
 
 import numpy as np
@@ -40,11 +41,16 @@ def test_a_motion_task_moves_the_arm_on_the_sim_clock(served) -> None:
 
 def test_a_cancel_mid_motion_stops_the_arm(served) -> None:
     world = served.loop.world
+    assert served.move_joints(NAMED_POSES["nav_pose"], MotionOptions()).wait(120)  # away from the goal, in any test order
     start = served.loop.call("q", lambda: world.arm.joints()).value
     task = served.move_joints(NAMED_POSES["table_stare"], MotionOptions(velocity=0.05))
-    moved = served.loop.call("wait", lambda: _until_moved(world, start)).value  # a Job polled on the thread
-    assert moved
+    moved, canceled = threading.Event(), threading.Event()
+    # the sim thread holds once the arm has moved until this thread has canceled: unpaced physics
+    # would otherwise finish the slow motion before a busy machine schedules the cancel (CI did)
+    served.loop.submit("wait", lambda: _until_moved(world, start, moved, canceled))
+    assert moved.wait(60)
     task.cancel()
+    canceled.set()
     assert task.wait(30) and task.status is JobStatus.CANCELED
     assert task.failure.code == Code.CANCELED
     a = served.loop.call("q", lambda: world.arm.joints()).value
@@ -78,11 +84,15 @@ def test_pick_perception_takes_the_label_of_the_detection_near_its_point(served)
     assert grasps.wait(60) and grasps.ok and len(grasps.value) > 0
 
 
-def _until_moved(world, start):
+def _until_moved(world, start, moved, canceled):
+    """A Job polled on the sim thread: once the arm has moved, it holds that thread until ``canceled``."""
     from frida_bt.backends.jobs import StepJob
 
     def step():
-        return True if np.abs(np.subtract(world.arm.joints(), start)).max() > 0.02 else StepJob.PENDING
+        if np.abs(np.subtract(world.arm.joints(), start)).max() <= 0.02:
+            return StepJob.PENDING
+        moved.set()
+        return canceled.wait(30)
     return StepJob("until_moved", step)
 
 
