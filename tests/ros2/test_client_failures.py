@@ -241,6 +241,8 @@ def test_gripper_state_is_the_joint_states_entry_after_the_answer(bundle: Any, r
 
 
 def test_clock_is_ros_time_when_clock_is_published(ros_domain: int, ros_processes: Any) -> None:
+    from frida_bt.backends.ros2.node import CLOCK_STALE_S
+
     _stub(ros_processes, "ok")
     kwargs = make_ros2_backends(extensions=False, deadlines=FAST)
     try:
@@ -248,7 +250,10 @@ def test_clock_is_ros_time_when_clock_is_published(ros_domain: int, ros_processe
         assert clock.use_sim_time
         first = clock.now()
         assert first >= 100.0  # the stub's /clock, not this process's wall time
-        time.sleep(0.2)
+        # the stub publishes at 50 Hz; waiting less than CLOCK_STALE_S means a new /clock message moved it
+        deadline = time.monotonic() + 0.9 * CLOCK_STALE_S
+        while clock.now() <= first and time.monotonic() < deadline:
+            time.sleep(0.02)
         assert clock.now() > first
     finally:
         kwargs["ros2_node"].close()
