@@ -17,6 +17,17 @@ def test_voxelise_is_independent_of_point_order() -> None:
     assert len(a) <= 1000
 
 
+@pytest.mark.parametrize("scale", [0.3, 1e12])  # a table's cloud, and rows too spread out for one int64 key
+def test_voxelise_gives_the_cells_of_a_row_wise_unique_in_its_order(scale: float) -> None:
+    pts = np.random.default_rng(2).normal(0.0, scale, size=(20000, 3))
+    pts = np.concatenate([pts, pts[:5000] + 1e-4 * scale])  # cells of several points
+    keys = np.floor(pts / 0.003).astype(np.int64)
+    _, inverse, counts = np.unique(keys, axis=0, return_inverse=True, return_counts=True)
+    sums = np.zeros((len(counts), 3))
+    np.add.at(sums, inverse.reshape(-1), pts)
+    assert np.array_equal(frames.voxelise(pts, 0.003), sums / counts[:, None])  # bit for bit
+
+
 @pytest.mark.sim
 def test_darboux_frame_of_a_cylinder_side_has_the_axis_vertical() -> None:
     rng = np.random.default_rng(1)

@@ -43,11 +43,29 @@ def voxelise(points: np.ndarray, voxel: float) -> np.ndarray:
     if voxel <= 0.0 or len(pts) == 0:
         return pts
     keys = np.floor(pts / voxel).astype(np.int64)
-    _, inverse, counts = np.unique(keys, axis=0, return_inverse=True, return_counts=True)
+    _, inverse, counts = np.unique(_row_keys(keys), return_inverse=True, return_counts=True)
     inverse = inverse.reshape(-1)
     sums = np.zeros((len(counts), 3))
     np.add.at(sums, inverse, pts)
     return sums / counts[:, None]
+
+
+def _row_keys(keys: np.ndarray) -> np.ndarray:
+    """One int64 per (N, 3) integer row, ordered as the rows are lexicographically (a mixed radix over their span).
+
+    ``np.unique(keys, axis=0)`` would sort the rows as structured values, which holds the
+    GIL for the whole sort (several milliseconds for a scene's cloud) and is slower; a
+    1-D int64 sort releases it.  Rows too spread out for one int64 keep ``axis=0``'s order
+    through a stable lexicographic sort instead.
+    """
+    shifted = keys - keys.min(axis=0)
+    span = shifted.max(axis=0) + 1
+    if float(span[0]) * float(span[1]) * float(span[2]) < 2.0**62:
+        return (shifted[:, 0] * span[1] + shifted[:, 1]) * span[2] + shifted[:, 2]
+    order = np.lexsort((keys[:, 2], keys[:, 1], keys[:, 0]))
+    row = np.empty(len(keys), dtype=np.int64)
+    row[order] = np.cumsum(np.r_[True, (np.diff(keys[order], axis=0) != 0).any(axis=1)]) - 1
+    return row
 
 
 def estimate_normals(points: np.ndarray, radius: float, max_nn: int = 30) -> np.ndarray:

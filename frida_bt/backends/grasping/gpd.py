@@ -26,7 +26,8 @@ from frida_bt.backends.grasping import candidates as cand_mod
 from frida_bt.backends.grasping import filters, frames, scoring
 from frida_bt.backends.grasping.config import GraspConfig, load_config
 from frida_bt.backends.grasping.hand import SIM_HAND, HandGeometry
-from frida_bt.backends.jobs import ComputeJob
+from frida_bt.backends.child_process import CHILD
+from frida_bt.backends.jobs import COMPUTE, ComputeJob
 from frida_bt.errors import BackendError
 from frida_bt.types import Cluster, Code, FailureKind, Grasp, Pose
 
@@ -107,7 +108,24 @@ class GpdGrasping:
         return tuple(_grasp(found, i, score[i], cfg.name) for i in keep)
 
     def search(self, cluster: Cluster, cfg: GraspConfig) -> GraspSet:
-        """Return every valid grasp of ``cluster`` under ``cfg`` with its score terms.
+        """Return every valid grasp of ``cluster`` under ``cfg`` with its score terms (:meth:`search_here`).
+
+        Asked for in the compute worker, the search runs in the compute child
+        (``backends.child_process``) on a copy of the generator, whose state comes back
+        after it: the search is hundreds of numpy and open3d calls, each of which takes
+        the GIL (open3d's normals and numpy's row sorts keep it for milliseconds), and a
+        host's tick thread waited behind them.  The child runs the same code on the same
+        inputs, so the grasps and the generator's next draws are the same as here.
+        """
+        if not COMPUTE.running_here():
+            return self.search_here(cluster, cfg)
+        state = self._rng.bit_generator.state
+        found, self._rng.bit_generator.state = CHILD.call(f"{__name__}:search_in_child", cluster, cfg, self._hand,
+                                                          self._budget, state)
+        return found
+
+    def search_here(self, cluster: Cluster, cfg: GraspConfig) -> GraspSet:
+        """Return every valid grasp of ``cluster`` under ``cfg`` with its score terms, in this process.
 
         Samples come in rounds of ``num_samples``: while fewer than ``min_valid``
         grasps are valid, another round is drawn from the points not sampled yet
@@ -212,6 +230,15 @@ class GpdGrasping:
         score = np.zeros_like(found.score)
         score[pool] = scoring.combine(terms, cfg) * (terms["reach"] > 0.0)
         return score
+
+
+def search_in_child(cluster: Cluster, cfg: GraspConfig, hand: HandGeometry, budget_s: float,
+                    rng_state: dict) -> tuple[GraspSet, dict]:
+    """In the compute child: :meth:`GpdGrasping.search_here` with a generator in ``rng_state``; its state after."""
+    rng = np.random.Generator(getattr(np.random, rng_state["bit_generator"])())
+    rng.bit_generator.state = rng_state
+    found = GpdGrasping(rng=rng, time_budget_s=budget_s, hand=hand).search_here(cluster, cfg)
+    return found, rng.bit_generator.state
 
 
 def _collision_cloud(obj: np.ndarray, normals: np.ndarray, cluster: Cluster, cfg: GraspConfig
