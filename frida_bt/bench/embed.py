@@ -27,8 +27,9 @@ in ``tree.tick()``, ``tick_blocked_ms``, is waiting for the GIL: no leaf waits),
 whether the step found physics held, and garbage collection (a ``gc`` callback;
 it holds the GIL in whichever thread runs it).  ``physics_steps_max``,
 ``tick_blocked_max_ms``, ``gc_max_ms`` and ``gc_oldest_generation`` sum those
-up over the run; ``renders_in_child`` counts the camera frames the render
-process drew (``backends.sim.render_process``); ``load_avg_1m`` is the
+up over the run; ``renders_in_child`` counts the camera frames the compute
+child drew (``backends.sim.render_process``) and ``searches_in_child`` the grasp
+searches it ran (``backends.child_process``); ``load_avg_1m`` is the
 machine's load average before and after the run.
 """
 
@@ -56,6 +57,7 @@ RATE_HZ = 50.0
 """The host's tick rate, wall time."""
 LONGEST = 8
 """How many of the longest host ticks the JSON line describes."""
+SEARCH_IN_CHILD = "frida_bt.backends.grasping.gpd:search_in_child"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -243,8 +245,10 @@ class _Probe:
 
 
 def host_pick(seed: int = 1, obj: str = "bottle", estop_at: int | None = None, max_wall: float = 300.0,
-              rate_hz: float = RATE_HZ, estop_in_compute: int | None = None) -> HostRun:
-    """Run the sim pick under a host tree at ``rate_hz`` of wall time; the world is left open.
+              rate_hz: float = RATE_HZ, estop_in_compute: int | None = None, *, tree_path: Path = PICK,
+              scene: str | None = None, **params: Any) -> HostRun:
+    """Run the sim pick (or the tree at ``tree_path`` with ``params``) under a host tree at ``rate_hz`` of
+    wall time, in ``scene`` (default: the seed's); the world is left open.
 
     ``estop_at`` sets the e-stop at that host tick; ``estop_in_compute`` at the n-th host tick
     (from 1) that starts while a compute Job's function runs (a plan or a grasp search mid-way).
@@ -253,12 +257,12 @@ def host_pick(seed: int = 1, obj: str = "bottle", estop_at: int | None = None, m
     from frida_bt.backends import make_backends
     from frida_bt.backends.jobs import COMPUTE
 
-    pick = load_tree(PICK, object=obj)
+    pick = load_tree(tree_path, object=obj, **params)
     estop = EStop()
     task = py_trees.composites.Sequence("task", memory=True, children=[py_trees.behaviours.Success("announce"), pick])
     host = py_trees.composites.Selector("host", memory=False, children=[estop, task])
     tree = py_trees.trees.BehaviourTree(host)
-    backends = make_backends("sim", seed=seed)
+    backends = make_backends("sim", seed=seed, scene=scene)
     world, period = backends.world, 1.0 / rate_hz
     assert world is not None, "the sim bundle has a world"
     out = HostRun(pick=pick, backends=backends, estop_tick=estop_at)
@@ -307,9 +311,10 @@ def _summary(values: list[float], prefix: str) -> dict[str, float]:
 
 def run(args: argparse.Namespace) -> dict[str, Any]:
     """Run one host-driven pick; return the host-tick latency figures."""
+    from frida_bt.backends.child_process import CHILD
     from frida_bt.backends.sim.render_process import RENDERER
 
-    load_before, renders = os.getloadavg()[0], RENDERER.renders
+    load_before, renders, searches = os.getloadavg()[0], RENDERER.renders, CHILD.calls[SEARCH_IN_CHILD]
     result = host_pick(args.seed, args.object, args.estop_at, args.max_wall)
     world = result.backends.world
     assert world is not None, "the sim bundle has a world"
@@ -329,6 +334,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
             "gc_max_ms": round(max((t.gc_ms for t in ticks), default=0.0), 3),
             "gc_oldest_generation": max((t.gc_generation for t in ticks), default=-1),
             "renders_in_child": RENDERER.renders - renders,
+            "searches_in_child": CHILD.calls[SEARCH_IN_CHILD] - searches,
             "load_avg_1m": [round(load_before, 2), round(os.getloadavg()[0], 2)],
             "longest": _longest(ticks, lambda t: t.loop_ms),
             "longest_own": _longest(ticks, lambda t: t.loop_ms - t.queued_ms),

@@ -54,10 +54,10 @@ def test_averaged_pose_approaches_down_and_closes_across_the_handle() -> None:
     perception = CameraPerception(camera, LabelDetector({"spoon": 1}, miss_every=4), rng=np.random.default_rng(0))
     job = perception.flat_grasp("spoon", 10)
     polls = 0
-    while job.poll() is JobStatus.RUNNING:
+    while poll_settled(job) is JobStatus.RUNNING:  # a frame's compute Job started, finished and taken
         polls += 1
     assert job.poll() is JobStatus.SUCCEEDED
-    assert camera.captures >= 13 and polls == camera.captures - 1  # one frame per poll; misses skipped
+    assert camera.captures >= 13 and polls == camera.captures - 1  # one frame per settled poll; misses skipped
     m = job.result().matrix()
     assert np.allclose(m[:3, 2], [0, 0, -1], atol=1e-9)  # +z of the grasp frame is the approach: down
     u = np.array([math.cos(yaw), math.sin(yaw), 0.0])

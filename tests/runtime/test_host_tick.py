@@ -17,12 +17,13 @@ import numpy as np
 import py_trees
 import pytest
 
-from frida_bt.backends import sim_available
+from frida_bt.backends import child_process, sim_available
 from frida_bt.backends.grasping.gpd import GpdGrasping
 from frida_bt.backends.jobs import COMPUTE
 from frida_bt.backends.motion.ik import IKSolver
 from frida_bt.backends.motion import planner
-from frida_bt.backends.perception import pick
+from frida_bt.backends.motion.octomap import OccupancyMap
+from frida_bt.backends.perception import flat_grasp, pick
 from frida_bt.backends.sim import world as world_module
 from frida_bt.backends.sim.detector import SimDetector
 from frida_bt.backends.sim.render_process import RENDERER
@@ -38,8 +39,10 @@ PICK = Path(__file__).resolve().parents[2] / "trees" / "pick.yaml"
 STEPS_PER_HOST_TICK = 5
 """Physics steps one host tick may advance: one control period (5 steps of 240 Hz), never a catch-up."""
 COMPUTE_CALLS = [(planner, "plan_joint_path"), (IKSolver, "solve"), (GpdGrasping, "compute"), (SimDetector, "detect"),
-                 (pick, "pick_cluster")]
-"""The heavy calls of planning, IK, grasp search and perception, whose thread the test records."""
+                 (pick, "pick_cluster"), (GpdGrasping, "search_here"), (flat_grasp, "estimate_flat"),
+                 (flat_grasp, "estimate_rim"), (OccupancyMap, "insert")]
+"""The heavy calls of planning, IK, grasp search, perception and the occupancy map, whose thread the test records."""
+SEARCHES_IN_CHILD = "frida_bt.backends.grasping.gpd:search_in_child"
 
 
 class HostLoopSpy:
@@ -115,7 +118,7 @@ def _slowed(compute: Callable[..., Any]) -> Callable[..., Any]:
 def test_a_host_ticking_at_50_hz_never_waits_on_a_whole_pick(monkeypatch: pytest.MonkeyPatch) -> None:
     spy = HostLoopSpy(monkeypatch)
     monkeypatch.setattr(GpdGrasping, "compute", _slowed(GpdGrasping.compute))
-    renders = RENDERER.renders
+    renders, searches = RENDERER.renders, child_process.CHILD.calls[SEARCHES_IN_CHILD]
     result = host_pick(seed=1)
     world = result.backends.world
     try:
@@ -135,8 +138,45 @@ def test_a_host_ticking_at_50_hz_never_waits_on_a_whole_pick(monkeypatch: pytest
     assert spy.waits == []
     # pybullet keeps the GIL while it renders: every frame of the pick came from the render process
     assert spy.in_process_renders == 0 and RENDERER.renders - renders >= 2
+    # the grasp search's numpy and open3d calls ran in the compute child, not in this process's GIL
+    assert "search_here" not in {name for name, _ in spy.calls}
+    assert child_process.CHILD.calls[SEARCHES_IN_CHILD] > searches
     # the objects the imports left are frozen: no collection of the oldest generation in a tick
     assert max(t.gc_generation for t in result.ticks) < 2
+
+
+def test_a_host_ticking_a_cutlery_pick_renders_no_frame_on_its_thread(monkeypatch: pytest.MonkeyPatch) -> None:
+    # flat_grasp averages 10 frames: each is a compute Job of its own, rendered in the compute child
+    spy = HostLoopSpy(monkeypatch)
+    renders = RENDERER.renders
+    result = host_pick(seed=0, obj="spoon", scene="cutlery")
+    world = result.backends.world
+    try:
+        assert result.status == "SUCCESS", result.pick.last_failure()
+        assert world.oracle()["lifted"]
+    finally:
+        world.close()
+    _assert_nothing_on_the_tick_thread(spy, result, {"estimate_flat", "plan_joint_path"})
+    assert RENDERER.renders - renders >= 10
+
+
+def test_a_host_ticking_a_pick_with_a_scan_renders_no_frame_on_its_thread(monkeypatch: pytest.MonkeyPatch) -> None:
+    # scan_environment inserts a camera cloud into the occupancy map at 4 arm poses: compute Jobs
+    spy = HostLoopSpy(monkeypatch)
+    renders = RENDERER.renders
+    result = host_pick(seed=1, scan_environment=True)
+    result.backends.world.close()
+    assert result.status in ("SUCCESS", "FAILURE")  # it ran to its end; the outcome is the tree's
+    _assert_nothing_on_the_tick_thread(spy, result, {"insert", "plan_joint_path"})
+    assert sum(name == "insert" for name, _ in spy.calls) >= 4 and RENDERER.renders - renders >= 4
+
+
+def _assert_nothing_on_the_tick_thread(spy: HostLoopSpy, result: Any, expected: set[str]) -> None:
+    """The compute calls ``expected`` ran, all of them in the worker; no tick waited, rendered or caught up."""
+    assert expected <= {name for name, _ in spy.calls}
+    assert [(name, thread) for name, thread in spy.calls if not thread.startswith("frida-compute")] == []
+    assert spy.waits == [] and spy.in_process_renders == 0
+    assert max(t.physics_steps for t in result.ticks) == STEPS_PER_HOST_TICK
 
 
 @pytest.mark.parametrize("moment", ["any tick", "mid-compute"])

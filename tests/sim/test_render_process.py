@@ -59,3 +59,32 @@ def test_the_replica_follows_a_world_reset_to_another_scene() -> None:
         _same_frame(_in_worker(w.camera.capture), w.camera.capture())
         w.reset("clutter", 2)
         _same_frame(_in_worker(w.camera.capture), w.camera.capture())
+
+
+@pytest.mark.parametrize("call, scene", [("rim_grasp", "pour"), ("flat_grasp", "cutlery"), ("update_octomap", "pour")])
+def test_a_sampling_or_scanning_job_polled_by_a_tick_renders_every_frame_in_the_child(call: str, scene: str,
+                                                                                       monkeypatch) -> None:
+    from frida_bt.backends import make_backends
+    from frida_bt.backends.base import JobStatus
+
+    in_process: list[str] = []
+    local = world_module.render_image
+    monkeypatch.setattr(world_module, "render_image", lambda *a, **k: in_process.append("tick") or local(*a, **k))
+    bundle = make_backends("sim", seed=0, scene=scene)
+    world = bundle.world
+    try:
+        if call == "update_octomap":
+            job, frames = bundle.motion.update_octomap(), 1
+        else:
+            label = "bowl" if call == "rim_grasp" else next(o.label for o in world.objects.values()
+                                                            if o.spec.grasp == "flat")
+            job, frames = getattr(bundle.perception, call)(label, 10), 10
+        before, polls = RENDERER.renders, 0
+        while job.poll() is JobStatus.RUNNING:  # as a host's tick: poll, step, poll again
+            world.step(world.control_period)
+            polls += 1
+        assert job.poll() is JobStatus.SUCCEEDED, job.failure
+        assert in_process == [] and RENDERER.renders - before >= frames
+        assert polls >= 2 * frames - 1  # each frame took a poll to start and one to take its result
+    finally:
+        bundle.close()

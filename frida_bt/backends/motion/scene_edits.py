@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from frida_bt.backends.base import Job, TaskEvents
-from frida_bt.backends.jobs import COMPUTE, StepJob, done, failed
+from frida_bt.backends.jobs import COMPUTE, ComputeJob, StepJob, done, failed
 from frida_bt.backends.motion.scene import PlanningScene
 from frida_bt.errors import BackendError
 from frida_bt.types import Code, CollisionObject, FailureKind
@@ -91,14 +91,11 @@ class SceneEdits:
                           "update_octomap needs a camera: build PlannedMotion with frames=<FrameSource>")
         frames = self.frames
 
-        def insert() -> object:
-            if COMPUTE.busy():
-                return StepJob.PENDING  # a plan may be reading the map
+        def insert() -> None:  # in the compute worker, after any plan started before it (one thread, in order)
             points = frames.point_cloud(frames.capture())
             self.scene.octomap.insert(np.asarray(points, dtype=float), self.scene.carve_boxes())
-            return None
 
-        return StepJob("update_octomap", insert)
+        return ComputeJob("update_octomap", insert)
 
     def _wrist(self) -> np.ndarray:
         """link_base <- joint 6 at the measured joints."""

@@ -15,12 +15,12 @@ from typing import Any
 
 import numpy as np
 
-from frida_bt.backends.base import Detector, FrameSource, TaskEvents
+from frida_bt.backends.base import Detector, FrameSource, JobStatus, TaskEvents
 from frida_bt.backends.jobs import ComputeJob, StepJob
 from frida_bt.backends.perception import cloud, flat_grasp, pick, place
 from frida_bt.backends.perception.config import PerceptionConfig
 from frida_bt.errors import BackendError
-from frida_bt.types import Cluster, Code, Detection, FailureKind, PlaceRequest, PlaneCloud, Point, Pose
+from frida_bt.types import Cluster, Code, Detection, Failure, FailureKind, PlaceRequest, PlaneCloud, Point, Pose
 
 
 GIVE_UP_AFTER = 3
@@ -106,29 +106,47 @@ class CameraPerception:
         return flat_grasp.estimate_rim(frame, found, self.config.flat, self._seed())
 
     def _sampling_job(self, name: str, label: str, samples: int, sample: Any, fuse: Any) -> StepJob[Pose]:
+        """One frame per compute Job, the next started on the poll after the last one's result was taken.
+
+        A frame's render and its estimate run in the compute worker (the sim renders it in the compute
+        child, ``backends.child_process``), never in the tick.  Physics stands still while a
+        frame's Job is out and steps one control period on the poll that takes its result, so the
+        frames see the world as they did when each poll rendered one on the tick thread.
+        """
         wanted = samples if samples > 0 else 10
         budget = wanted * self.config.flat.max_attempts_factor
         got: list[Any] = []
-        errors: list[BackendError] = []
+        errors: list[Failure] = []
+        frame: list[ComputeJob[Any]] = []  # the frame's Job in flight, if any
 
         def step() -> Any:
-            try:
-                got.append(sample(label))
-            except BackendError as e:
-                errors.append(e)
+            if not frame:
+                frame.append(ComputeJob(f"{name} frame {len(got) + len(errors) + 1}", lambda: sample(label)))
+            status = frame[0].poll()
+            if status is JobStatus.RUNNING:
+                return StepJob.PENDING
+            job = frame.pop()
+            if status is JobStatus.SUCCEEDED:
+                got.append(job.result())
+            else:
+                errors.append(job.failure or Failure(FailureKind.PERCEPTION, Code.BACKEND_ERROR, f"{name} failed"))
             if len(got) >= wanted:
                 return fuse(got)
-            recent = {e.failure.code for e in errors[-GIVE_UP_AFTER:]}
+            recent = {f.code for f in errors[-GIVE_UP_AFTER:]}
             shape_fault = not got and len(errors) >= GIVE_UP_AFTER and len(recent) == 1 \
                 and Code.OBJECT_NOT_FOUND not in recent
             if shape_fault or len(got) + len(errors) >= budget:
-                code = Counter(e.failure.code for e in errors).most_common(1)[0][0]
-                last = next(e for e in reversed(errors) if e.failure.code == code)
+                code = Counter(f.code for f in errors).most_common(1)[0][0]
+                last = next(f for f in reversed(errors) if f.code == code)
                 raise BackendError(FailureKind.PERCEPTION, code,
-                                   f"{len(got)}/{wanted} samples after {budget} frames; {last.failure.message}")
+                                   f"{len(got)}/{wanted} samples after {budget} frames; {last.message}")
             return StepJob.PENDING
 
-        return StepJob(name, step)
+        def cancel() -> None:
+            if frame:
+                frame[0].cancel()  # releases physics once its function has returned
+
+        return StepJob(name, step, on_cancel=cancel)
 
 
 def _average_rim(samples: list[np.ndarray]) -> Pose:
