@@ -90,11 +90,12 @@ class JobBase(Generic[T]):
 class ComputeWorker:
     """The one thread that runs every :class:`ComputeJob` of a process, in the order they start.
 
-    A thread, not a process: the hot paths release the GIL often enough that a
-    host's tick thread keeps its rate while they run (numpy, open3d and coal in
-    C; OMPL calls its Python validity checker per state, and every callback lets
-    a waiting thread in), and a thread shares the backends' models without
-    copying them.  One thread, not a pool, so that compute Jobs never run
+    A thread, not a process: a thread shares the backends' models without copying
+    them, and the paths that need them release the GIL often enough that a host's
+    tick thread keeps its rate while they run (coal in C; OMPL calls its Python
+    validity checker per state, and every callback lets a waiting thread in).
+    What keeps the GIL for long and needs no live model (camera renders, the grasp
+    search) the worker hands on to the compute child (``backends.child_process``).  One thread, not a pool, so that compute Jobs never run
     concurrently with each other: they share state that is not thread-safe
     (pinocchio's model data, the collision checker's coal model, each backend's
     generator), and their order, hence every draw from those generators, is the

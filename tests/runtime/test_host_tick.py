@@ -119,25 +119,15 @@ def test_a_host_ticking_at_50_hz_never_waits_on_a_whole_pick(monkeypatch: pytest
     spy = HostLoopSpy(monkeypatch)
     monkeypatch.setattr(GpdGrasping, "compute", _slowed(GpdGrasping.compute))
     renders, searches = RENDERER.renders, child_process.CHILD.calls[SEARCHES_IN_CHILD]
-    result = host_pick(seed=1)
-    world = result.backends.world
-    try:
-        assert result.status == "SUCCESS", result.pick.last_failure()
-        assert world.oracle()["lifted"]
-    finally:
-        world.close()
+    result = _lifted(host_pick(seed=1))
     # The host ticked on while planning, grasp search and perception ran in the worker (a compute
     # that blocked the tick would leave one computing tick per Job; a 1 s search spans dozens) ...
     assert sum(t.computing for t in result.ticks) >= 5
     # ... and no tick did their work or waited for them.  Counted, not timed (the wall figures
     # are `frida-bt bench embed`'s): what a tick may do is bounded, whatever the machine's speed.
-    assert max(t.physics_steps for t in result.ticks) == STEPS_PER_HOST_TICK
-    assert {name for name, _ in spy.calls} >= {"plan_joint_path", "solve", "compute", "detect", "pick_cluster"}
-    on_tick_thread = [(name, thread) for name, thread in spy.calls if not thread.startswith("frida-compute")]
-    assert on_tick_thread == []
-    assert spy.waits == []
-    # pybullet keeps the GIL while it renders: every frame of the pick came from the render process
-    assert spy.in_process_renders == 0 and RENDERER.renders - renders >= 2
+    _assert_nothing_on_the_tick_thread(spy, result, {"plan_joint_path", "solve", "compute", "detect", "pick_cluster"})
+    # pybullet keeps the GIL while it renders: every frame of the pick came from the compute child
+    assert RENDERER.renders - renders >= 2
     # the grasp search's numpy and open3d calls ran in the compute child, not in this process's GIL
     assert "search_here" not in {name for name, _ in spy.calls}
     assert child_process.CHILD.calls[SEARCHES_IN_CHILD] > searches
@@ -149,13 +139,7 @@ def test_a_host_ticking_a_cutlery_pick_renders_no_frame_on_its_thread(monkeypatc
     # flat_grasp averages 10 frames: each is a compute Job of its own, rendered in the compute child
     spy = HostLoopSpy(monkeypatch)
     renders = RENDERER.renders
-    result = host_pick(seed=0, obj="spoon", scene="cutlery")
-    world = result.backends.world
-    try:
-        assert result.status == "SUCCESS", result.pick.last_failure()
-        assert world.oracle()["lifted"]
-    finally:
-        world.close()
+    result = _lifted(host_pick(seed=0, obj="spoon", scene="cutlery"))
     _assert_nothing_on_the_tick_thread(spy, result, {"estimate_flat", "plan_joint_path"})
     assert RENDERER.renders - renders >= 10
 
@@ -169,6 +153,17 @@ def test_a_host_ticking_a_pick_with_a_scan_renders_no_frame_on_its_thread(monkey
     assert result.status in ("SUCCESS", "FAILURE")  # it ran to its end; the outcome is the tree's
     _assert_nothing_on_the_tick_thread(spy, result, {"insert", "plan_joint_path"})
     assert sum(name == "insert" for name, _ in spy.calls) >= 4 and RENDERER.renders - renders >= 4
+
+
+def _lifted(result: Any) -> Any:
+    """``result``, a host-ticked pick that succeeded and lifted its object; its world closed."""
+    world = result.backends.world
+    try:
+        assert result.status == "SUCCESS", result.pick.last_failure()
+        assert world.oracle()["lifted"]
+    finally:
+        world.close()
+    return result
 
 
 def _assert_nothing_on_the_tick_thread(spy: HostLoopSpy, result: Any, expected: set[str]) -> None:

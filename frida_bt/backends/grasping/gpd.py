@@ -235,6 +235,8 @@ class GpdGrasping:
 def search_in_child(cluster: Cluster, cfg: GraspConfig, hand: HandGeometry, budget_s: float,
                     rng_state: dict) -> tuple[GraspSet, dict]:
     """In the compute child: :meth:`GpdGrasping.search_here` with a generator in ``rng_state``; its state after."""
+    import open3d  # noqa: F401 - before the search's clock starts: the child's first import would eat its budget
+
     rng = np.random.Generator(getattr(np.random, rng_state["bit_generator"])())
     rng.bit_generator.state = rng_state
     found = GpdGrasping(rng=rng, time_budget_s=budget_s, hand=hand).search_here(cluster, cfg)
