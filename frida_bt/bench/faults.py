@@ -42,9 +42,6 @@ TREES = {"pick": {"object": "bottle"}, "place": {"look_here": True}, "pour": {"o
          "cutlery": {"object": "spoon"}}
 SIM_SCENES = {"pick": ("default", 0), "place": ("default", 0), "pour": ("pour", 1000), "cutlery": ("cutlery", 0)}
 """The sim scene and seed of each tree's matrix: one where the clean run succeeds."""
-SIM_GRASP_BUDGET_S = 120.0
-"""The sim's grasp search keeps its wall-time cap (5 s) against a slow search; the matrix judges what
-faults do, so a machine loaded enough to spend 5 s on a 0.3 s search must not fail its clean runs."""
 KINDS = {"fail": "miss", "timeout": "fail:TIMEOUT", "exception": "raise", "hang": "hang", "slip": "slip"}
 LIMIT_S = 600.0
 SHORT_DEADLINE_S = {"fake": 3.0, "sim": 30.0}
@@ -191,7 +188,7 @@ def _bundle(tree: str, backend: str) -> dict[str, Any]:
     from frida_bt.backends import make_backends
 
     scene, seed = SIM_SCENES[tree]
-    return make_backends("sim", seed=seed, scene=scene, grasp_budget_s=SIM_GRASP_BUDGET_S)
+    return make_backends("sim", seed=seed, scene=scene)
 
 
 def _scripted(kw: dict[str, Any], script: str | None, backend: str) -> dict[str, Any]:

@@ -49,9 +49,10 @@ _WORLD_OPTIONS = ("camera_width", "camera_height", "camera_noise", "detector_noi
 """``make_sim_backends`` options that go to :class:`SimConfig`."""
 _BUNDLE_OPTIONS = ("grasp_budget_s",)
 """``make_sim_backends`` options of the backends themselves: the grasp search's wall-time cap."""
-GRASP_BUDGET_S = 5.0
-"""Wall-time cap of one grasp search, seconds: far above its ~0.3 s, so that a loaded
-machine never cuts the search short and the same seed gives the same grasps."""
+GRASP_BUDGET_S = float("inf")
+"""Wall-time cap of one grasp search, seconds: none on the sim, whose search is bounded by its
+config's sample rounds.  Any finite cap lets a loaded machine cut a search short, and then the
+same seed gives other grasps (a 5 s cap did, at load 10 on 2 cores); a robot may set one."""
 _SPAWN_KEYS = ("perception", "grasping", "motion", "reach", "wrist")
 """Each of these gets its own generator spawned from the bundle's seed, in this order."""
 
