@@ -171,3 +171,49 @@ def test_bad_collision_objects_are_refused_with_the_reason() -> None:
         scene.add([CollisionObject("x", "cone", Pose((0, 0, 0)), (1.0,))])
     with pytest.raises(ValueError, match="a cylinder needs 2 positive dimensions, got \\(0.1,\\)"):
         scene.add([CollisionObject("y", "cylinder", Pose((0, 0, 0)), (0.1,))])
+
+
+def test_a_coarse_look_checks_every_fourth_state_and_the_full_check_adds_only_the_rest(robot, checker) -> None:
+    from frida_bt.backends.motion.collision import _bisection_steps, interpolate
+
+    up = np.array(NAMED_POSES["table_stare"])
+    near = up + np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.3])
+    n = len(interpolate(up, near, 0.02, include_start=False))  # 15 states
+    # The coarse states are the first of the bisection order: the last one and every 4th.
+    coarse = sorted(np.round(_bisection_steps(n)[:1 + (n - 1) // 4] * n).astype(int).tolist())
+    assert coarse == [j for j in range(1, n + 1) if j % 4 == 0 or j == n]
+    before = checker.checks
+    assert checker.motion_valid(up, near, 0.02, stride=4)
+    assert checker.checks - before == len(coarse)
+    assert checker.motion_valid(near, up, 0.02)  # the same edge backwards, at every state
+    assert checker.checks - before == n
+    assert checker.motion_valid(up, near, 0.02) and checker.motion_valid(up, near, 0.02, stride=4)
+    assert checker.checks - before == n  # remembered at every state: nothing more to check
+    with pytest.raises(ValueError, match="power of two"):
+        checker.motion_valid(up, near, 0.02, stride=3)
+
+
+def test_a_contact_between_the_coarse_states_is_found_by_the_full_check(robot) -> None:
+    from frida_bt.backends.motion.collision import CollisionChecker, interpolate
+    from frida_bt.backends.motion.scene import PlanningScene
+
+    # A thin plate across the sweep of the base joint: the hand touches it over 0.37 rad, so at
+    # 0.15 rad a state an edge's contacts can all lie between its coarse states (0.6 rad apart).
+    across = np.array([-np.pi / 2, 0.2, -1.0, 0.0, 0.8, 0.0])  # the hand 0.49 m out, over x = 0
+    x, y, z = robot.fk(across)[:3, 3]
+    scene = PlanningScene(padding=0.0)
+    scene.add([CollisionObject("plate", "box", Pose((float(x), float(y), float(z))), (0.01, 0.12, 0.12))])
+    checker = CollisionChecker(robot, scene)
+    q = across - np.array([0.4, 0.0, 0.0, 0.0, 0.0, 0.0])
+    assert checker.valid(q) and not checker.valid(across)
+    for end in np.linspace(1.0, 2.0, 101):  # an edge whose every contact lies off the coarse states
+        qb = q + np.array([end, 0.0, 0.0, 0.0, 0.0, 0.0])
+        hit = ~checker.valid_batch(interpolate(q, qb, 0.15, include_start=False))
+        on_coarse = [j - 1 for j in range(1, len(hit) + 1) if j % 4 == 0 or j == len(hit)]
+        if checker.valid(qb) and hit.any() and not hit[on_coarse].any():
+            break
+    else:
+        pytest.fail("no edge with its contacts between the coarse states")
+    assert checker.motion_valid(q, qb, 0.15, stride=4)
+    assert not checker.motion_valid(q, qb, 0.15)  # the coarse pass is not taken for a full one
+    assert not checker.motion_valid(qb, q, 0.15)

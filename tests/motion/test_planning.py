@@ -145,7 +145,7 @@ def test_a_failing_plan_ends_on_its_check_budget_not_on_a_slow_clock(robot, chec
 
     from frida_bt.backends.motion import ompl_planner
 
-    def blocked_and_slow(qa, qb, resolution):  # every edge collides, and each check takes 0.5 ms
+    def blocked_and_slow(qa, qb, resolution, stride=1):  # every edge collides, and each check takes 0.5 ms
         time.sleep(0.0005)
         return False
 
@@ -156,3 +156,21 @@ def test_a_failing_plan_ends_on_its_check_budget_not_on_a_slow_clock(robot, chec
     # 80 checks take >= 40 ms: a clock of 20 ms would have stopped near 40 checks.
     assert planner._validator.checks == round(0.02 * ompl_planner.EDGE_CHECKS_PER_S)
     assert result.planning_time >= 0.04
+
+
+def test_a_coarse_path_failing_the_full_check_is_searched_again_at_every_state(robot, checker, planner, rng,
+                                                                               monkeypatch) -> None:
+    from frida_bt.backends.motion import collision
+    from frida_bt.backends.motion.pipeline import SEARCH_STRIDE, plan_joint_path
+
+    # A blind coarse look (no state checked below stride 1): the first search goes through the wall.
+    monkeypatch.setattr(collision, "_strided_count", lambda n, stride: n if stride == 1 else 0)
+    strides = []
+    plan = planner.plan
+    monkeypatch.setattr(planner, "plan", lambda *a, **k: strides.append(k["stride"]) or plan(*a, **k))
+    q0, q1 = _queries(robot, checker, rng, 1)[0]
+    res = plan_joint_path(planner, checker, q0, q1, rng=rng, planning_time=2.0, attempts=2)
+    assert strides == [SEARCH_STRIDE, 1]
+    np.testing.assert_array_equal(res.path[0], q0)
+    np.testing.assert_array_equal(res.path[-1], q1)
+    assert checker.path_valid(res.path, 0.002)

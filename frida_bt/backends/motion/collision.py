@@ -26,7 +26,10 @@ the rest on the hulls, so the answer is coal's.  About 7 us a state and 9 us a
 call, where the numpy sphere broad phase this replaces cost about 100 us a
 call before any state and could not stop an edge at its first contact (89% of
 the plan bench's time was there).  Edges go in bisection order and stop at
-their first contact.
+their first contact.  A search may look at every 4th state of an edge only
+(``stride``) and have its result checked at every state afterwards: the states
+of the coarse look are the first of the bisection order, so the full check
+adds only the others.
 """
 
 from __future__ import annotations
@@ -84,7 +87,7 @@ class CollisionChecker:
         self.checks = 0
         """States decided so far (by the limits, the tilt or coal)."""
         self._built: tuple[int, frozenset[str]] | None = None
-        self._free_edges: dict[tuple[object, ...], bool] = {}
+        self._free_edges: dict[tuple[object, ...], int] = {}
         self._allowed: frozenset[str] = frozenset(allowed)
         self._family = _family if _family is not None else {}
         self._family.setdefault(self._allowed, self)
@@ -209,26 +212,38 @@ class CollisionChecker:
         if not len(qs):
             return None
         hits = self._collide(qs, stop_at_first=True)
-        first = int(np.argmax(hits)) if hits.any() else None
-        self.checks += len(qs) if first is None else first + 1
+        if not hits.any():  # the array's own any(): np.any's dispatch costs more than a state
+            self.checks += len(qs)
+            return None
+        first = int(hits.argmax())
+        self.checks += first + 1
         return first
 
-    def motion_valid(self, qa: np.ndarray, qb: np.ndarray, resolution: float) -> bool:
+    def motion_valid(self, qa: np.ndarray, qb: np.ndarray, resolution: float, stride: int = 1) -> bool:
         """Return True when the straight joint-space segment qa -> qb is free at ``resolution`` rad (L2).
 
         Every state of the segment but ``qa`` is checked (OMPL's convention: the start is valid),
         as :func:`interpolate` places them, in one batch in bisection order (the last state, the
         middle, the quarters, ...) that stops at the first contact: a blocked edge is found in
         a few states.
-        Segments found free are remembered (both ways, until the scene or the allowed set changes),
-        so re-validating a path made of checked segments -- OMPL's ``check()`` after smoothing --
-        confirms each edge was checked without paying for it twice.
+
+        ``stride`` (a power of two) checks only every ``stride``-th of those states and the last:
+        a coarse look for a search whose result is checked again at stride 1.  They are the first
+        states of the bisection order, so a later check at a finer stride checks only the rest
+        (a power of two, so that a finer stride's states include a coarser one's).
+
+        Segments found free are remembered with their stride (both ways, until the scene or the
+        allowed set changes), so re-validating a path made of checked segments -- OMPL's
+        ``check()`` after smoothing -- checks only the states no earlier check covered.
         """
+        if stride < 1 or stride & (stride - 1):
+            raise ValueError(f"stride must be a power of two, got {stride}")
         self._ensure()
         qa, qb = np.asarray(qa, dtype=float), np.asarray(qb, dtype=float)
         tilt = None if self.tilt is None else self.tilt.key()
         key = (qa.tobytes(), qb.tobytes(), resolution, tilt)
-        if key in self._free_edges:
+        done = self._free_edges.get(key)  # the stride it was found free at: every state of a finer one
+        if done is not None and done <= stride:
             return self._within_limits(qa) and self._within_limits(qb)
         delta = qb - qa
         n = max(1, math.ceil(math.sqrt(delta.dot(delta)) / resolution))  # as interpolate() counts
@@ -236,7 +251,8 @@ class CollisionChecker:
         if not (self._within_limits(qa + (1 / n) * delta) and self._within_limits(qb)):
             self.checks += 1
             return False
-        states = qa + _bisection_steps(n)[:, None] * delta
+        first = 0 if done is None else _strided_count(n, done)
+        states = qa + _bisection_steps(n)[first:_strided_count(n, stride), None] * delta
         if self.tilt is not None and not self.tilt.ok_batch(states).all():
             self.checks += 1
             return False
@@ -244,8 +260,8 @@ class CollisionChecker:
             return False
         if len(self._free_edges) > 200_000:
             self._free_edges.clear()
-        self._free_edges[key] = True
-        self._free_edges[(key[1], key[0], resolution, tilt)] = True
+        self._free_edges[key] = stride
+        self._free_edges[(key[1], key[0], resolution, tilt)] = stride
         return True
 
     def path_valid(self, path: np.ndarray, resolution: float) -> bool:
@@ -280,12 +296,16 @@ class CollisionChecker:
         """
         if not self.broad_phase:
             return np.array([self._exact_all(q) for q in qs], dtype=bool)
+        if len(qs) <= STATES_PER_CALL:  # an edge: one call, its answer as it comes
+            answer: np.ndarray = pin.computeCollisionsInParallel(1, self._pool, np.asfortranarray(qs.T), True,
+                                                                 stop_at_first)
+            return answer
         hits = np.zeros(len(qs), dtype=bool)
         for start in range(0, len(qs), STATES_PER_CALL):
             part = qs[start:start + STATES_PER_CALL]
             found = pin.computeCollisionsInParallel(1, self._pool, np.asfortranarray(part.T), True, stop_at_first)
             hits[start:start + len(part)] = found
-            if stop_at_first and np.any(found):
+            if stop_at_first and found.any():
                 break
         return hits
 
@@ -381,6 +401,12 @@ def _bisection_steps(n: int) -> np.ndarray:
     steps = (np.arange(1, n + 1) / n)[_bisection_order(n)]
     steps.flags.writeable = False
     return steps
+
+
+def _strided_count(n: int, stride: int) -> int:
+    """How many of an edge's ``n`` states a check at ``stride`` covers: the last one and every
+    ``stride``-th one before it, the first ``1 + (n - 1) // stride`` of the bisection order."""
+    return 1 + (n - 1) // stride
 
 
 def interpolate(qa: np.ndarray, qb: np.ndarray, resolution: float, include_start: bool = True) -> np.ndarray:

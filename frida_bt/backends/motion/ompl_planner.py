@@ -63,12 +63,14 @@ class _EdgeValidator(ob.MotionValidator):
         super().__init__(si)
         self.checker = checker
         self._resolution = resolution
+        self.stride = 1
+        """Check every ``stride``-th state of an edge (a coarse search, :meth:`OMPLPlanner.plan`)."""
         self.checks = 0
         """Edges checked since construction (the planning budget counts them)."""
 
     def checkMotion(self, s1: ob.State, s2: ob.State) -> bool:  # noqa: N802 - OMPL's name
         self.checks += 1
-        return self.checker.motion_valid(_to_array(s1), _to_array(s2), self._resolution)
+        return self.checker.motion_valid(_to_array(s1), _to_array(s2), self._resolution, self.stride)
 
 
 class OMPLPlanner:
@@ -113,7 +115,7 @@ class OMPLPlanner:
 
     def plan(self, q_start: np.ndarray, q_goal: np.ndarray, *, rng: np.random.Generator,
              planning_time: float = 0.5, attempts: int = 1, limits: JointLimits | None = None,
-             checker: CollisionChecker | None = None) -> PlanResult:
+             checker: CollisionChecker | None = None, stride: int = 1) -> PlanResult:
         """Plan from ``q_start`` to ``q_goal`` (rad); the first exact solution wins.
 
         Args:
@@ -125,9 +127,11 @@ class OMPLPlanner:
             limits: the joint bounds to sample in (default: the planning limits); widened around a
                 start beyond +-pi by the pipeline.
             checker: this query's collision checker (its allowed contacts); default the planner's.
+            stride: check every ``stride``-th state of an edge (and its last): a coarse search
+                whose path the caller checks again at stride 1 (:meth:`check_with_ompl`).
 
         Returns:
-            The raw path (not simplified) or a failed result.
+            The raw path (not simplified; checked only at ``stride``) or a failed result.
         """
         spent, status = 0.0, "not run"
         self._set_bounds(limits if limits is not None else self.robot.limits)
@@ -139,6 +143,7 @@ class OMPLPlanner:
                 planner.setRange(self.planner_range)
             self.setup.setPlanner(planner)
             self.setup.setStartAndGoalStates(self._state(q_start), self._state(q_goal))
+            self._validator.stride = stride
             t0 = time.perf_counter()
             solved = self.setup.solve(self._termination(planning_time))
             spent += time.perf_counter() - t0
@@ -162,6 +167,7 @@ class OMPLPlanner:
         """Return OMPL's ``PathGeometric.check()`` of ``path`` (every edge through ``checker``'s validator)."""
         if checker is not None and checker is not self._validator.checker:
             self._new_setup(checker)
+        self._validator.stride = 1  # every state, whatever the search before it checked
         geometric = og.PathGeometric(self.si)
         for q in path:
             geometric.append(self._state(q))

@@ -8,9 +8,11 @@ measures exactly what a pick runs.  Steps for a joint-space goal:
    MoveIt's FixStartStateCollision adapter does; a self-collision fails;
 2. the straight segment start -> goal, if free, is the plan (no sampling);
 3. otherwise OMPL RRTConnect; its raw path is smoothed within a budget of
-   collision checks (``smoothing_budget`` states) and the
-   result is validated with OMPL's ``PathGeometric.check()`` (every edge
-   through the batched validator); if that fails, the raw path is used.
+   collision checks (``smoothing_budget`` states).  Both look at every
+   ``SEARCH_STRIDE``-th state of an edge only; the result is validated at
+   every state with OMPL's ``PathGeometric.check()`` (every edge through the
+   batched validator).  If that fails, the search runs again checking every
+   state, and if its smoothed path still fails, its raw path is used.
 
 Joints 1, 4 and 6 are planned within +-pi, widened to contain the start and the
 goal (:func:`limits_around`, never beyond the URDF's +-2 pi): after a straight
@@ -26,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from frida_bt.backends.motion.collision import CollisionChecker
-from frida_bt.backends.motion.ompl_planner import OMPLPlanner
+from frida_bt.backends.motion.ompl_planner import OMPLPlanner, PlanResult
 from frida_bt.backends.motion.robot_model import limits_around
 from frida_bt.backends.motion.smoothing import shortcut
 from frida_bt.errors import BackendError
@@ -37,6 +39,14 @@ START_IN_COLLISION = (
     "MotionOptions.allowed_contacts if it is the object being grasped"
 )
 GOAL_IN_COLLISION = "goal state in collision ({pairs}); pick another goal or allow the contact"
+
+SEARCH_STRIDE = 4
+"""RRTConnect and the shortcuts look at every 4th state of an edge (and its last); the path they
+make is then checked at every state (OMPL's ``check()``), which adds only the states not seen yet.
+Most edges a search checks are not in its path, so it checks a third fewer states in all (the plan
+bench: 498 -> 314 a query, the paths as long).  A contact the coarse look let through fails that
+check and the search runs again at every state (2% of the plan bench's queries)."""
+
 NO_PLAN = (
     "RRTConnect found no path in {attempts} attempt(s) of {time:.2f} s ({status}); "
     "raise planning_time or planning_attempts, or clear the octomap if it hides the goal"
@@ -94,16 +104,38 @@ def _plan_within(planner: OMPLPlanner, checker: CollisionChecker, q_start: np.nd
     if checker.motion_valid(q0, q_goal, res):
         path = np.array([*prefix, q0, q_goal])
         return PlannedPath(path, path, 0.0, time.perf_counter() - t0, True, True)
+    result, path, ok = _search(planner, checker, q0, q_goal, rng=rng, planning_time=planning_time,
+                               attempts=attempts, smoothing_budget=smoothing_budget, stride=SEARCH_STRIDE)
+    plan_time = result.planning_time
+    if not ok:  # the coarse look let through a contact between its states: search again at every state
+        result, path, ok = _search(planner, checker, q0, q_goal, rng=rng, planning_time=planning_time,
+                                   attempts=attempts, smoothing_budget=smoothing_budget, stride=1)
+        plan_time += result.planning_time
+    full = np.vstack([*prefix, path]) if prefix else path
+    return PlannedPath(full, result.path, plan_time, time.perf_counter() - t0, ok, False)
+
+
+def _search(planner: OMPLPlanner, checker: CollisionChecker, q0: np.ndarray, q_goal: np.ndarray, *,
+            rng: np.random.Generator, planning_time: float, attempts: int, smoothing_budget: int,
+            stride: int) -> tuple[PlanResult, np.ndarray, bool]:
+    """RRTConnect and shortcuts, their edges checked at ``stride``; the result checked at every state.
+
+    Returns:
+        ``(the planner's result, the path to use, the smoothed path passed the check)``; when it
+        did not, the path is the raw one, which is checked at every state only at stride 1.
+
+    Raises:
+        BackendError: PLANNING/PLAN_FAILED when no path is found.
+    """
     result = planner.plan(q0, q_goal, rng=rng, planning_time=planning_time, attempts=attempts,
-                          limits=checker.limits, checker=checker)
+                          limits=checker.limits, checker=checker, stride=stride)
     if not result.success:
         raise BackendError(FailureKind.PLANNING, Code.PLAN_FAILED, NO_PLAN.format(
             attempts=result.attempts, time=planning_time, status=result.status))
-    smooth = shortcut(result.path, checker, rng=rng, resolution=res, check_budget=smoothing_budget)
+    smooth = shortcut(result.path, checker, rng=rng, resolution=planner.resolution,
+                      check_budget=smoothing_budget, stride=stride)
     ok = planner.check_with_ompl(smooth, checker)
-    path = smooth if ok else result.path
-    full = np.vstack([*prefix, path]) if prefix else path
-    return PlannedPath(full, result.path, result.planning_time, time.perf_counter() - t0, ok, False)
+    return result, (smooth if ok else result.path), ok
 
 
 def fix_start(checker: CollisionChecker, q: np.ndarray, rng: np.random.Generator,

@@ -5,8 +5,9 @@ runs until it converges (~200 ms measured) and, with a short one, returned
 paths that failed ``check()`` one time in fifteen.  So smoothing here is our
 own shortcutter with a budget of collision checks (deterministic, unlike a
 wall-clock budget), drawing from the injected generator, whose every spliced
-segment goes through the same edge check as planning.  The caller still validates the result (OMPL ``path.check()`` and a
-dense re-check) and falls back to the raw path if it fails.
+segment goes through the same edge check as planning (at the search's stride).
+The caller still validates the result at every state (OMPL ``path.check()``)
+and falls back if it fails.
 
 Two passes:
 
@@ -46,7 +47,7 @@ def reduce_vertices(path: np.ndarray, free: Callable[[np.ndarray, np.ndarray], b
 
 
 def shortcut(path: np.ndarray, checker: CollisionChecker, *, rng: np.random.Generator, resolution: float,
-             check_budget: int = 400, max_tries: int = 60) -> np.ndarray:
+             check_budget: int = 400, max_tries: int = 60, stride: int = 1) -> np.ndarray:
     """Shorten ``path`` within a budget of collision checks; every accepted segment is checked.
 
     The budget counts states checked, not seconds, so that the same seed gives the same path
@@ -62,6 +63,9 @@ def shortcut(path: np.ndarray, checker: CollisionChecker, *, rng: np.random.Gene
         resolution: edge-check resolution, rad.
         check_budget: states the smoothing may check.
         max_tries: random shortcut attempts at most.
+        stride: check every ``stride``-th state of a segment (and its last), as the search did;
+            the caller then checks the result at every state.  The budget still counts every
+            state of a segment: as many tries as at stride 1, each cheaper.
 
     Returns:
         A path with the same ends, no longer than the input.
@@ -75,7 +79,7 @@ def shortcut(path: np.ndarray, checker: CollisionChecker, *, rng: np.random.Gene
         # Charge the segment's full state count whatever the checker does (early exit,
         # remembered edges), so the same seed spends the budget the same way.
         spent[0] += int(np.ceil(np.linalg.norm(qb - qa) / resolution))
-        return checker.motion_valid(qa, qb, resolution)
+        return checker.motion_valid(qa, qb, resolution, stride)
 
     out = reduce_vertices(np.asarray(path, dtype=float), free, out_of_budget)
     seg = cum = None  # the path's segment and arc lengths, kept until a shortcut changes the path
