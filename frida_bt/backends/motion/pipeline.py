@@ -44,8 +44,9 @@ SEARCH_STRIDE = 4
 """RRTConnect and the shortcuts look at every 4th state of an edge (and its last); the path they
 make is then checked at every state (OMPL's ``check()``), which adds only the states not seen yet.
 Most edges a search checks are not in its path, so it checks a third fewer states in all (the plan
-bench: 498 -> 314 a query, the paths as long).  A contact the coarse look let through fails that
-check and the search runs again at every state (2% of the plan bench's queries)."""
+bench: 498 -> 314 a query; path p50 3.61 -> 3.66 rad).  A contact the coarse look let through fails
+that check and the search runs again at every state (7 of the plan bench's 200 queries).  Stride 8
+checked no fewer states (more searches ran twice); 2 saved less."""
 
 NO_PLAN = (
     "RRTConnect found no path in {attempts} attempt(s) of {time:.2f} s ({status}); "
