@@ -199,3 +199,39 @@ def test_planned_grasp_frame_path_is_recorded(robot, arm) -> None:
     entity, points = log.calls[-1]
     assert entity == "motion/planned" and points.shape[1] == 3
     np.testing.assert_allclose(points[0], robot.fk(NAMED_POSES["table_stare"])[:3, 3], atol=1e-9)
+
+
+def _held_beside(robot, arm, neighbour_height: float):
+    """A motion backend holding 'blob' (8 cm tall), grasped from above, with 'other_0' standing 2 mm
+    beside it: their padded boxes overlap (a blob's far side, split off as a neighbour)."""
+    from frida_bt.backends.motion.planner import PlannedMotion
+    from tests.motion.conftest import table_objects
+
+    blob = CollisionObject("blob", "box", Pose((-0.2, -0.45, 0.04)), (0.06, 0.06, 0.08))
+    other = CollisionObject("other_0", "box", Pose((-0.158, -0.45, neighbour_height / 2)), (0.02, 0.02,
+                                                                                              neighbour_height))
+    motion = PlannedMotion(robot, arm, rng=np.random.default_rng(1), objects=[table_objects()[0], blob, other])
+    grasp = Pose((-0.2, -0.45, 0.07), DOWN)
+    free = MotionOptions(allowed_contacts=("table", "blob", "other_0"))
+    assert _finish(motion.move_to_pose(grasp, free)) is JobStatus.SUCCEEDED
+    assert motion.attach("blob").poll() is JobStatus.SUCCEEDED
+    assert motion.checker.allowing(("table",)).collisions(arm.q) == [("other_0", "blob")]  # the start overlaps
+    return motion
+
+
+@pytest.mark.parametrize(("height", "lifts"), [(0.04, True), (0.12, False)])
+def test_a_lift_rises_out_of_the_neighbour_its_held_object_overlaps_unless_the_neighbour_is_taller(
+        robot, arm, height, lifts) -> None:
+    motion = _held_beside(robot, arm, height)
+    job = motion.move_to_pose(Pose((-0.2, -0.45, 0.17), DOWN),
+                              MotionOptions(planner_id="cartesian", allowed_contacts=("table",)))
+    assert _finish(job) is (JobStatus.SUCCEEDED if lifts else JobStatus.FAILED)
+    if not lifts:  # rising, the held object's box would reach farther into the taller one
+        assert job.failure.code == "CARTESIAN_INCOMPLETE" and "collision at" in job.failure.message
+
+
+def test_a_held_object_moved_sideways_still_collides_with_the_neighbour_it_overlaps(robot, arm) -> None:
+    motion = _held_beside(robot, arm, 0.04)
+    job = motion.move_to_pose(Pose((-0.17, -0.45, 0.09), DOWN),
+                              MotionOptions(planner_id="cartesian", allowed_contacts=("table",)))
+    assert _finish(job) is JobStatus.FAILED and job.failure.code == "CARTESIAN_INCOMPLETE"

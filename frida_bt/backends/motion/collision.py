@@ -58,6 +58,9 @@ NEVER_COLLIDING = frozenset({
 MAX_ALLOWED_SETS = 16
 """Checkers (each with its own coal model) kept per scene, one per allowed set."""
 
+Allowed = str | frozenset[str]
+"""What a checker ignores: every contact of a scene object (its id), or one pair's contact (two ids)."""
+
 
 STATES_PER_CALL = 256
 """States per call of pinocchio's pool.  It keeps the GIL for a whole call, about 10 us a state: a batch
@@ -73,19 +76,21 @@ class CollisionChecker:
         scene: the planning scene (read, never modified).
         broad_phase: prune pairs with coal's AABB tree (False: every pair on the hulls, the
             reference the tests compare with).
-        allowed: scene object ids whose contacts do not count (use :meth:`allowing`).
+        allowed: scene object ids whose contacts do not count, and pairs of ids (a frozenset of
+            two) whose contact with each other alone does not count (use :meth:`allowing`).
     """
 
     def __init__(self, robot: RobotModel, scene: PlanningScene, *, broad_phase: bool = True,
-                 allowed: Sequence[str] = (), _family: dict[frozenset[str], CollisionChecker] | None = None) -> None:
+                 allowed: Sequence[Allowed] = (), _family: dict[frozenset[Allowed], CollisionChecker] | None = None
+                 ) -> None:
         self.robot = robot
         self.scene = scene
         self.broad_phase = broad_phase
         self.checks = 0
         """States decided so far (by the limits, the tilt or coal)."""
-        self._built: tuple[int, frozenset[str]] | None = None
+        self._built: tuple[int, frozenset[Allowed]] | None = None
         self._free_edges: dict[tuple[object, ...], bool] = {}
-        self._allowed: frozenset[str] = frozenset(allowed)
+        self._allowed: frozenset[Allowed] = frozenset(allowed)
         self._family = _family if _family is not None else {}
         self._family.setdefault(self._allowed, self)
         self.limits = robot.limits
@@ -95,11 +100,11 @@ class CollisionChecker:
     # ------------------------------------------------------------------ configuration
 
     @property
-    def allowed(self) -> frozenset[str]:
-        """The scene object ids whose contacts this checker ignores."""
+    def allowed(self) -> frozenset[Allowed]:
+        """The scene object ids (and id pairs) whose contacts this checker ignores."""
         return self._allowed
 
-    def allowing(self, allowed: Sequence[str]) -> CollisionChecker:
+    def allowing(self, allowed: Sequence[Allowed]) -> CollisionChecker:
         """Return the checker of this scene that ignores contacts with ``allowed`` (one per set, cached).
 
         A plan or a reach check takes the checker of its own allowed set for its whole query,
@@ -265,6 +270,29 @@ class CollisionChecker:
                 out.append((names[pair.first].name, names[pair.second].name))
         return out
 
+    def rising_contacts(self, q: Sequence[float]) -> tuple[frozenset[str], ...]:
+        """Return the (held object, scene object) pairs in contact at ``q`` that lifting the held object
+        straight up cannot deepen: both upright prisms (boxes turned about z, upright cylinders: what
+        pick perception fits, from the table up), the scene object's top no higher than the held one's.
+
+        Rising by t, the held prism's height span [b + t, h + t] meets the other's [b', h'] (h' <= h)
+        over h' - max(b', b + t): never more than at the start, over the same xy overlap.  At the start
+        the real bodies are apart (the arm holds the object there); it is the padded, table-filled
+        primitives that overlap, as a blob's far side, split off as a neighbour, overlaps the blob.
+        """
+        joints = self.robot.fk_batch(np.asarray(q, dtype=float)[None])[0]
+        out = []
+        for a, b in self.collisions(q):
+            held_id, other_id = (a, b) if a in self.scene.attached else (b, a)
+            held, other = self.scene.attached.get(held_id), self.scene.objects.get(other_id)
+            if held is None or other is None:
+                continue
+            held_pose = joints[held.joint - 1] @ held.obj.pose.matrix()
+            top, other_top = _upright_top(held.obj, held_pose), _upright_top(other, other.pose.matrix())
+            if top is not None and other_top is not None and other_top <= top:
+                out.append(frozenset((held_id, other_id)))
+        return tuple(out)
+
     def pair_names(self) -> list[tuple[str, str]]:
         """Return the checked (geometry, geometry) name pairs for the current scene and allowed set."""
         self._ensure()
@@ -328,6 +356,8 @@ class CollisionChecker:
     def _pair_wanted(self, a: int, b: int, env: set[int], joint: list[int], owner: dict[int, str]) -> bool:
         if owner.get(a) in self._allowed or owner.get(b) in self._allowed:
             return False
+        if frozenset((owner.get(a), owner.get(b))) in self._allowed:
+            return False
         if a in env and b in env:
             return False  # two fixed things never change
         if a in env or b in env:
@@ -336,6 +366,18 @@ class CollisionChecker:
         if (self._names[a], self._names[b]) in NEVER_COLLIDING:
             return False
         return abs(joint[a] - joint[b]) > 1  # same or adjacent joints touch by design
+
+
+UPRIGHT = math.cos(math.radians(2.0))
+"""A primitive whose axis is within 2 degrees of vertical is upright."""
+
+
+def _upright_top(obj: CollisionObject, pose: np.ndarray) -> float | None:
+    """The top height of an upright box or cylinder at ``pose`` (4x4, link_base), else None."""
+    if obj.shape not in ("box", "cylinder") or pose[2, 2] < UPRIGHT:
+        return None
+    half = obj.dimensions[2] / 2.0 if obj.shape == "box" else obj.dimensions[1] / 2.0
+    return float(pose[2, 3] + half)
 
 
 def _cold_start(gd: pin.GeometryData) -> None:

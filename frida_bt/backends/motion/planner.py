@@ -19,11 +19,13 @@ reach check, reads the scene): then they apply on the first poll after it
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any, TypeVar
 
 import numpy as np
+import pinocchio as pin
 
 from frida_bt.backends.base import ArmDriver, FrameSource, Job, TaskEvents
 from frida_bt.backends.jobs import StepJob
@@ -250,6 +252,9 @@ class PlannedMotion(SceneEdits):
 
     def _cartesian(self, q: np.ndarray, target: np.ndarray, link: str, options: MotionOptions) -> Trajectory:
         checker = self.checker.allowing(options.allowed_contacts)
+        if self.scene.attached and rises(self.model.fk(q, link), target, self.config.padding):
+            # a lift: what the held object's primitive already overlaps, rising cannot deepen
+            checker = checker.allowing((*checker.allowed, *checker.rising_contacts(q)))
         line = cartesian_path(self.ik, checker, q, target, rng=self.rng, target_link=link,
                               resolution=self.config.resolution)
         self.last_plan = line
@@ -276,6 +281,19 @@ class PlannedMotion(SceneEdits):
     def guarded_descent(self, speed: float, max_distance: float) -> Job[DescentResult]:
         """Descend the grasp frame at ``speed`` m/s until contact or ``max_distance`` metres."""
         return GuardedDescent(self.model, self.driver, self._now, speed, max_distance, self.descent_config).job()
+
+
+RISE_TURN = 0.03
+"""Rad: the most a straight rise may turn the hand; a held object's far end 15 cm off moves by under
+the planning scene's 5 mm padding."""
+
+
+def rises(start: np.ndarray, target: np.ndarray, drift: float) -> bool:
+    """Whether the line from ``start`` to ``target`` (4x4 poses) goes up, moving at most ``drift`` metres
+    sideways and turning at most RISE_TURN (a lift from the commanded grasp pose, from where the arm is)."""
+    move = target[:3, 3] - start[:3, 3]
+    turn = float(np.linalg.norm(pin.log3(start[:3, :3].T @ target[:3, :3])))
+    return bool(move[2] > 0.0 and math.hypot(move[0], move[1]) <= drift and turn <= RISE_TURN)
 
 
 def _given(value: T | None, default: T) -> T:
