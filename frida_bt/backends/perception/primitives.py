@@ -34,11 +34,31 @@ def _cross(a: np.ndarray, b: np.ndarray) -> float:
     return float(a[0] * b[1] - a[1] * b[0])
 
 
+def _outside_octagon(pts: np.ndarray) -> np.ndarray:
+    """Mask of the points not strictly inside the polygon of their extremes along x, y and both
+    diagonals (Akl-Toussaint): every hull vertex is among them."""
+    x, y = pts[:, 0], pts[:, 1]
+    # the extremes in the order of their directions' angles (0, 45, ..., 315 deg): counter-clockwise
+    corners = pts[[np.argmax(x), np.argmax(x + y), np.argmax(y), np.argmax(y - x),
+                   np.argmin(x), np.argmin(x + y), np.argmin(y), np.argmax(x - y)]]
+    corners = corners[np.any(corners != np.roll(corners, -1, axis=0), axis=1)]  # one of each repeated corner
+    if len(corners) < 3:
+        return np.ones(len(pts), dtype=bool)
+    inside = np.ones(len(pts), dtype=bool)
+    for a, b in zip(corners, np.roll(corners, -1, axis=0)):
+        inside &= (b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0]) > 0.0
+    return ~inside
+
+
 def _hull(xy: np.ndarray) -> np.ndarray:
     """Convex hull of 2-D points (Andrew's monotone chain), counter-clockwise."""
     pts = np.unique(xy, axis=0)
     if len(pts) < 3:
         return pts
+    # The chain is a Python loop over every point (a 3000-point box cluster: 10-20 ms); the points
+    # strictly inside the octagon of extremes are no vertex of it, and dropping them (most of a
+    # cluster seen from above) leaves the same hull, vertex for vertex.
+    pts = pts[_outside_octagon(pts)]
 
     def half(seq: np.ndarray) -> list[np.ndarray]:
         out: list[np.ndarray] = []
