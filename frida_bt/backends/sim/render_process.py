@@ -8,14 +8,14 @@ ticks of 82-91 ms, blocked while the worker rendered.  The compute child
 (``backends.child_process``) holds its own GIL, so the worker only waits on a
 pipe, and the host ticks on.
 
-The child keeps a replica of the world's scene: the same scene and seed build
-the same bodies with the same visual shapes and ids (``SimWorld._build``), and
+The child keeps a replica of the world's scene: the world's layout builds the
+same bodies with the same visual shapes and ids (``SimWorld._build``), and
 before each render the parent sends every body's base pose and joint
 positions, which is all that a render reads.  The replica's images are
 bit-identical to the world's own (tests/sim/test_render_process.py),
 so where a frame is rendered changes no result and no trace.
 
-    image = RENDERER.render(scene, states, width, height, view, projection)   # (rgba, zbuf, seg)
+    image = RENDERER.render(scene, layout, states, width, height, view, projection)   # (rgba, zbuf, seg)
 """
 
 from __future__ import annotations
@@ -65,7 +65,7 @@ def render_image(p: Any, client: int, width: int, height: int, view: list[float]
 
 
 SceneKey = tuple[Any, int]
-"""What the replica is built from: the world's scene (a name, a path or a parsed spec) and seed."""
+"""Which world the replica is of: the world's scene (a name, a path or a parsed spec) and seed."""
 
 
 class RenderProcess:
@@ -81,10 +81,12 @@ class RenderProcess:
         self.renders = 0
         """Frames rendered in the child so far."""
 
-    def render(self, scene: SceneKey, states: list[BodyState], width: int, height: int, view: list[float],
-               projection: Any) -> Image:
-        """Render ``scene`` with its bodies at ``states``; the child is started and the replica built as needed."""
-        image: Image = self._child.call(f"{__name__}:render_replica", scene, states, width, height, view, projection)
+    def render(self, scene: SceneKey, layout: Any, states: list[BodyState], width: int, height: int,
+               view: list[float], projection: Any) -> Image:
+        """Render ``scene`` (built from its ``layout``) with its bodies at ``states``; the child is started
+        and the replica built as needed."""
+        image: Image = self._child.call(f"{__name__}:render_replica", scene, layout, states, width, height, view,
+                                        projection)
         self.renders += 1
         return image
 
@@ -97,17 +99,22 @@ _replica: dict[str, Any] = {}
 """In the child: the replica world and the scene it was built from."""
 
 
-def render_replica(scene: SceneKey, states: list[BodyState], width: int, height: int, view: list[float],
-                   projection: Any) -> Image:
-    """In the child: (re)build the replica of ``scene`` if it is another, put its bodies at ``states``, render."""
+def render_replica(scene: SceneKey, layout: Any, states: list[BodyState], width: int, height: int,
+                   view: list[float], projection: Any) -> Image:
+    """In the child: (re)build the replica of ``scene`` if it is another, put its bodies at ``states``, render.
+
+    The replica is built from the world's own layout and not settled: the scene is not checked or
+    laid out again (a mesh object's file read and measured twice) and no physics runs, as every body
+    is put where the world's is before each frame (measured: 170-350 ms of a pick's first look).
+    """
     from frida_bt.backends.sim.world import SimConfig, SimWorld
 
     if "world" not in _replica:
-        _replica["world"], _replica["scene"] = SimWorld(SimConfig(scene=scene[0], seed=scene[1])), scene
+        _replica["world"] = SimWorld(SimConfig(scene=layout, seed=layout.seed, settle=False))
+    elif _replica["scene"] != scene:
+        _replica["world"].reset(layout, layout.seed)
+    _replica["scene"] = scene
     world = _replica["world"]
-    if _replica["scene"] != scene:
-        world.reset(*scene)
-        _replica["scene"] = scene
     set_body_states(world.p, world.client, states)
     return render_image(world.p, world.client, width, height, view, projection)
 

@@ -60,8 +60,8 @@ BASE_LINK_FROM_LINK_BASE = np.linalg.inv(transform((0.041, -0.004, 0.521), rpy_m
 class SimConfig:
     """How to build a SimWorld."""
 
-    scene: str | dict[str, Any] | Path = "default"
-    """A packaged scene name, a YAML path, or a parsed spec."""
+    scene: str | dict[str, Any] | Path | Layout = "default"
+    """A packaged scene name, a YAML path, a parsed spec, or a world's layout (built as it is)."""
     seed: int = 0
     gui: bool = False
     camera_width: int = 640
@@ -71,6 +71,9 @@ class SimConfig:
     target: str | None = None
     """The object the oracle judges; default the scene's ``target``."""
     control_period: float = CONTROL_PERIOD
+    settle: bool = True
+    """Let the objects come to rest before t = 0; a render replica (render_process) does not, as its
+    bodies are put where the world's are before every frame."""
 
 
 class SimWorld:
@@ -88,7 +91,7 @@ class SimWorld:
         self.package_dirs = [str(Path(pybullet_data_path()) / "xarm")]
         self._populate(self.config.scene, self.config.seed)
 
-    def reset(self, scene: str | dict[str, Any] | Path | None = None, seed: int | None = None) -> None:
+    def reset(self, scene: str | dict[str, Any] | Path | Layout | None = None, seed: int | None = None) -> None:
         """Rebuild the world for another scene and/or seed in the same physics client (t = 0 again).
 
         ``arm``, ``gripper``, ``camera``, ``detector`` and ``objects`` are new objects afterwards.
@@ -97,12 +100,13 @@ class SimWorld:
         self._physics_settings(self.client)
         self._populate(self.config.scene if scene is None else scene, self.config.seed if seed is None else seed)
 
-    def _populate(self, scene: str | dict[str, Any] | Path, seed: int) -> None:
+    def _populate(self, scene: str | dict[str, Any] | Path | Layout, seed: int) -> None:
         self.now = 0.0
         self._steps = 0
         self._mark_stepped()  # when the last step returned, wall and this thread's CPU time (held steps)
         self._scene = (scene, seed)
-        self.layout: Layout = generate(scene, seed)
+        # a layout (a render replica's, from its world) was checked and drawn where it was made
+        self.layout: Layout = scene if isinstance(scene, Layout) else generate(scene, seed)
         self.target = self.config.target or self.layout.target
         rng = np.random.default_rng(seed)
         self._build()
@@ -163,7 +167,7 @@ class SimWorld:
             self.particles = Particles(self.p, self.client, spec, self.objects[spec.container])
 
     def _settle(self) -> None:
-        for _ in range(int(SETTLE_TIME * PHYSICS_HZ)):
+        for _ in range(int(SETTLE_TIME * PHYSICS_HZ) if self.config.settle else 0):
             self.arm.apply()
             self.p.stepSimulation(physicsClientId=self.client)
         self.rest_bottom = {n: o.bottom_z() for n, o in self.objects.items()}
@@ -226,7 +230,8 @@ class SimWorld:
         would stop the host's tick thread as long (``render_process``).
         """
         if COMPUTE.running_here():
-            return RENDERER.render(self._scene, body_states(self.p, self.client), width, height, view, projection)
+            return RENDERER.render(self._scene, self.layout, body_states(self.p, self.client), width, height, view,
+                                   projection)
         return render_image(self.p, self.client, width, height, view, projection)
 
     # ------------------------------------------------------------------ frames and state
