@@ -8,7 +8,7 @@ structured rows, and the grasp search's many numpy calls one after the other
 they stopped a host's tick thread for as long.  A child process holds its own
 GIL, so the worker only waits on a pipe, and the host ticks on.
 
-    value = CHILD.call("frida_bt.backends.grasping.gpd:search_in_child", cluster, cfg, ...)
+    value = CHILD.call(gpd.SEARCH_TARGET, cluster, cfg, ...)   # "frida_bt.backends.grasping.gpd:search_in_child"
 
 The function is named, not pickled, and runs in a fresh interpreter (imports once,
 on its first call); its arguments and value are pickled.  A module that keeps state

@@ -95,8 +95,8 @@ class ComputeWorker:
     tick thread keeps its rate while they run (coal in C; OMPL calls its Python
     validity checker per state, and every callback lets a waiting thread in).
     What keeps the GIL for long and needs no live model (camera renders, the grasp
-    search) the worker hands on to the compute child (``backends.child_process``).  One thread, not a pool, so that compute Jobs never run
-    concurrently with each other: they share state that is not thread-safe
+    search) the worker hands on to the compute child (``backends.child_process``).
+    One thread, not a pool, so that compute Jobs never run concurrently with each other: they share state that is not thread-safe
     (pinocchio's model data, the collision checker's coal model, each backend's
     generator), and their order, hence every draw from those generators, is the
     order the tree started them, whatever the machine's speed.

@@ -20,8 +20,9 @@ while a compute Job's function was running: the host kept its rate through
 them.  ``--estop-at T`` sets the e-stop at host tick T.
 
 ``longest`` describes the longest host ticks (``longest_own``: by their own
-time, the run-queue wait left out), so a slow one says what it was doing: the leaf whose tick took longest, the physics steps the world advanced,
-the compute Jobs started and the one running in the worker (and the worker's
+time, the run-queue wait left out), so a slow one says what it was doing: the
+leaf whose tick took longest, the physics steps the world advanced, the
+compute Jobs started and the one running in the worker (and the worker's
 CPU time meanwhile), the host thread's CPU, run-queue and blocked time (blocked
 in ``tree.tick()``, ``tick_blocked_ms``, is waiting for the GIL: no leaf waits),
 whether the step found physics held, and garbage collection (a ``gc`` callback;
@@ -57,7 +58,6 @@ RATE_HZ = 50.0
 """The host's tick rate, wall time."""
 LONGEST = 8
 """How many of the longest host ticks the JSON line describes."""
-SEARCH_IN_CHILD = "frida_bt.backends.grasping.gpd:search_in_child"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -312,9 +312,10 @@ def _summary(values: list[float], prefix: str) -> dict[str, float]:
 def run(args: argparse.Namespace) -> dict[str, Any]:
     """Run one host-driven pick; return the host-tick latency figures."""
     from frida_bt.backends.child_process import CHILD
+    from frida_bt.backends.grasping.gpd import SEARCH_TARGET
     from frida_bt.backends.sim.render_process import RENDERER
 
-    load_before, renders, searches = os.getloadavg()[0], RENDERER.renders, CHILD.calls[SEARCH_IN_CHILD]
+    load_before, renders, searches = os.getloadavg()[0], RENDERER.renders, CHILD.calls[SEARCH_TARGET]
     result = host_pick(args.seed, args.object, args.estop_at, args.max_wall)
     world = result.backends.world
     assert world is not None, "the sim bundle has a world"
@@ -334,7 +335,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
             "gc_max_ms": round(max((t.gc_ms for t in ticks), default=0.0), 3),
             "gc_oldest_generation": max((t.gc_generation for t in ticks), default=-1),
             "renders_in_child": RENDERER.renders - renders,
-            "searches_in_child": CHILD.calls[SEARCH_IN_CHILD] - searches,
+            "searches_in_child": CHILD.calls[SEARCH_TARGET] - searches,
             "load_avg_1m": [round(load_before, 2), round(os.getloadavg()[0], 2)],
             "longest": _longest(ticks, lambda t: t.loop_ms),
             "longest_own": _longest(ticks, lambda t: t.loop_ms - t.queued_ms),

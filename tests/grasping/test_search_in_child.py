@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from frida_bt.backends.child_process import CHILD
-from frida_bt.backends.grasping.gpd import GpdGrasping
+from frida_bt.backends.grasping.gpd import SEARCH_TARGET, GpdGrasping
 from frida_bt.backends.jobs import ComputeJob, poll_settled
 from frida_bt.types import Cluster
 
@@ -21,11 +21,11 @@ def _generator() -> GpdGrasping:
 def test_a_search_in_the_worker_is_the_search_in_this_process(can_cluster: Cluster, config: str) -> None:
     here, there = _generator(), _generator()
     local = here.search(can_cluster, here.config(config))
-    calls = CHILD.calls["frida_bt.backends.grasping.gpd:search_in_child"]
+    calls = CHILD.calls[SEARCH_TARGET]
     job = ComputeJob("grasps", lambda: there.search(can_cluster, there.config(config)))
     poll_settled(job)
     remote = job.result()
-    assert CHILD.calls["frida_bt.backends.grasping.gpd:search_in_child"] == calls + 1  # it ran in the child
+    assert CHILD.calls[SEARCH_TARGET] == calls + 1  # it ran in the child
     assert len(local.score) > 10
     for name in ("rotation", "position", "width", "score"):
         assert np.array_equal(getattr(local, name), getattr(remote, name)), name

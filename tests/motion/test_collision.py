@@ -74,11 +74,14 @@ def test_a_batch_longer_than_one_call_finds_its_first_contact_in_a_later_call(ro
 
 
 def test_an_edge_is_judged_on_all_its_states_whatever_the_order(robot, checker) -> None:
-    from frida_bt.backends.motion.collision import _bisection_order, _bisection_steps, interpolate
+    from frida_bt.backends.motion.collision import _bisection_steps, interpolate
 
-    assert _bisection_order(8).tolist() == [7, 3, 1, 5, 0, 2, 4, 6]
+    def order(n: int) -> list[int]:  # the states' indices (state i at t = (i + 1) / n) as they are checked
+        return (np.rint(_bisection_steps(n) * n).astype(int) - 1).tolist()
+
+    assert order(8) == [7, 3, 1, 5, 0, 2, 4, 6]
     for n in (1, 2, 5, 49, 50, 171):
-        assert sorted(_bisection_order(n).tolist()) == list(range(n))
+        assert sorted(order(n)) == list(range(n))
         np.testing.assert_array_equal(np.sort(_bisection_steps(n)), np.arange(1, n + 1) / n)
     up = np.array(NAMED_POSES["table_stare"])
     down = np.array([-np.pi / 2, 0.0, 0.0, 0.0, 0.0, 0.0])  # the fingers through the table

@@ -18,7 +18,7 @@ import py_trees
 import pytest
 
 from frida_bt.backends import child_process, sim_available
-from frida_bt.backends.grasping.gpd import GpdGrasping
+from frida_bt.backends.grasping.gpd import SEARCH_TARGET, GpdGrasping
 from frida_bt.backends.jobs import COMPUTE
 from frida_bt.backends.motion.ik import IKSolver
 from frida_bt.backends.motion import planner
@@ -42,7 +42,6 @@ COMPUTE_CALLS = [(planner, "plan_joint_path"), (IKSolver, "solve"), (GpdGrasping
                  (pick, "pick_cluster"), (GpdGrasping, "search_here"), (flat_grasp, "estimate_flat"),
                  (flat_grasp, "estimate_rim"), (OccupancyMap, "insert")]
 """The heavy calls of planning, IK, grasp search, perception and the occupancy map, whose thread the test records."""
-SEARCHES_IN_CHILD = "frida_bt.backends.grasping.gpd:search_in_child"
 
 
 class HostLoopSpy:
@@ -118,7 +117,7 @@ def _slowed(compute: Callable[..., Any]) -> Callable[..., Any]:
 def test_a_host_ticking_at_50_hz_never_waits_on_a_whole_pick(monkeypatch: pytest.MonkeyPatch) -> None:
     spy = HostLoopSpy(monkeypatch)
     monkeypatch.setattr(GpdGrasping, "compute", _slowed(GpdGrasping.compute))
-    renders, searches = RENDERER.renders, child_process.CHILD.calls[SEARCHES_IN_CHILD]
+    renders, searches = RENDERER.renders, child_process.CHILD.calls[SEARCH_TARGET]
     result = _lifted(host_pick(seed=1))
     # The host ticked on while planning, grasp search and perception ran in the worker (a compute
     # that blocked the tick would leave one computing tick per Job; a 1 s search spans dozens) ...
@@ -130,7 +129,7 @@ def test_a_host_ticking_at_50_hz_never_waits_on_a_whole_pick(monkeypatch: pytest
     assert RENDERER.renders - renders >= 2
     # the grasp search's numpy and open3d calls ran in the compute child, not in this process's GIL
     assert "search_here" not in {name for name, _ in spy.calls}
-    assert child_process.CHILD.calls[SEARCHES_IN_CHILD] > searches
+    assert child_process.CHILD.calls[SEARCH_TARGET] > searches
     # the objects the imports left are frozen: no collection of the oldest generation in a tick
     assert max(t.gc_generation for t in result.ticks) < 2
 

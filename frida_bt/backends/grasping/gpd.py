@@ -120,8 +120,8 @@ class GpdGrasping:
         if not COMPUTE.running_here():
             return self.search_here(cluster, cfg)
         state = self._rng.bit_generator.state
-        found, self._rng.bit_generator.state = CHILD.call(f"{__name__}:search_in_child", cluster, cfg, self._hand,
-                                                          self._budget, state)
+        found, self._rng.bit_generator.state = CHILD.call(SEARCH_TARGET, cluster, cfg, self._hand, self._budget,
+                                                          state)
         return found
 
     def search_here(self, cluster: Cluster, cfg: GraspConfig) -> GraspSet:
@@ -230,6 +230,10 @@ class GpdGrasping:
         score = np.zeros_like(found.score)
         score[pool] = scoring.combine(terms, cfg) * (terms["reach"] > 0.0)
         return score
+
+
+SEARCH_TARGET = f"{__name__}:search_in_child"
+"""The compute child's name for :func:`search_in_child` (``CHILD.calls`` counts its searches under it)."""
 
 
 def search_in_child(cluster: Cluster, cfg: GraspConfig, hand: HandGeometry, budget_s: float,

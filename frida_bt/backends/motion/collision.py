@@ -425,22 +425,14 @@ def _geometry(obj: CollisionObject, joint: int, pad: float) -> pin.GeometryObjec
 
 
 @lru_cache(maxsize=512)
-def _bisection_order(n: int) -> np.ndarray:
-    """An edge's ``n`` states (state i at t = (i + 1) / n) in coarse-to-fine order.
+def _bisection_steps(n: int) -> np.ndarray:
+    """The fractions t = j / n of :func:`interpolate`'s ``n`` states past the start, coarse to fine.
 
-    The end state first, then by the largest power of two dividing i + 1: for n = 8 the order
-    is 8, 4, 2, 6, 1, 3, 5, 7 (as t x n), minus one.
+    The end state first, then by the largest power of two dividing j: for n = 8 the order of j
+    is 8, 4, 2, 6, 1, 3, 5, 7.
     """
     j = np.arange(1, n + 1)
-    order = np.lexsort((j, -(j & -j), j != n))
-    order.flags.writeable = False
-    return order
-
-
-@lru_cache(maxsize=512)
-def _bisection_steps(n: int) -> np.ndarray:
-    """The fractions t of :func:`interpolate`'s ``n`` states past the start, in bisection order."""
-    steps = (np.arange(1, n + 1) / n)[_bisection_order(n)]
+    steps = (j / n)[np.lexsort((j, -(j & -j), j != n))]
     steps.flags.writeable = False
     return steps
 

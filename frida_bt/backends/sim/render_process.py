@@ -78,16 +78,17 @@ class RenderProcess:
 
     def __init__(self, child: ChildProcess = CHILD) -> None:
         self._child = child
-        self.renders = 0
+
+    @property
+    def renders(self) -> int:
         """Frames rendered in the child so far."""
+        return self._child.calls[RENDER_TARGET]
 
     def render(self, scene: SceneKey, layout: Any, states: list[BodyState], width: int, height: int,
                view: list[float], projection: Any) -> Image:
         """Render ``scene`` (built from its ``layout``) with its bodies at ``states``; the child is started
         and the replica built as needed."""
-        image: Image = self._child.call(f"{__name__}:render_replica", scene, layout, states, width, height, view,
-                                        projection)
-        self.renders += 1
+        image: Image = self._child.call(RENDER_TARGET, scene, layout, states, width, height, view, projection)
         return image
 
     def close(self) -> None:
@@ -119,5 +120,7 @@ def render_replica(scene: SceneKey, layout: Any, states: list[BodyState], width:
     return render_image(world.p, world.client, width, height, view, projection)
 
 
+RENDER_TARGET = f"{__name__}:render_replica"
+"""The compute child's name for :func:`render_replica`."""
 RENDERER = RenderProcess()
 """The process's renderer in the child (the sim camera's renders in the compute worker)."""
