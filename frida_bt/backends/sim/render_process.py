@@ -106,7 +106,8 @@ def render_replica(scene: SceneKey, layout: Any, states: list[BodyState], width:
 
     The replica is built from the world's own layout and not settled: the scene is not checked or
     laid out again (a mesh object's file read and measured twice) and no physics runs, as every body
-    is put where the world's is before each frame (measured: 170-350 ms of a pick's first look).
+    is put where the world's is before each frame (the whole build, settling included, took 170-350 ms
+    of a pick's first look before).
     """
     from frida_bt.backends.sim.world import SimConfig, SimWorld
 

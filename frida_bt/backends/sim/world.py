@@ -224,7 +224,7 @@ class SimWorld:
         self.step(seconds)
 
     def _render(self, width: int, height: int, view: list[float], projection: Any) -> Image:
-        """A camera image; in the compute worker from the render process, whose image is the same.
+        """A camera image; in the compute worker from the compute child's replica, whose image is the same.
 
         pybullet keeps the GIL while it renders (about 50 ms a frame): in the worker that
         would stop the host's tick thread as long (``render_process``).
