@@ -99,9 +99,14 @@ def evaluate(e: Entries, width: np.ndarray, local_up: np.ndarray, standing: bool
         bulge = np.where(~fit_l, out_l, np.where(~fit_r, out_r, 0.0))
         factor = np.where(one, ONE_SIDED_QUALITY * np.clip(1.0 - bulge / cone, 0.0, 1.0), factor)
         enough |= one
+    # A seen patch must reach down the pads (``_upright_span``); one that does not is a rim or
+    # the edge of a top face, whose normals lean outward.
+    short = (fit_l & (_upright_span(e, left, local_up) < config.min_patch)) \
+        | (fit_r & (_upright_span(e, right, local_up) < config.min_patch))
     if config.edge_pairs and standing:
         edge_l, edge_r, pair = _edge_pairs(e, band_l, band_r, local_up, cone, config)
-        pair &= ~enough
+        # A short seen patch may be such an edge: a low body's top seen from above.
+        pair &= ~enough | short
         left, right = np.where(pair[e.row], edge_l, left), np.where(pair[e.row], edge_r, right)
         lean = np.clip(1.0 - out_l / cone, 0.0, 1.0) * np.clip(1.0 - out_r / cone, 0.0, 1.0)
         factor = np.where(pair, EDGE_PAIR_QUALITY * lean, factor)
@@ -110,11 +115,9 @@ def evaluate(e: Entries, width: np.ndarray, local_up: np.ndarray, standing: bool
     aligned = np.clip((np.abs(e.n_y) - cone) / (1.0 - cone), 0.0, 1.0)
     quality = _mean(e, contacts, aligned)
     # An edge pair has no contact normal in the cone at all: its quality is the factor alone.
-    quality = np.where(two, quality, factor * np.where(pair, 1.0, quality))
+    quality = np.where(two & ~pair, quality, factor * np.where(pair, 1.0, quality))
     enough &= _facing(e, left, right, width, config.friction_cone)
-    # A seen patch must reach down the pads (``_upright_span``).
-    enough &= ~(fit_l & ~pair) | (_upright_span(e, left, local_up) >= config.min_patch)
-    enough &= ~(fit_r & ~pair) | (_upright_span(e, right, local_up) >= config.min_patch)
+    enough &= pair | ~short
     contact_width = np.minimum(_mean(e, band_r, e.y) - _mean(e, band_l, e.y), width)
     return Contacts(quality=quality, contact_z=_mean(e, contacts, e.z), contact_x=_mean(e, contacts, e.x),
                     width=contact_width, enough=enough)

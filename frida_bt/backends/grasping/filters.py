@@ -53,12 +53,15 @@ class Checked:
     retreat: np.ndarray
     """How far the hand must back off along the approach so that the closing tips miss
     the points beside the grasped part (0 when they already do), metres."""
+    lift: np.ndarray
+    """How far a hand that passes every filter but the table's must back off along the
+    approach to clear the table (0 for the others), metres."""
 
 
 def check(rot: np.ndarray, origins: np.ndarray, centre: np.ndarray, depth: np.ndarray,
           cloud: np.ndarray, normals: np.ndarray, is_object: np.ndarray,
           plane: tuple[float, float, float, float], hand: HandGeometry, config: GraspConfig,
-          local: tuple[np.ndarray, ...] | None = None) -> Checked:
+          local: tuple[np.ndarray, ...] | None = None, closed_window: bool = False) -> Checked:
     """Run every filter on placed candidates.
 
     Args:
@@ -71,18 +74,15 @@ def check(rot: np.ndarray, origins: np.ndarray, centre: np.ndarray, depth: np.nd
         hand: the hand geometry.
         config: aperture, contacts, clearances.
         local: the cloud already in the candidates' frames (from the hand search), to reuse.
+        closed_window: grip where the pads end up closed (``_closing``) rather than between the open pads.
     """
     if len(rot) == 0:
         empty = np.zeros(0)
-        return Checked(np.zeros(0, dtype=bool), empty, empty, empty, empty, empty, empty, empty)
+        return Checked(np.zeros(0, dtype=bool), empty, empty, empty, empty, empty, empty, empty, empty)
     x, y, z = local if local is not None else local_coords(cloud, origins, rot)
     y = y - centre[:, None]
     z = z - depth[:, None]
-    half_open = hand.opening / 2.0
-    between = (np.abs(x) < hand.finger_half_x) & (z >= hand.palm_z) & (z <= hand.tip_open)
-    closing = between & (np.abs(y) < half_open)
-    foreign = (closing & ~is_object[None, :]).any(axis=1)
-    closing &= is_object[None, :]
+    closing, foreign = _closing(x, y, z, is_object, hand, closed_window)
     # The closing regions are sparse: the contact tests work on their entries only.
     r, c = np.nonzero(closing)
     has = np.bincount(r, minlength=len(rot)) > 0
@@ -106,9 +106,35 @@ def check(rot: np.ndarray, origins: np.ndarray, centre: np.ndarray, depth: np.nd
     ok[rows] = alive & found.enough
     centre_out = centre + mid
     gap = _table_gap(rot, origins, centre_out, depth, width, plane, hand)
+    lift = np.zeros(len(rot))
+    low = ok & (gap < config.table_clearance)
+    lift[low] = _lift(rot[low], gap[low], config.table_clearance, plane)
     ok &= gap >= config.table_clearance
     return Checked(valid=ok, centre=centre_out, width=contact_width, antipodal=anti, contact_z=cz, contact_x=cx,
-                   table_gap=gap, retreat=retreat)
+                   table_gap=gap, retreat=retreat, lift=lift)
+
+
+def _closing(x: np.ndarray, y: np.ndarray, z: np.ndarray, is_object: np.ndarray, hand: HandGeometry,
+             closed_window: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Return the (C, N) object points in each closing region and (C,) whether another object is in it.
+
+    The region lies between the open pads, from the knuckle stop to the open
+    tips.  With ``closed_window`` it reaches on to where the tips end up closed
+    on the open region's width (``HandGeometry.tip_z``): the pads slide forward
+    while they close and grip the body there too.  On a low body, whose sides
+    bulge out below the open tips (the tips must stop well above the table),
+    the pads then close on the bulge, which the open region's width would call
+    an obstacle in the tips' sweep (``_swept``).
+    """
+    half_open = hand.opening / 2.0
+    beside = (np.abs(x) < hand.finger_half_x) & (z >= hand.palm_z) & (np.abs(y) < half_open)
+    closing = beside & (z <= hand.tip_open)
+    if closed_window:
+        r, c = np.nonzero(closing & is_object[None, :])
+        lo, hi = contacts.row_extremes(r, y[r, c], len(x))
+        closing = beside & (z <= hand.tip_z(hi - lo)[:, None])
+    foreign = (closing & ~is_object[None, :]).any(axis=1)
+    return closing & is_object[None, :], foreign
 
 
 def _entries(r: np.ndarray, c: np.ndarray, ok: np.ndarray, rows: np.ndarray, rot: np.ndarray, x: np.ndarray,
@@ -153,6 +179,23 @@ def _swept(x: np.ndarray, y: np.ndarray, z: np.ndarray, width: np.ndarray, hand:
     hit = (np.abs(x) < hand.finger_half_x) & beside & (z > hand.tip_open) & (z <= tip)
     need = np.where(hit, tip - z, 0.0).max(axis=1, initial=0.0)
     return np.where(need > 0.0, need + SWEEP_MARGIN, 0.0)
+
+
+def _lift(rot: np.ndarray, gap: np.ndarray, clearance: float, plane: tuple[float, float, float, float]
+          ) -> np.ndarray:
+    """Return (C,) the back-off along the approach that raises the lowest hand corner to ``clearance``.
+
+    The hand search stops each hand at the table bound of its placement; the
+    filters then re-centre it on the object's extremes, and along a tilted
+    closing axis (a top-down hand up to 30 deg off vertical) that lowers one
+    finger by a few millimetres.  Backing off by the shortfall keeps the grasp
+    (a shallower bite on a low body) instead of losing it.  0 where backing off
+    does not raise the hand (an approach nearly parallel to the table).
+    """
+    up = np.asarray(plane[:3], dtype=np.float64) / float(np.linalg.norm(plane[:3]))
+    down = -(rot[:, :, 2] @ up)  # how fast pushing along the approach lowers the hand
+    need = (clearance - gap) / np.maximum(down, 1e-9) + SWEEP_MARGIN
+    return np.where(down > 0.2, need, 0.0)
 
 
 def _table_gap(rot: np.ndarray, origins: np.ndarray, centre: np.ndarray, depth: np.ndarray,

@@ -201,22 +201,33 @@ class GpdGrasping:
     def _back_off(self, checked: filters.Checked, depth: np.ndarray, rot: np.ndarray, origins: np.ndarray,
                   local: tuple[np.ndarray, ...], cloud: np.ndarray, cloud_normals: np.ndarray,
                   is_object: np.ndarray, cluster: Cluster, cfg: GraspConfig) -> tuple[filters.Checked, np.ndarray]:
-        """Re-check, shallower, the hands whose closing tips would hit something (a bottle's neck).
+        """Re-check the hands whose closing tips would hit something or that end just too low.
 
-        The hand search pushes as deep as the open hand allows; one back-off by
-        the measured overlap lets the tips close above the obstacle instead.
+        First, for hands whose closed tips end within ``low_grip_gap`` of the table,
+        where they are (raised by the table shortfall, ``Checked.lift``) with the pads
+        gripping where they end up closed (``filters._closing``): on a low body the
+        tips' sweep meets the body's own sides, on which the pads then close.  The
+        hands still rejected with a sweep hit (a bottle's shoulder under its neck) are
+        re-checked once more, shallower by the measured overlap, so that the tips close
+        above the obstacle instead (the hand search pushes as deep as the open hand allows).
         """
+        scene = (cloud, cloud_normals, is_object, cluster.plane, self._hand, cfg)
+        depth = depth.copy()
+        low = np.flatnonzero(~checked.valid & ((checked.retreat > 0.0) | (checked.lift > 0.0))
+                             & (checked.table_gap <= cfg.low_grip_gap))
+        if len(low):
+            lowered = depth[low] - checked.lift[low]
+            below = filters.check(rot[low], origins[low], checked.centre[low], lowered, *scene,
+                                  local=tuple(v[low] for v in local), closed_window=True)
+            depth[low[below.valid]] = lowered[below.valid]
+            checked = _replace_rows(checked, low[below.valid], _subset(below, below.valid))
         redo = np.flatnonzero(~checked.valid & (checked.retreat > 0.0))
         if len(redo) == 0:
             return checked, depth
-        depth = depth.copy()
         depth[redo] -= checked.retreat[redo]
-        again = filters.check(rot[redo], origins[redo], checked.centre[redo], depth[redo], cloud, cloud_normals,
-                              is_object, cluster.plane, self._hand, cfg, local=tuple(v[redo] for v in local))
-        fields = {k: getattr(checked, k).copy() for k in filters.Checked.__dataclass_fields__}
-        for k in fields:
-            fields[k][redo] = getattr(again, k)
-        return filters.Checked(**fields), depth
+        again = filters.check(rot[redo], origins[redo], checked.centre[redo], depth[redo], *scene,
+                              local=tuple(v[redo] for v in local))
+        return _replace_rows(checked, redo, again), depth
 
     def _with_reach(self, found: GraspSet, cfg: GraspConfig, max_candidates: int) -> np.ndarray:
         """Replace the reach proxy by the reach function on the best few grasps."""
@@ -280,6 +291,14 @@ def _encode(keys: np.ndarray) -> np.ndarray:
 
 def _subset(checked: filters.Checked, ok: np.ndarray) -> filters.Checked:
     return filters.Checked(**{k: getattr(checked, k)[ok] for k in checked.__dataclass_fields__})
+
+
+def _replace_rows(checked: filters.Checked, rows: np.ndarray, new: filters.Checked) -> filters.Checked:
+    """Return ``checked`` with its ``rows`` taken from ``new`` (one entry per row)."""
+    fields = {k: getattr(checked, k).copy() for k in filters.Checked.__dataclass_fields__}
+    for k in fields:
+        fields[k][rows] = getattr(new, k)
+    return filters.Checked(**fields)
 
 
 def _merge(parts: list, cluster: Cluster, cfg: GraspConfig, hand: HandGeometry) -> GraspSet:
