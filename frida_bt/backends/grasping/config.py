@@ -78,9 +78,10 @@ class GraspConfig:
     """Accept both sides seen only as edges of a top face of a body standing on the table (a box
     whose faces across the closing axis are both edge-on to the camera), at a low quality; see contacts.py."""
     table_clearance: float = 0.004
-    low_grip_gap: float = 0.015
-    """A hand whose closed tips end at most this above the table holds a low body by its lower
-    part: it may grip where the pads end up closed, below the open tips (``filters._closing``), metres."""
+    low_grip_gap: float = 0.0
+    """A hand rejected whose closed tips end at most this above the table is re-checked gripping where
+    the pads end up closed, below the open tips (``filters._closing``): it holds a low body by its
+    lower part.  0: never (frontal hands' tips do not point at the table), metres."""
     # scoring
     weights: dict[str, float] = field(default_factory=lambda: {
         "antipodal": 0.25, "centring": 0.15, "approach": 0.15, "clearance": 0.10, "balance": 0.20,

@@ -201,20 +201,20 @@ class GpdGrasping:
     def _back_off(self, checked: filters.Checked, depth: np.ndarray, rot: np.ndarray, origins: np.ndarray,
                   local: tuple[np.ndarray, ...], cloud: np.ndarray, cloud_normals: np.ndarray,
                   is_object: np.ndarray, cluster: Cluster, cfg: GraspConfig) -> tuple[filters.Checked, np.ndarray]:
-        """Re-check the hands whose closing tips would hit something or that end just too low.
+        """Re-check the rejected hands that hold a low body or whose closing tips would hit something.
 
-        First, for hands whose closed tips end within ``low_grip_gap`` of the table,
+        First the hands whose closed tips end within ``low_grip_gap`` of the table,
         where they are (raised by the table shortfall, ``Checked.lift``) with the pads
         gripping where they end up closed (``filters._closing``): on a low body the
-        tips' sweep meets the body's own sides, on which the pads then close.  The
+        open pads see little of its sides (their tips stop well above the table), and
+        the tips' sweep meets the sides on which the pads then close.  The
         hands still rejected with a sweep hit (a bottle's shoulder under its neck) are
         re-checked once more, shallower by the measured overlap, so that the tips close
         above the obstacle instead (the hand search pushes as deep as the open hand allows).
         """
         scene = (cloud, cloud_normals, is_object, cluster.plane, self._hand, cfg)
         depth = depth.copy()
-        low = np.flatnonzero(~checked.valid & ((checked.retreat > 0.0) | (checked.lift > 0.0))
-                             & (checked.table_gap <= cfg.low_grip_gap))
+        low = np.flatnonzero(~checked.valid & (checked.table_gap <= cfg.low_grip_gap))
         if len(low):
             lowered = depth[low] - checked.lift[low]
             below = filters.check(rot[low], origins[low], checked.centre[low], lowered, *scene,

@@ -15,5 +15,6 @@ filters:
   friction_cone: 0.60    # 34 deg: sim friction mu = 1 gives 45 deg; GPD labels with 20 deg on full clouds
   min_contacts: 4
   table_clearance: 0.004
+  low_grip_gap: 0.015    # closed tips this near the table: grip a low body where the pads end up closed
 scoring:
   weights: {antipodal: 0.25, centring: 0.15, approach: 0.15, clearance: 0.10, balance: 0.20, reach: 0.15}
