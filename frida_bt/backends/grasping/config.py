@@ -82,6 +82,9 @@ class GraspConfig:
     """A hand rejected whose closed tips end at most this above the table is re-checked gripping where
     the pads end up closed, below the open tips (``filters._closing``): it holds a low body by its
     lower part.  0: never (frontal hands' tips do not point at the table), metres."""
+    low_grip_patch: float = 0.015
+    """``min_patch`` of such a low grip.  Seen from above, a 30 mm body's side is a steep strip whose
+    lower part the view misses; what is left with normals in the cone spans about 10-15 mm, metres."""
     # scoring
     weights: dict[str, float] = field(default_factory=lambda: {
         "antipodal": 0.25, "centring": 0.15, "approach": 0.15, "clearance": 0.10, "balance": 0.20,

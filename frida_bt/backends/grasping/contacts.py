@@ -74,8 +74,8 @@ class Contacts:
     enough: np.ndarray
 
 
-def evaluate(e: Entries, width: np.ndarray, local_up: np.ndarray, standing: bool, config: GraspConfig
-             ) -> Contacts:
+def evaluate(e: Entries, width: np.ndarray, local_up: np.ndarray, standing: bool, config: GraspConfig,
+             low: bool = False) -> Contacts:
     """Run the contact tests of R hands.
 
     Args:
@@ -84,6 +84,8 @@ def evaluate(e: Entries, width: np.ndarray, local_up: np.ndarray, standing: bool
         local_up: (R, 3) the table's up in each hand's frame.
         standing: whether the object stands on the table (edge pairs need it).
         config: friction cone, contacts, band, patch length, modes.
+        low: the hands hold a low body down to the table (the low grip, ``filters._closing``): a
+            seen patch need only span ``low_grip_patch``, and a shorter one may be the edge of its top face.
     """
     cone = np.cos(config.friction_cone)
     half = width[e.row] / 2.0
@@ -101,12 +103,12 @@ def evaluate(e: Entries, width: np.ndarray, local_up: np.ndarray, standing: bool
         enough |= one
     # A seen patch must reach down the pads (``_upright_span``); one that does not is a rim or
     # the edge of a top face, whose normals lean outward.
-    short = (fit_l & (_upright_span(e, left, local_up) < config.min_patch)) \
-        | (fit_r & (_upright_span(e, right, local_up) < config.min_patch))
+    patch = config.low_grip_patch if low else config.min_patch
+    short = (fit_l & (_upright_span(e, left, local_up) < patch)) | (fit_r & (_upright_span(e, right, local_up) < patch))
     if config.edge_pairs and standing:
         edge_l, edge_r, pair = _edge_pairs(e, band_l, band_r, local_up, cone, config)
-        # A short seen patch may be such an edge: a low body's top seen from above.
-        pair &= ~enough | short
+        # A low body's top seen from above: a short seen patch may be such an edge.
+        pair &= ~enough | (short if low else False)
         left, right = np.where(pair[e.row], edge_l, left), np.where(pair[e.row], edge_r, right)
         lean = np.clip(1.0 - out_l / cone, 0.0, 1.0) * np.clip(1.0 - out_r / cone, 0.0, 1.0)
         factor = np.where(pair, EDGE_PAIR_QUALITY * lean, factor)

@@ -98,7 +98,7 @@ def check(rot: np.ndarray, origins: np.ndarray, centre: np.ndarray, depth: np.nd
     retreat[rows] = _swept(xs, ys, zs, width[rows], hand)
     alive = ~_collides(xs, ys, zs, hand) & (retreat[rows] <= 0.0)
     entries, local_up, standing = _entries(r, c, ok, rows, rot, x, y, z, mid, normals, is_object, cloud, plane)
-    found = contacts.evaluate(entries, width[rows], local_up, standing, config)
+    found = contacts.evaluate(entries, width[rows], local_up, standing, config, low=closed_window)
     anti, cz, cx = (np.zeros(len(rot)) for _ in range(3))
     anti[rows], cz[rows], cx[rows] = found.quality, found.contact_z, found.contact_x
     contact_width = width.copy()

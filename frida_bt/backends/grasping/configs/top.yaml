@@ -16,5 +16,6 @@ filters:
   min_contacts: 4
   table_clearance: 0.004
   low_grip_gap: 0.015    # closed tips this near the table: grip a low body where the pads end up closed
+  low_grip_patch: 0.010  # and its seen side patches need only span this
 scoring:
   weights: {antipodal: 0.25, centring: 0.15, approach: 0.15, clearance: 0.10, balance: 0.20, reach: 0.15}
