@@ -8,7 +8,9 @@ description: >
   what is attached) and retreats to the pre-grasp before failing, so the next
   candidate starts clear; an attempt stopped by a collision or that lost the
   lifted object fails last with OBJECT_DISTURBED (the object may have moved:
-  its cluster is stale).
+  its cluster is stale).  So does one whose fingers shut on nothing
+  (GRASP_FAILED at holding: no contact was recorded) when, looked at again from
+  table_stare, the object is no longer where it was detected, or is gone.
 inputs: [grasp, target]
 root:
   selector:
@@ -40,4 +42,29 @@ root:
                             - force_success:
                                 name: retreat_if_free
                                 child: {approach: {name: retreat, offset: $APPROACH_DISTANCE, planner: cartesian}}
-      - force_failure: {name: recover, child: scene_undisturbed}
+      - force_failure:
+          name: recover
+          child:
+            sequence:
+              name: scene_checks
+              children:
+                - scene_undisturbed
+                # fingers that closed without holding it recorded no contact, yet the approach may have pushed or tipped
+                # the object (or it was falling): look from where it was detected, and compare
+                - selector:
+                    name: seen_in_place
+                    children:
+                      - invert: {name: not_missed, child: {failure_is: {name: missed, codes: [GRASP_FAILED], at: [holding]}}}
+                      - sequence:
+                          name: look_again
+                          children:
+                            - move_joints: {name: look_pose, pose: table_stare}
+                            - selector:
+                                name: still_there
+                                children:
+                                  - object_unmoved
+                                  - sequence:
+                                      name: gone
+                                      children:
+                                        - failure_is: {name: not_seen, codes: [OBJECT_NOT_FOUND]}
+                                        - fail_with: {name: object_gone, code: OBJECT_DISTURBED, message: "the object is no longer seen: it moved or fell"}

@@ -1,6 +1,6 @@
 """Conditions: world-state checks after acting, and branch choices.
 
-Postconditions (``object_in_gripper``, ``object_on_table``, ``object_upright``) ask the backends
+Postconditions (``object_in_gripper``, ``object_on_table``, ``object_upright``, ``object_unmoved``) ask the backends
 (gripper state, a fresh detection), never ground truth, and record a Failure
 with a code when they do not hold.  Branch choices (``is_one_of``,
 ``is_true``, ``failure_is``, ``is_tall``) only steer a selector: their FAILURE is not a
@@ -9,6 +9,7 @@ fault, so they do not overwrite ``last_failure`` (recovery branches read it).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from py_trees.common import Status
@@ -117,6 +118,40 @@ class SceneUndisturbed(Condition):
         return Failure(FailureKind.EXECUTION, OBJECT_DISTURBED,
                        f"the attempt failed with {last.code} at {last.node.rsplit('/', 1)[-1]}: the object may "
                        "have moved")
+
+
+@BEHAVIOURS.register("object_unmoved")
+class ObjectUnmoved(Action):
+    """Re-detect the target and fail with OBJECT_DISTURBED when it is no longer where it was detected.
+
+    An attempt whose fingers shut on nothing recorded no contact, yet its approach may have pushed
+    the object or tipped it over, or it was falling already: ``scene_undisturbed`` sees neither.
+    The detection is compared with the one the cluster came from, so the camera should look from
+    the same pose (grasp_attempt.yaml looks from table_stare, where look_and_grasp detected it).
+    """
+
+    @dataclass(frozen=True)
+    class Params:
+        max_shift: float = param(0.015, doc="allowed distance between the two detections' points, m", min=0.0)
+
+    TARGET = Port("target", keys.TARGET, doc="the detection the cluster and its candidates came from")
+    inputs = (TARGET,)
+    resources = frozenset({"camera"})
+    needs = ("perception",)
+
+    def start(self) -> Job[Detection]:
+        """Look for the target again."""
+        return self.backends.perception.detect(self.read(self.TARGET).label)
+
+    def finish(self, value: Detection) -> Failure | None:
+        """Compare the two points."""
+        before = self.read(self.TARGET).point.xyz
+        shift = math.dist(before, value.point.xyz)
+        if shift <= self.params.max_shift:
+            return None
+        return Failure(FailureKind.EXECUTION, OBJECT_DISTURBED,
+                       f"'{value.label}' is seen {shift * 1000:.0f} mm from where it was detected "
+                       f"(z {before[2]:.3f} -> {value.point.xyz[2]:.3f} m): it moved or fell")
 
 
 @BEHAVIOURS.register("is_one_of")

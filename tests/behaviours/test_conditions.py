@@ -188,6 +188,26 @@ def test_scene_undisturbed_fails_after_a_collision_or_a_lost_object(kit) -> None
         assert f"with {code} at {node}" in last.message
 
 
+def test_object_unmoved_tells_an_object_in_place_from_one_that_moved_or_fell(kit) -> None:
+    from dataclasses import replace
+
+    kw = kit.fakes()
+    assert kit.tick(kit.leaf("detect", label="bottle"), kw)[0] is Status.SUCCESS
+    world = kw["motion"].world
+    x, y, z = world.objects["bottle"].centroid
+    world.objects["bottle"] = replace(world.objects["bottle"], centroid=(x + 0.014, y, z))  # nudged 14 mm
+    assert kit.tick(kit.leaf("object_unmoved", "nudged"), kw)[0] is Status.SUCCESS
+    world.objects["bottle"] = replace(world.objects["bottle"], centroid=(x, y + 0.01, z - 0.06))  # lying down
+    assert kit.tick(kit.leaf("object_unmoved", "fell"), kw)[0] is Status.FAILURE
+    last = kit.get("last_failure")
+    assert last.code == "OBJECT_DISTURBED" and last.node.endswith("fell")
+    assert "61 mm from where it was detected" in last.message
+    assert kit.tick(kit.leaf("object_unmoved", "strict", max_shift=0.005), kw)[0] is Status.FAILURE
+    del world.objects["bottle"]  # knocked off the table: not seen at all
+    assert kit.tick(kit.leaf("object_unmoved", "gone"), kw)[0] is Status.FAILURE
+    assert kit.get("last_failure").code == Code.OBJECT_NOT_FOUND  # grasp_attempt.yaml turns it into disturbed
+
+
 # --------------------------------------------------------------------------- state conditions
 
 

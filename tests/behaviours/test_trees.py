@@ -165,7 +165,9 @@ def test_exhausted_candidates_re_perceive_once_and_pick_from_the_fresh_cluster()
     root, status, visits, kw, _ = run_tree("pick.yaml", {"object": "bottle"}, "close=slip*10,ok")
     assert status is Status.SUCCESS
     calls = kw["motion"].world.calls
-    assert calls.count("detect") == calls.count("pick_cloud") == 2
+    assert calls.count("pick_cloud") == 2
+    # each look detects once, and after each of the 10 empty closes the bottle is looked at again (unmoved)
+    assert calls.count("detect") == 2 + 10
     assert calls.count("grasps") == 3  # frontal and top on the first look, frontal on the second
     assert visits[f"{SECOND_LOOK}/undisturbed/grasp_configs/frontal_first/frontal_grasps"] is Status.SUCCESS
     assert kw["motion"].world.held == "bottle"
@@ -180,6 +182,38 @@ def test_a_collision_stops_the_walk_and_the_second_look_starts_from_a_fresh_clus
     assert visits[f"{FIRST_LOOK}/undisturbed"] is Status.FAILURE
     assert not ran(visits, f"{FIRST_LOOK}/undisturbed/grasp_configs/frontal_first/top_grasps/generate_grasps")
     assert visits[f"{SECOND_LOOK}/undisturbed/grasp_configs/frontal_first/frontal_grasps"] is Status.SUCCESS
+
+
+def test_an_empty_close_looks_again_and_an_unmoved_object_keeps_the_walk_going() -> None:
+    # candidate 1 shuts on nothing; from table_stare the bottle is seen where it was: candidate 2 holds
+    root, status, visits, kw, _ = run_tree("pick.yaml", {"object": "bottle"}, "close=slip,ok")
+    assert status is Status.SUCCESS
+    calls = kw["motion"].world.calls
+    assert calls.count("pick_cloud") == 1 and calls.count("close") == 2 and calls.count("detect") == 2
+    look = calls.index("detect", calls.index("close") + 1)
+    assert calls[look - 1] == "move_joints"  # to table_stare, where the cluster's detection was made
+    assert [visits[p] for p in ran(visits, "still_there/object_unmoved")] == [Status.SUCCESS]
+    assert visits[f"{FIRST_LOOK}/undisturbed"] is Status.SUCCESS and not ran(visits, "second_look")
+
+
+@pytest.mark.parametrize(("seen", "leaf"), [("far", "still_there/object_unmoved"), ("miss", "gone/object_gone")])
+def test_an_object_that_moved_without_a_contact_stops_the_walk(seen: str, leaf: str) -> None:
+    # candidate 1 shuts on nothing (no contact recorded) and the bottle is then seen elsewhere (far) or
+    # not at all (miss): the 9 stale candidates are not tried, the second look starts from a fresh cluster
+    root, status, visits, kw, _ = run_tree("pick.yaml", {"object": "bottle"}, f"close=slip,ok;object_unmoved={seen}")
+    assert status is Status.SUCCESS
+    calls = kw["motion"].world.calls
+    assert calls.count("close") == 2 and calls.count("pick_cloud") == 2 and calls.count("grasps") == 2
+    assert [visits[p] for p in ran(visits, leaf)] == [Status.FAILURE]
+    assert visits[f"{FIRST_LOOK}/undisturbed"] is Status.FAILURE
+    assert visits[f"{SECOND_LOOK}/undisturbed/grasp_configs/frontal_first/frontal_grasps"] is Status.SUCCESS
+
+
+def test_an_approach_that_failed_to_plan_is_not_looked_at() -> None:
+    # only a close that did not hold (GRASP_FAILED at holding) looks again: a plan that failed moved nothing
+    _, status, visits, kw, _ = run_tree("pick.yaml", {"object": "bottle"}, "pre_grasp=fail:PLAN_FAILED,ok")
+    assert status is Status.SUCCESS and kw["motion"].world.calls.count("detect") == 1
+    assert not ran(visits, "look_again")
 
 
 def test_a_detection_failure_gets_no_second_look() -> None:
