@@ -47,6 +47,13 @@ CONTROL_PERIOD = 5 / PHYSICS_HZ
 """Seconds of physics per runtime tick (about 21 ms)."""
 SETTLE_TIME = 0.3
 """Seconds of physics run at load so objects come to rest before t = 0."""
+SETTLE_MAX_TIME = 3.0
+"""At most this many seconds of settling: an object still moving after SETTLE_TIME (a slab that cannot
+stand on its edge, tipping over) is let fall before t = 0, so the camera never sees it mid-fall."""
+AT_REST = (0.01, 0.1)
+"""Linear (m/s) and angular (rad/s) speed below which an object counts as at rest."""
+REST_TIME = 0.1
+"""Settling ends once every object has been at rest this long (checked every MONITOR_EVERY steps)."""
 HELD_STEP_SHARE = 4.0
 """While compute holds physics, a step leaves the worker this many seconds of GIL per second the
 stepping thread was on a CPU since its previous step (the worker's share is 4/5 or more)."""
@@ -167,11 +174,23 @@ class SimWorld:
             self.particles = Particles(self.p, self.client, spec, self.objects[spec.container])
 
     def _settle(self) -> None:
-        for _ in range(int(SETTLE_TIME * PHYSICS_HZ) if self.config.settle else 0):
+        # SETTLE_TIME at least, then on until every object has been at rest for REST_TIME (a rocking
+        # object passes through rest at each turn), SETTLE_MAX_TIME at most
+        least, most = (int(t * PHYSICS_HZ) if self.config.settle else 0 for t in (SETTLE_TIME, SETTLE_MAX_TIME))
+        window, resting = int(REST_TIME * PHYSICS_HZ), 0
+        for done in range(most):
+            if done % MONITOR_EVERY == 0:
+                resting = resting + MONITOR_EVERY if self._at_rest() else 0
+                if done >= least and resting > window:
+                    break
             self.arm.apply()
             self.p.stepSimulation(physicsClientId=self.client)
         self.rest_bottom = {n: o.bottom_z() for n, o in self.objects.items()}
         self.rest_orientation = {n: o.pose().orientation for n, o in self.objects.items()}
+
+    def _at_rest(self) -> bool:
+        lin, ang = AT_REST
+        return all(v[0] < lin and v[1] < ang for v in (o.velocity() for o in self.objects.values()))
 
     # ------------------------------------------------------------------ time
 
