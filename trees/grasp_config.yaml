@@ -7,7 +7,7 @@ description: >
   (FRIDA skips them below).  look_and_grasp.yaml includes it once per config
   it tries.
 params:
-  config: {type: str, required: true, choices: [frontal, top], doc: approach config of the candidates}
+  config: {type: str, required: true, choices: [frontal, top, low], doc: approach config of the candidates}
   max_grasps: {type: int, default: 5, min: 1, max: 20, doc: grasp candidates tried}
   grasp_budget: {type: float, default: 120.0, min: 1.0, doc: sim seconds for the candidates}
 inputs: [cluster, target]
@@ -18,7 +18,7 @@ root:
       - selector:
           name: suits_the_object
           children:
-            - is_one_of: {name: not_frontal, value: $config, options: [top]}
+            - is_one_of: {name: not_frontal, value: $config, options: [top, low]}
             - is_tall: {min_height: 0.06}
       - generate_grasps: {config: $config, max_candidates: $max_grasps}
       - try_each:

@@ -3,7 +3,7 @@
 Postconditions (``object_in_gripper``, ``object_on_table``, ``object_upright``) ask the backends
 (gripper state, a fresh detection), never ground truth, and record a Failure
 with a code when they do not hold.  Branch choices (``is_one_of``,
-``is_true``, ``failure_is``, ``is_tall``) only steer a selector: their FAILURE is not a
+``is_true``, ``failure_is``, ``is_tall``, ``is_low``) only steer a selector: their FAILURE is not a
 fault, so they do not overwrite ``last_failure`` (recovery branches read it).
 """
 
@@ -192,23 +192,52 @@ class FailWith(Condition):
         return Failure(FailureKind.EXECUTION, self.params.code, self.params.message or self.params.code)
 
 
-@BEHAVIOURS.register("is_tall")
-class IsTall(Choice):
-    """Hold when the cluster is at least ``min_height`` tall (FRIDA skips frontal grasps below 6 cm)."""
-
-    @dataclass(frozen=True)
-    class Params:
-        min_height: float = param(0.06, doc="minimum object height, m", min=0.0)
+class _HeightChoice(Choice):
+    """A branch choice on the cluster's height: holds when ``holds(height)``, else says ``why_not(height)``."""
 
     CLUSTER = Port("cluster", keys.CLUSTER, doc="the object's cluster")
     inputs = (CLUSTER,)
 
     def check(self) -> Failure | None:
         """Compare the cluster's height."""
-        cluster = self.read(self.CLUSTER)
-        if cluster.height >= self.params.min_height:
-            return None
-        return Failure(FailureKind.PRECONDITION, NOT_MATCHED, f"{cluster.height:.3f} m < {self.params.min_height} m")
+        height = self.read(self.CLUSTER).height
+        return None if self.holds(height) else Failure(FailureKind.PRECONDITION, NOT_MATCHED, self.why_not(height))
+
+    def holds(self, height: float) -> bool:
+        raise NotImplementedError
+
+    def why_not(self, height: float) -> str:
+        raise NotImplementedError
+
+
+@BEHAVIOURS.register("is_tall")
+class IsTall(_HeightChoice):
+    """Hold when the cluster is at least ``min_height`` tall (FRIDA skips frontal grasps below 6 cm)."""
+
+    @dataclass(frozen=True)
+    class Params:
+        min_height: float = param(0.06, doc="minimum object height, m", min=0.0)
+
+    def holds(self, height: float) -> bool:
+        return height >= self.params.min_height
+
+    def why_not(self, height: float) -> str:
+        return f"{height:.3f} m < {self.params.min_height} m"
+
+
+@BEHAVIOURS.register("is_low")
+class IsLow(_HeightChoice):
+    """Hold when the cluster is at most ``max_height`` tall (a slab or block: the low config's fallback)."""
+
+    @dataclass(frozen=True)
+    class Params:
+        max_height: float = param(0.04, doc="maximum object height, m", min=0.0)
+
+    def holds(self, height: float) -> bool:
+        return height <= self.params.max_height
+
+    def why_not(self, height: float) -> str:
+        return f"{height:.3f} m > {self.params.max_height} m"
 
 
 @BEHAVIOURS.register("object_on_table")

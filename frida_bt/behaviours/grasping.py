@@ -21,7 +21,7 @@ class GenerateGrasps(Action):
 
     @dataclass(frozen=True)
     class Params:
-        config: str = param("top", doc="approach config", choices=("top", "frontal", "shelf"))
+        config: str = param("top", doc="approach config", choices=("top", "frontal", "shelf", "low"))
         max_candidates: int = param(5, doc="keep at most this many, best first", min=1, max=50)
 
     CLUSTER = Port("cluster", keys.CLUSTER, doc="the object's cluster")

@@ -37,7 +37,7 @@ CACHE_SIZE = 8
 """Clusters (and plane clouds) remembered for the grasp and heatmap requests that follow them."""
 LABEL_RADIUS = 0.15
 """A pick point this close to a recent detection, metres, takes its label."""
-CONFIG_OF_CFG = {"testing": "frontal", "frontal": "frontal", "shelf": "shelf", "top": "top"}
+CONFIG_OF_CFG = {"testing": "frontal", "frontal": "frontal", "shelf": "shelf", "top": "top", "low": "low"}
 """GraspDetection's cfg_path -> the grasp config: FRIDA's cfg file names contain these words."""
 
 

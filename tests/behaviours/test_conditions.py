@@ -109,6 +109,14 @@ def test_is_tall_and_is_true(kit, values) -> None:
     assert not kit.has("last_failure")
 
 
+def test_is_low_holds_up_to_its_height_and_records_no_failure(kit, values) -> None:
+    kw = kit.fakes()
+    kit.put("cluster", values["cluster"])  # the 20 cm bottle
+    assert kit.tick(kit.leaf("is_low", max_height=0.04), kw)[0] is Status.FAILURE
+    assert kit.tick(kit.leaf("is_low", "under_a_shelf", max_height=0.30), kw)[0] is Status.SUCCESS
+    assert not kit.has("last_failure")
+
+
 def test_object_on_table_after_a_place(kit, values) -> None:
     kw = kit.fakes()
     kit.put("plane", values["plane"])

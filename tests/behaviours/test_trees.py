@@ -109,6 +109,47 @@ def test_a_pick_that_will_place_tries_top_grasps_first_and_falls_back_to_frontal
     assert not ran(visits, "top_grasps")  # the frontal-first order is the other case of the switch
 
 
+def _slab(size: list[float]) -> dict:
+    return make_fake_backends({"objects": {"bottle": {"xy": [0.0, -0.45], "size": size}}})
+
+
+def test_a_low_slab_wider_than_the_hand_is_taken_by_the_low_config_last() -> None:
+    configs = f"{FIRST_LOOK}/undisturbed/grasp_configs/frontal_first"
+    root, status, visits, kw, _ = run_tree("pick.yaml", {"object": "bottle"}, None, kw=_slab([0.11, 0.11, 0.03]))
+    assert status is Status.SUCCESS
+    # frontal declined (low), top found nothing across 11 cm, the low config's step grasp held
+    assert visits[f"{configs}/frontal_grasps/suits_the_object/is_tall"] is Status.FAILURE
+    assert visits[f"{configs}/top_grasps/generate_grasps"] is Status.FAILURE
+    assert visits[f"{configs}/low_grasps/is_low"] is Status.SUCCESS
+    assert visits[f"{configs}/low_grasps/low_top_grasps"] is Status.SUCCESS
+    assert root.outputs()["pick_result"].object_name == "bottle" and kw["motion"].world.held == "bottle"
+    assert not ran(visits, "second_look")
+    # top first (a pick that will place): the low config is still the last resort
+    _, status, visits, _, _ = run_tree("pick.yaml", {"object": "bottle", "first_config": "top"}, None,
+                                       kw=_slab([0.11, 0.11, 0.03]))
+    assert status is Status.SUCCESS
+    assert visits[f"{FIRST_LOOK}/undisturbed/grasp_configs/top_first/low_grasps_after/low_top_grasps_after"] \
+        is Status.SUCCESS
+
+
+def test_the_low_config_is_not_tried_on_a_tall_object_nor_before_the_others() -> None:
+    configs = f"{FIRST_LOOK}/undisturbed/grasp_configs/frontal_first"
+    # a 10 cm wide, 12 cm tall body: every config fails, is_low declines, the failure stays top's NO_GRASP
+    root, status, visits, _, _ = run_tree("pick.yaml", {"object": "bottle"}, None, kw=_slab([0.10, 0.10, 0.12]))
+    assert status is Status.FAILURE
+    assert visits[f"{configs}/low_grasps/is_low"] is Status.FAILURE
+    assert not ran(visits, "low_top_grasps")
+    assert ran(visits, "second_look")  # NO_GRASP still earns the second look
+    failure = root.last_failure()
+    assert failure.code == Code.NO_GRASP
+    assert failure.node == f"{SECOND_LOOK}/undisturbed/grasp_configs/frontal_first/top_grasps/generate_grasps"
+    # a low body that fits the hand is taken by the top config: the low one is not reached
+    _, status, visits, _, _ = run_tree("pick.yaml", {"object": "bottle"}, None, kw=_slab([0.05, 0.05, 0.03]))
+    assert status is Status.SUCCESS
+    assert visits[f"{configs}/top_grasps"] is Status.SUCCESS
+    assert not ran(visits, "low_grasps")
+
+
 def test_pick_fork_takes_the_cutlery_path() -> None:
     root, status, visits, kw, _ = run_tree("pick.yaml", {"object": "fork"}, "guarded_descent=ok~0.5")
     assert status is Status.SUCCESS

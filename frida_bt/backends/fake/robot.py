@@ -142,7 +142,7 @@ class FakeGripper:
                 self._state = GripperState(0.0, False, True)
             else:
                 self.world.grab(target.label)
-                self._state = GripperState(min(min(target.size[:2]), GRIPPER_MAX_OPENING), True, True)
+                self._state = GripperState(target.grip_width(GRIPPER_MAX_OPENING), True, True)
             return self._state
         return self.world.job("close", effect)
 

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from frida_bt.backends.fake.world import TABLE_Z, FakeObject, FakeWorld
+from frida_bt.backends.fake.world import LOW_BODY, LOW_STEP, TABLE_Z, FakeObject, FakeWorld
 from frida_bt.constants import FLAT_OBJECT_NAMES, GRIPPER_MAX_OPENING, RIM_OBJECT_NAMES
 from frida_bt.errors import BackendError
 from frida_bt.types import (Cluster, CollisionObject, Code, Detection, FailureKind, Grasp, PlaceRequest, PlaneCloud,
@@ -108,7 +108,10 @@ class FakePerception:
 
 
 class FakeGrasping:
-    """Five ranked grasps around the cluster: top-down yaws, or frontal heights."""
+    """Five ranked grasps around the cluster: top-down yaws (top, low), or frontal heights.
+
+    A body wider than the hand has no grasp, unless it is low and the config is ``low``.
+    """
 
     def __init__(self, world: FakeWorld) -> None:
         self.world = world
@@ -119,11 +122,13 @@ class FakeGrasping:
             c = cluster.points.mean(axis=0)
             top, low = float(cluster.points[:, 2].max()), float(cluster.points[:, 2].min())
             width = float(min(np.ptp(cluster.points[:, 0]), np.ptp(cluster.points[:, 1])))
+            if config == "low" and top - low <= LOW_BODY:
+                width = min(width, LOW_STEP)  # a step of the slab, not its whole width
             if width > GRIPPER_MAX_OPENING:
                 raise BackendError(FailureKind.PLANNING, Code.NO_GRASP, f"'{cluster.label}' is wider than the hand")
             out = []
             for i in range(min(5, max_candidates)):
-                if config == "top":
+                if config in ("top", "low"):
                     yaw = math.radians(30.0 * i)
                     approach, closing = (0.0, 0.0, -1.0), (math.cos(yaw), math.sin(yaw), 0.0)
                     position = (float(c[0]), float(c[1]), max(top - 0.02, low + 0.005))

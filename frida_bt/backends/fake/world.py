@@ -41,6 +41,11 @@ MISS_CODE = {
 """What 'miss' means for each call; calls not listed fail with BACKEND_ERROR."""
 
 
+LOW_BODY = 0.04
+"""A body at most this high and wider than the hand is a slab, held by a step of it ``LOW_STEP`` wide, metres."""
+LOW_STEP = 0.03
+
+
 @dataclass(frozen=True)
 class FakeObject:
     """A box-shaped object: centroid and full size (x, y, z), metres."""
@@ -53,6 +58,13 @@ class FakeObject:
     def top(self) -> float:
         """Height of its top face, metres."""
         return self.centroid[2] + self.size[2] / 2
+
+    def grip_width(self, opening: float) -> float:
+        """The width closed fingers report: its narrower side, or a step of a slab wider than ``opening``."""
+        width = min(self.size[:2])
+        if width > opening and self.size[2] <= LOW_BODY:
+            return LOW_STEP
+        return min(width, opening)
 
 
 def _on_table(label: str, x: float, y: float, size: Vec3) -> FakeObject:

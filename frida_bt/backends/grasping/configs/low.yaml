@@ -1,0 +1,30 @@
+# Top-down grasps of low bodies (a few centimetres high: slabs, stepped blocks), the fallback
+# after the top config (look_and_grasp.yaml, for clusters at most 4 cm high).  A slab wider than
+# the opening is taken by a part of it that fits: a raised step, a ridge or a lobe, the pads
+# reaching down its side walls.  Those walls are short: a 30 mm body's walls end where the
+# tips must stop above the table or on the step below, and a single view sees a few points
+# of them, so a patch reaches 6-15 mm down the pads, which the top config's min_patch (15 mm:
+# a mug's rim is a pivot) refuses.  A low body held by such a patch does not pivot out of the
+# pads as a rim at the top of a tall one does: 20 of the 23 low objects of random_urdfs 000-499
+# wider than the opening from above whose top grasps all failed were picked this way (seed
+# 3000; with min_patch 8 mm: 18, with 5 mm: 19).  The tips may come
+# 2 mm (not 4) from the table: a 30 mm body's pads end low.  Everything else is the top
+# config's (tests/grasping/test_config.py checks it).  Units: metres, radians.
+approach:
+  direction: [0.0, 0.0, -1.0]
+  max_angle: 0.52
+sampling:
+  num_samples: 250
+  voxel_size: 0.004
+  nn_radius: 0.015
+  hand_axes: [curvature, normal, axis]
+  num_orientations: 8
+  num_finger_placements: 10
+filters:
+  max_aperture: 0.078
+  friction_cone: 0.60
+  min_contacts: 4
+  min_patch: 0.006
+  table_clearance: 0.002
+scoring:
+  weights: {antipodal: 0.25, centring: 0.15, approach: 0.15, clearance: 0.10, balance: 0.20, reach: 0.15}
