@@ -7,9 +7,9 @@ description: >
   config (grasp_config.yaml, which gets max_grasps and grasp_budget by
   inherit) in the order first_config names: frontal first (FRIDA's order) and
   then top-down, or top-down first and then frontal; frontal grasps only for
-  tall objects (grasp_config.yaml).  An object at most 4 cm high whose configs
-  both failed gets the low config last: top-down grasps of a step or ridge of a
-  slab wider than the opening, whose short walls the top config refuses.  An attempt that
+  tall objects (grasp_config.yaml).  An object at most 4 cm high gets the low
+  config after the top one (low_grasps.yaml): top-down grasps of a step or
+  ridge of a slab wider than the opening, whose short walls the top config refuses.  An attempt that
   records OBJECT_DISTURBED (grasp_attempt.yaml) stops the walk: the guard fails
   with GUARD_FAILED, so pick can look again instead of trying stale candidates.
 params:
@@ -49,19 +49,15 @@ root:
                     children:
                       - include: {name: frontal_grasps, tree: grasp_config.yaml, params: {config: frontal}, inherit: true}
                       - include: {name: top_grasps, tree: grasp_config.yaml, params: {config: top}, inherit: true}
-                      - sequence:
-                          name: low_grasps
-                          children:
-                            - is_low: {max_height: 0.04}
-                            - include: {name: low_top_grasps, tree: grasp_config.yaml, params: {config: low}, inherit: true}
+                      - include: {name: low_grasps, tree: low_grasps.yaml, inherit: true}
                 top:
                   selector:
                     name: top_first
                     children:
                       - include: {name: top_grasps_first, tree: grasp_config.yaml, params: {config: top}, inherit: true}
-                      - include: {name: frontal_grasps_after, tree: grasp_config.yaml, params: {config: frontal}, inherit: true}
-                      - sequence:
-                          name: low_grasps_after
+                      # frontal (at least 6 cm high) and low (at most 4 cm) exclude each other: either is next
+                      - selector:
+                          name: after_top
                           children:
-                            - is_low: {max_height: 0.04}
-                            - include: {name: low_top_grasps_after, tree: grasp_config.yaml, params: {config: low}, inherit: true}
+                            - include: {name: frontal_grasps_after, tree: grasp_config.yaml, params: {config: frontal}, inherit: true}
+                            - include: {name: low_grasps_after, tree: low_grasps.yaml, inherit: true}

@@ -219,7 +219,7 @@ class IsTall(_HeightChoice):
         min_height: float = param(0.06, doc="minimum object height, m", min=0.0)
 
     def holds(self, height: float) -> bool:
-        return height >= self.params.min_height
+        return bool(height >= self.params.min_height)
 
     def why_not(self, height: float) -> str:
         return f"{height:.3f} m < {self.params.min_height} m"
@@ -234,7 +234,7 @@ class IsLow(_HeightChoice):
         max_height: float = param(0.04, doc="maximum object height, m", min=0.0)
 
     def holds(self, height: float) -> bool:
-        return height <= self.params.max_height
+        return bool(height <= self.params.max_height)
 
     def why_not(self, height: float) -> str:
         return f"{height:.3f} m > {self.params.max_height} m"

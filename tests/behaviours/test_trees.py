@@ -100,12 +100,12 @@ def test_a_pick_that_will_place_tries_top_grasps_first_and_falls_back_to_frontal
                                        "grasps=ok,ok;close=miss,ok")
     assert status is Status.SUCCESS
     assert visits[f"{configs}/top_first/top_grasps_first"] is Status.FAILURE
-    assert visits[f"{configs}/top_first/frontal_grasps_after"] is Status.SUCCESS
+    assert visits[f"{configs}/top_first/after_top/frontal_grasps_after"] is Status.SUCCESS
     # both missed: the top config is not walked a second time
     _, status, visits, _, _ = run_tree("pick.yaml", {"object": "bottle", "first_config": "top", "max_grasps": 1},
                                        "close=miss,miss,miss,miss")
     assert status is Status.FAILURE
-    assert visits[f"{configs}/top_first/frontal_grasps_after"] is Status.FAILURE
+    assert visits[f"{configs}/top_first/after_top/frontal_grasps_after"] is Status.FAILURE
     assert not ran(visits, "top_grasps")  # the frontal-first order is the other case of the switch
 
 
@@ -128,7 +128,7 @@ def test_a_low_slab_wider_than_the_hand_is_taken_by_the_low_config_last() -> Non
     _, status, visits, _, _ = run_tree("pick.yaml", {"object": "bottle", "first_config": "top"}, None,
                                        kw=_slab([0.11, 0.11, 0.03]))
     assert status is Status.SUCCESS
-    assert visits[f"{FIRST_LOOK}/undisturbed/grasp_configs/top_first/low_grasps_after/low_top_grasps_after"] \
+    assert visits[f"{FIRST_LOOK}/undisturbed/grasp_configs/top_first/after_top/low_grasps_after/low_top_grasps"] \
         is Status.SUCCESS
 
 

@@ -46,11 +46,12 @@ def test_the_plan_behind_a_declined_choice_is_not_a_fallback(capsys: pytest.Capt
                   "--inject", "close=miss*5,ok")
     assert data["branches"][f"{configs}/frontal_first/top_grasps"] == 2
     assert not [b for b in data["branches"] if b.endswith(("/frontal_grasps", "/is_tall", "stay_or_return/return"))]
-    # top first: top is the plan, frontal the fallback
+    # top first: top is the plan, frontal (or low, for a low object) the fallback
     data = _bench(capsys, str(PICK), "object=bottle", "first_config=top", "--scenes", "2", "--backend", "fake",
                   "--inject", "close=miss*5,ok")
     assert f"{configs}/top_first/top_grasps_first" not in data["branches"]
-    assert data["branches"][f"{configs}/top_first/frontal_grasps_after"] == 2
+    assert data["branches"][f"{configs}/top_first/after_top"] == 2
+    assert f"{configs}/top_first/after_top/frontal_grasps_after" not in data["branches"]
 
 
 def test_runs_out_names_each_run_and_where_it_failed(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
