@@ -40,7 +40,7 @@ def test_replay_of_a_failed_run_reproduces_it(trees: Path, tmp_path: Path, capsy
     assert (start["backend"], start["seed"], start["inject"], start["params"]) == ("fake", 0, "detect=miss",
                                                                                   {"object": "bottle"})
     assert set(start["tree_files"]) == {"pick.yaml", "look_and_grasp.yaml", "grasp_config.yaml", "grasp_attempt.yaml",
-                                        "back_off.yaml", "return_to.yaml", "cutlery.yaml",
+                                        "low_grasps.yaml", "back_off.yaml", "return_to.yaml", "cutlery.yaml",
                                         "flat_attempt.yaml"}  # the tree and every file it includes
     capsys.readouterr()
     assert main(["replay", str(trace)]) == 0

@@ -114,7 +114,7 @@ def test_too_wide_an_object_fails_with_no_grasp() -> None:
 def test_unknown_config_names_the_known_ones(can_cluster) -> None:
     job = _generator().grasps(can_cluster, "sideways", 5)
     assert poll_settled(job) is JobStatus.FAILED
-    assert job.failure.message == "unknown grasp config 'sideways'; known: frontal, shelf, top"
+    assert job.failure.message == "unknown grasp config 'sideways'; known: frontal, low, shelf, top"
 
 
 def test_time_budget_stops_after_the_first_chunk(can_cluster) -> None:
