@@ -47,6 +47,21 @@ def test_the_low_config_is_the_top_config_with_shorter_contact_patches_and_a_clo
     assert low.min_patch < top.min_patch and low.table_clearance < top.table_clearance
 
 
+def test_a_config_that_extends_another_keeps_its_other_keys_and_sections(tmp_path) -> None:
+    (tmp_path / "base.yaml").write_text("filters: {min_patch: 0.02, max_aperture: 0.07}\nsampling: {num_samples: 9}\n")
+    (tmp_path / "variant.yaml").write_text("extends: base\nfilters: {min_patch: 0.01}\n")
+    variant = load_config("variant", tmp_path)
+    assert (variant.min_patch, variant.max_aperture, variant.num_samples) == (0.01, 0.07, 9)
+
+
+@pytest.mark.parametrize(("text", "why"), [("extends: nowhere\n", "variant.yaml: extends unknown config 'nowhere'"),
+                                           ("extends: variant\n", "variant.yaml: extends itself")])
+def test_a_config_extending_a_missing_config_or_itself_is_an_error(tmp_path, text: str, why: str) -> None:
+    (tmp_path / "variant.yaml").write_text(text)
+    with pytest.raises(BackendError, match=why):
+        load_config("variant", tmp_path)
+
+
 def _wall_patch(height: float) -> contacts.Entries:
     """A closing region across a slab's raised part: a 20 mm wall on the left, one ``height`` tall on the right."""
     x, z = np.meshgrid(np.linspace(-0.012, 0.012, 5), np.linspace(-0.02, 0.0, 9))

@@ -109,8 +109,24 @@ def load_config(name: str, config_dir: Path | None = None) -> GraspConfig:
         known = sorted(p.stem for p in folder.glob("*.yaml"))
         raise BackendError(FailureKind.PRECONDITION, Code.BACKEND_ERROR,
                            f"unknown grasp config '{name}'; known: {', '.join(known) or '(none)'}")
+    return config_from_dict(name, _read_sections(path, folder), source=path.name)
+
+
+def _read_sections(path: Path, folder: Path, seen: tuple[str, ...] = ()) -> dict[str, Any]:
+    """Return the sections of the config file at ``path``, with those of the config it ``extends``
+    (a name in ``folder``) under them: a variant of a config states only what it changes."""
     data = yaml.safe_load(path.read_text()) or {}
-    return config_from_dict(name, data, source=path.name)
+    base = data.pop("extends", None)
+    if base is None:
+        return data
+    base_path = folder / f"{base}.yaml"
+    if path.stem in seen or not base_path.is_file():
+        why = "extends itself" if path.stem in seen else f"extends unknown config '{base}'"
+        raise BackendError(FailureKind.PRECONDITION, Code.BACKEND_ERROR, f"{path.name}: {why}")
+    merged = _read_sections(base_path, folder, (*seen, path.stem))
+    for section, values in data.items():
+        merged[section] = {**(merged.get(section) or {}), **values} if isinstance(values, dict) else values
+    return merged
 
 
 def config_from_dict(name: str, data: dict[str, Any], source: str = "<dict>") -> GraspConfig:

@@ -9,22 +9,8 @@
 # wider than the opening from above whose top grasps all failed were picked this way (seed
 # 3000; with min_patch 8 mm: 18, with 5 mm: 19).  The tips may come
 # 2 mm (not 4) from the table: a 30 mm body's pads end low.  Everything else is the top
-# config's (tests/grasping/test_config.py checks it).  Units: metres, radians.
-approach:
-  direction: [0.0, 0.0, -1.0]
-  max_angle: 0.52
-sampling:
-  num_samples: 250
-  voxel_size: 0.004
-  nn_radius: 0.015
-  hand_axes: [curvature, normal, axis]
-  num_orientations: 8
-  num_finger_placements: 10
+# config's.  Units: metres.
+extends: top
 filters:
-  max_aperture: 0.078
-  friction_cone: 0.60
-  min_contacts: 4
   min_patch: 0.006
   table_clearance: 0.002
-scoring:
-  weights: {antipodal: 0.25, centring: 0.15, approach: 0.15, clearance: 0.10, balance: 0.20, reach: 0.15}
