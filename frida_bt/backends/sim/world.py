@@ -46,7 +46,17 @@ PHYSICS_HZ = 240
 CONTROL_PERIOD = 5 / PHYSICS_HZ
 """Seconds of physics per runtime tick (about 21 ms)."""
 SETTLE_TIME = 0.3
-"""Seconds of physics run at load so objects come to rest before t = 0."""
+"""Seconds of physics run at load so objects come to rest before t = 0 (at least this long)."""
+SETTLE_MAX_TIME = 3.0
+"""Seconds of physics at most at load: an object still moving after ``SETTLE_TIME`` is run on, in
+``SETTLE_CHUNK`` steps, until every object is at rest (``REST_SPEED``, ``REST_SPIN``) or this passes.
+A body set down upright in its file's frame that does not rest on that face tips and rocks for a
+second or more (random_urdfs/121: 20 mm and 14 deg between 0.3 s and 0.7 s); the first look saw it
+where it was tipping from, and every grasp closed beside it."""
+SETTLE_CHUNK = 24
+REST_SPEED = 0.005
+"""An object moving slower than this, m/s, and turning slower than ``REST_SPIN``, rad/s, is at rest."""
+REST_SPIN = 0.05
 HELD_STEP_SHARE = 4.0
 """While compute holds physics, a step leaves the worker this many seconds of GIL per second the
 stepping thread was on a CPU since its previous step (the worker's share is 4/5 or more)."""
@@ -167,11 +177,23 @@ class SimWorld:
             self.particles = Particles(self.p, self.client, spec, self.objects[spec.container])
 
     def _settle(self) -> None:
-        for _ in range(int(SETTLE_TIME * PHYSICS_HZ) if self.config.settle else 0):
-            self.arm.apply()
-            self.p.stepSimulation(physicsClientId=self.client)
+        if self.config.settle:
+            self._settle_steps(int(SETTLE_TIME * PHYSICS_HZ))
+            for _ in range(int((SETTLE_MAX_TIME - SETTLE_TIME) * PHYSICS_HZ) // SETTLE_CHUNK):
+                if self._at_rest():
+                    break
+                self._settle_steps(SETTLE_CHUNK)
         self.rest_bottom = {n: o.bottom_z() for n, o in self.objects.items()}
         self.rest_orientation = {n: o.pose().orientation for n, o in self.objects.items()}
+
+    def _settle_steps(self, count: int) -> None:
+        for _ in range(count):
+            self.arm.apply()
+            self.p.stepSimulation(physicsClientId=self.client)
+
+    def _at_rest(self) -> bool:
+        """Return whether every object moves slower than ``REST_SPEED`` and turns slower than ``REST_SPIN``."""
+        return all(lin <= REST_SPEED and ang <= REST_SPIN for lin, ang in (o.velocity() for o in self.objects.values()))
 
     # ------------------------------------------------------------------ time
 
