@@ -1,0 +1,69 @@
+"""A body that does not rest on the face its file stands it on is at rest by t = 0, so the first look sees it
+where the arm will find it (world._settle)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pytest
+
+from frida_bt.backends.sim.robot import pybullet_data_path
+from frida_bt.backends.sim.world import PHYSICS_HZ, SETTLE_TIME, SimConfig, SimWorld
+
+pytestmark = pytest.mark.sim
+
+TREES = Path(__file__).resolve().parents[2] / "trees"
+
+
+def tipping_blob_scene(tmp_path: Path, place: str = "") -> Path:
+    # random_urdfs/121 set down upright in its URDF frame tips over onto another face: 20 mm and 14 deg
+    # between 0.3 s and 0.7 s after it is placed
+    urdf = Path(pybullet_data_path()) / "random_urdfs" / "121" / "121.urdf"
+    scene = tmp_path / "blob.yaml"
+    scene.write_text(f"name: blob\nobjects:\n  - {{kind: urdf, path: {urdf}, label: blob{place}}}\ntarget: blob\n")
+    return scene
+
+
+def _angle(q1: tuple[float, ...], q2: tuple[float, ...]) -> float:
+    dot = abs(sum(a * b for a, b in zip(q1, q2)))
+    return 2.0 * math.acos(min(1.0, dot))
+
+
+def test_a_tipping_body_is_at_rest_by_t0_and_stays_where_it_was_seen(tmp_path: Path) -> None:
+    scene = tipping_blob_scene(tmp_path, ", x: -0.03, y: -0.47, yaw: 2.3")
+    with SimWorld(SimConfig(scene=scene, seed=0)) as world:
+        blob = world.objects["blob"]
+        start = blob.pose()
+        assert world.rest_orientation["blob"] == start.orientation
+        world.run_for(1.0)
+        end = blob.pose()
+    assert math.dist(start.position, end.position) < 0.001
+    assert _angle(start.orientation, end.orientation) < math.radians(1.0)
+
+
+def test_a_body_at_rest_already_is_settled_for_the_minimum_time_only(tmp_path: Path,
+                                                                  monkeypatch: pytest.MonkeyPatch) -> None:
+    # a can stands still after SETTLE_TIME: the world steps exactly as long at load as with a fixed settle
+    scene = tmp_path / "can.yaml"
+    scene.write_text("name: can\nobjects:\n  - {kind: can, x: 0.0, y: -0.45}\ntarget: can\n")
+    steps: list[int] = []
+    settle_steps = SimWorld._settle_steps
+    monkeypatch.setattr(SimWorld, "_settle_steps", lambda self, n: (steps.append(n), settle_steps(self, n))[1])
+    with SimWorld(SimConfig(scene=scene, seed=0)):
+        pass
+    assert steps == [int(SETTLE_TIME * PHYSICS_HZ)]
+
+
+@pytest.mark.slow
+def test_a_blob_that_tips_when_set_down_is_picked_cleanly(tmp_path: Path) -> None:
+    from frida_bt.runtime import run
+
+    # alone on the table as the object-set bench lays it out (seed 3000); before the world settled until at
+    # rest, the first look saw it tipping and all grasps closed beside it (NO_GRASP after 5 GRASP_FAILED)
+    result = run(TREES / "pick.yaml", {"object": "blob"}, backends="sim", scene=str(tipping_blob_scene(tmp_path)),
+                 seed=3000)
+    assert result.status == "SUCCESS", result.failure
+    oracle = result.oracle
+    assert oracle is not None and oracle["lifted"] and oracle["held"]
+    assert oracle["clean"] and oracle["knocked_over"] == [] and oracle["arm_collisions"] == []
