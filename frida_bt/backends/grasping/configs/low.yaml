@@ -5,9 +5,8 @@
 # tips must stop above the table or on the step below, and a single view sees a few points
 # of them, so a patch reaches 6-15 mm down the pads, which the top config's min_patch (15 mm:
 # a mug's rim is a pivot) refuses.  A low body held by such a patch does not pivot out of the
-# pads as a rim at the top of a tall one does: 20 of the 23 low objects of random_urdfs 000-499
-# wider than the opening from above whose top grasps all failed were picked this way (seed
-# 3000; with min_patch 8 mm: 18, with 5 mm: 19).  The tips may come
+# pads as a rim at the top of a tall one does (docs/grasping.md gives the measured share; 6 mm
+# picked more of those slabs than 8 mm or 5 mm).  The tips may come
 # 2 mm (not 4) from the table: a 30 mm body's pads end low.  Everything else is the top
 # config's.  Units: metres.
 extends: top
