@@ -252,17 +252,28 @@ def scripted() -> Iterator[Callable[[Any], Scripted]]:
         s.close()
 
 
+def random_urdf_scene(tmp_path: Any, number: str, label: str, placement: str = "") -> Any:
+    """Write a scene of ``random_urdfs/<number>`` alone on the table, labelled ``label`` (as the object-set
+    bench writes it; ``placement`` adds flow-style keys such as ``", x: 0.0, yaw: 1.0"``) and return its path."""
+    from pathlib import Path
+
+    from frida_bt.backends.sim.robot import pybullet_data_path
+
+    urdf = Path(pybullet_data_path()) / "random_urdfs" / number / f"{number}.urdf"
+    scene = Path(tmp_path) / f"{label}.yaml"
+    scene.write_text(f"name: {label}\nobjects:\n  - {{kind: urdf, path: {urdf}, label: {label}{placement}}}\n"
+                     f"target: {label}\n")
+    return scene
+
+
 def pick_alone(tmp_path: Any, number: str, label: str, seed: int = 3000) -> Any:
     """Run trees/pick.yaml on ``random_urdfs/<number>`` alone on the table, laid out as the object-set
     bench lays it out for ``seed``; assert a clean pick (lifted, held, nothing touched) and return the result."""
     from pathlib import Path
 
-    from frida_bt.backends.sim.robot import pybullet_data_path
     from frida_bt.runtime import run
 
-    urdf = Path(pybullet_data_path()) / "random_urdfs" / number / f"{number}.urdf"
-    scene = Path(tmp_path) / f"{label}.yaml"
-    scene.write_text(f"name: {label}\nobjects:\n  - {{kind: urdf, path: {urdf}, label: {label}}}\ntarget: {label}\n")
+    scene = random_urdf_scene(tmp_path, number, label)
     trees = Path(__file__).resolve().parents[2] / "trees"
     result = run(trees / "pick.yaml", {"object": label}, backends="sim", scene=str(scene), seed=seed)
     assert result.status == "SUCCESS", result.failure

@@ -17,8 +17,8 @@ import pytest
 
 from frida_bt.backends.sim import meshes
 from frida_bt.backends.sim import world as sim_world
-from frida_bt.backends.sim.robot import pybullet_data_path
 from frida_bt.backends.sim.world import SimConfig, SimWorld
+from tests.sim.conftest import random_urdf_scene
 
 pytestmark = pytest.mark.sim
 
@@ -28,11 +28,7 @@ SEED = 3000  # the object-set bench's first seed: the slab at a yaw it cannot st
 
 def slab_scene(tmp_path: Path, number: str) -> Path:
     """A scene of random_urdfs/<number> alone, labelled obj_<number> (as the object-set bench writes it)."""
-    path = Path(pybullet_data_path()) / "random_urdfs" / number / f"{number}.urdf"
-    scene = tmp_path / f"obj_{number}.yaml"
-    scene.write_text(f"name: obj_{number}\nobjects:\n- {{kind: urdf, path: {path}, label: obj_{number}}}\n"
-                     f"target: obj_{number}\n")
-    return scene
+    return random_urdf_scene(tmp_path, number, f"obj_{number}")
 
 
 @pytest.fixture

@@ -8,21 +8,17 @@ from pathlib import Path
 
 import pytest
 
-from frida_bt.backends.sim.robot import pybullet_data_path
 from frida_bt.backends.sim.world import SimConfig, SimWorld
+from tests.sim.conftest import pick_alone, random_urdf_scene
 
 pytestmark = pytest.mark.sim
 
-TREES = Path(__file__).resolve().parents[2] / "trees"
 
 
-def tipping_blob_scene(tmp_path: Path, place: str = "") -> Path:
+def tipping_blob_scene(tmp_path: Path, placement: str = "") -> Path:
     # random_urdfs/121 set down upright in its URDF frame tips over onto another face: 20 mm and 14 deg
     # between 0.3 s and 0.7 s after it is placed
-    urdf = Path(pybullet_data_path()) / "random_urdfs" / "121" / "121.urdf"
-    scene = tmp_path / "blob.yaml"
-    scene.write_text(f"name: blob\nobjects:\n  - {{kind: urdf, path: {urdf}, label: blob{place}}}\ntarget: blob\n")
-    return scene
+    return random_urdf_scene(tmp_path, "121", "blob", placement)
 
 
 def _angle(q1: tuple[float, ...], q2: tuple[float, ...]) -> float:
@@ -44,13 +40,6 @@ def test_a_tipping_body_is_at_rest_by_t0_and_stays_where_it_was_seen(tmp_path: P
 
 @pytest.mark.slow
 def test_a_blob_that_tips_when_set_down_is_picked_cleanly(tmp_path: Path) -> None:
-    from frida_bt.runtime import run
-
     # alone on the table as the object-set bench lays it out (seed 3000); before the world settled until at
     # rest, the first look saw it tipping and all grasps closed beside it (NO_GRASP after 5 GRASP_FAILED)
-    result = run(TREES / "pick.yaml", {"object": "blob"}, backends="sim", scene=str(tipping_blob_scene(tmp_path)),
-                 seed=3000)
-    assert result.status == "SUCCESS", result.failure
-    oracle = result.oracle
-    assert oracle is not None and oracle["lifted"] and oracle["held"]
-    assert oracle["clean"] and oracle["knocked_over"] == [] and oracle["arm_collisions"] == []
+    pick_alone(tmp_path, "121", "blob")
